@@ -4,7 +4,8 @@
 use crate::error::{CliError, CliResult};
 use crate::input::{InputArgs, Opened};
 use crate::output::Output;
-use fogkit::allan::curve::{allan_curve, fit_points};
+use fogkit::allan::checks::RecordChecks;
+use fogkit::allan::curve::{allan_curve, fit_record};
 use fogkit::allan::dev::rate_to_phase;
 use fogkit::allan::taus::phase_len;
 use fogkit::allan::{DataKind, DevKind, TauGrid};
@@ -140,12 +141,19 @@ pub fn run(args: Args) -> CliResult {
         .map_err(|e| CliError::input(format!("{}: {e}", opened.name())))?;
 
     // bias figures need the rate; then the rate becomes phase (one array at a time)
-    let bias = match data_kind {
-        DataKind::Rate => bias_figures(&data, fs, to_deg_h),
+    let want_fit = args.json.is_some() || plot_out.is_some();
+    let (bias, checks) = match data_kind {
+        DataKind::Rate => (
+            bias_figures(&data, fs, to_deg_h),
+            want_fit.then(|| RecordChecks::of(&data)),
+        ),
         // the rate the angle integrates: first differences over the period
         DataKind::Angle => {
             let rate: Vec<f64> = data.windows(2).map(|w| (w[1] - w[0]) / tau0).collect();
-            bias_figures(&rate, fs, to_deg_h)
+            (
+                bias_figures(&rate, fs, to_deg_h),
+                want_fit.then(|| RecordChecks::of(&rate)),
+            )
         }
     };
     if let Some(i) = data.iter().position(|v| !v.is_finite()) {
@@ -165,19 +173,13 @@ pub fn run(args: Args) -> CliResult {
     debug_assert_eq!(phase.len(), phase_len(n, data_kind));
     let pb = crate::progress::spinner("computing", args.quiet || n < 20_000_000);
     let rows = curve(args.dev, &phase, tau0, &ms, args.ci)?;
-    // the noise terms are read from the overlapping Allan deviation
-    let fit_rows = if args.json.is_some() || plot_out.is_some() {
-        if args.dev == DevKind::Oadev {
-            Some(rows.clone())
-        } else {
-            let ms = TauGrid::Octave
-                .factors(DevKind::Oadev, n, data_kind, tau0)
-                .map_err(CliError::input)?;
-            Some(curve(DevKind::Oadev, &phase, tau0, &ms, args.ci)?)
-        }
-    } else {
-        None
-    };
+    // the noise terms are read from the overlapping Allan deviation on the
+    // fit's own dense grid, whatever grid is printed
+    let fitted = want_fit.then(|| {
+        fit_record(&phase, tau0)
+            .map(|f| f.terms)
+            .map_err(|e| e.to_string())
+    });
     pb.finish_and_clear();
 
     let mut buf = Vec::with_capacity(64 * (rows.len() + 1));
@@ -194,13 +196,28 @@ pub fn run(args: Args) -> CliResult {
     }
     out.write_all(&buf)?;
 
-    let terms = fit_rows.map(|fr| crate::cmd::fit::fit(&fit_points(&fr, phase.len()), to_deg_h));
+    let terms = fitted.map(|f| crate::cmd::fit::fit(f, to_deg_h));
+    let mut warnings: Vec<String> = checks.map(|c| c.warnings()).unwrap_or_default();
+    if let Some(t) = terms.as_ref().and_then(|t| t.terms.as_ref()) {
+        warnings.extend(t.warnings.iter().cloned());
+    }
+    for w in &warnings {
+        eprintln!("warning: {}: {w}", opened.name());
+    }
     if let Some(j) = json_out.as_mut() {
         let mut v = match &terms {
             Some(t) => t.json.clone(),
             None => json!({}),
         };
         let obj = v.as_object_mut().expect("fit JSON is an object");
+        obj.insert(
+            "fit_grid".into(),
+            json!(format!(
+                "oadev at log:{} (the fit's own grid, whatever --taus prints)",
+                fogkit::allan::fit::FIT_GRID
+            )),
+        );
+        obj.insert("warnings".into(), json!(warnings));
         obj.insert("dev".into(), json!(args.dev.name()));
         obj.insert("samples".into(), json!(n));
         obj.insert("sample_rate_hz".into(), json!(fs));

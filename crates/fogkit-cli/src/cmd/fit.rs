@@ -1,7 +1,7 @@
 //! The IEEE-952 noise terms of an Allan curve, as FIT.json and as lines
 //! for the plot (a thin adapter over `fogkit::allan::fit`).
 
-use fogkit::allan::fit::{fit_noise_terms, CurvePoint, NoiseTerms, Term, TermKind};
+use fogkit::allan::fit::{NoiseTerms, Term, TermKind};
 use serde_json::{json, Map, Value};
 
 /// The fitted terms: the FIT.json object and the fit itself (for the plot).
@@ -12,17 +12,16 @@ pub struct FitOut {
     pub terms: Option<NoiseTerms>,
 }
 
-/// Fit the noise terms to an overlapping Allan curve of rate data; the
-/// values are in gyro units when `to_deg_h` is known, else in input units
-/// (keys then end in `_input_units`).
-pub fn fit(pts: &[CurvePoint], to_deg_h: Option<f64>) -> FitOut {
+/// FIT.json's noise-term part of a fit (or of why none could be made);
+/// the values are in gyro units when `to_deg_h` is known, else in input
+/// units (keys then end in `_input_units`).
+pub fn fit(fitted: Result<NoiseTerms, String>, to_deg_h: Option<f64>) -> FitOut {
     let mut obj = Map::new();
     let mut unsupported = Map::new();
     let key_and_factor = |k: TermKind| match to_deg_h {
         Some(d) => (k.key().to_string(), k.to_gyro_units(d)),
         None => (format!("{}_input_units", k.key()), 1.0),
     };
-    let fitted = fit_noise_terms(pts);
     match &fitted {
         Err(e) => {
             for k in TermKind::ALL {
@@ -64,12 +63,36 @@ pub fn fit(pts: &[CurvePoint], to_deg_h: Option<f64>) -> FitOut {
             let factor = fogkit::allan::fit::bias_instability_factor();
             obj.insert("bias_instability_factor".into(), json!(factor));
             obj.insert("fit_method".into(), json!(t.fit_method));
+            let goodness = match &t.goodness {
+                Some(g) => json!({
+                    "reduced_chi2": finite(g.reduced_chi2),
+                    "worst_ratio": finite(g.worst_ratio),
+                    "worst_ratio_tau_s": g.worst_ratio_tau_s,
+                    "tau_min_s": g.tau_min_s,
+                    "tau_max_s": g.tau_max_s,
+                    "points": g.points,
+                    "excluded_short": g.excluded_short,
+                    "missed": g.missed,
+                    "tolerance": fogkit::allan::fit::MODEL_TOLERANCE,
+                }),
+                None => Value::Null,
+            };
+            obj.insert("fit_goodness".into(), goodness);
         }
     }
     obj.insert("unsupported".into(), Value::Object(unsupported));
     FitOut {
         json: Value::Object(obj),
         terms: fitted.ok(),
+    }
+}
+
+/// A number for JSON, null when not finite.
+fn finite(v: f64) -> Value {
+    if v.is_finite() {
+        json!(v)
+    } else {
+        Value::Null
     }
 }
 

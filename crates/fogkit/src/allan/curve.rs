@@ -5,7 +5,7 @@
 
 use super::dev::{deviation_phase, DevPoint};
 use super::noise_id::{identify_curve, smooth_alphas};
-use super::{ci, edf, fit, AllanError, DevKind};
+use super::{ci, edf, fit, AllanError, DataKind, DevKind, TauGrid};
 use rayon::prelude::*;
 
 /// One point of a curve with its bounds.
@@ -105,4 +105,99 @@ pub fn fit_points(curve: &[BoundedPoint], n_phase: usize) -> Vec<fit::CurvePoint
         })
         .filter(|p| p.edf > 0.0 && p.edf.is_finite())
         .collect()
+}
+
+/// The noise-term fit of a record, on the fit's own curve.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordFit {
+    /// The overlapping Allan deviation on the fit's grid
+    /// ([`fit::FIT_GRID`] factors per decade), with bounds at the 0.683
+    /// level.
+    pub curve: Vec<BoundedPoint>,
+    /// The points the fit read ([`fit_points`]).
+    pub points: Vec<fit::CurvePoint>,
+    /// The terms.
+    pub terms: fit::NoiseTerms,
+}
+
+/// Fit the IEEE-952 noise terms of a record given as `phase` (integrated
+/// rate, sampled every `tau0_s`): the overlapping Allan deviation on the
+/// fit's own dense grid ([`fit::FIT_GRID`] factors per decade) whatever
+/// grid is printed, so the terms do not depend on the output grid.
+///
+/// # Examples
+/// ```
+/// use fogkit::allan::curve::fit_record;
+/// use fogkit::allan::fit::TermKind;
+/// use fogkit::allan::rate_to_phase;
+/// let mut s = 7u64;
+/// let rate: Vec<f64> = (0..20_000)
+///     .map(|_| {
+///         // sum of 12 uniforms: about normal, variance 1
+///         (0..12).map(|_| {
+///             s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+///             (s >> 11) as f64 / (1u64 << 53) as f64
+///         }).sum::<f64>() - 6.0
+///     })
+///     .collect();
+/// let phase = rate_to_phase(&rate, 0.01);
+/// let f = fit_record(&phase, 0.01).unwrap();
+/// // white rate noise of variance 1 at 100 Hz: N = sqrt(0.01) = 0.1 U·√s
+/// let n = f.terms.term(TermKind::Arw).value().unwrap();
+/// assert!((n / 0.1 - 1.0).abs() < 0.05, "{n}");
+/// assert!(f.terms.term(TermKind::BiasInstability).value().is_none());
+/// ```
+pub fn fit_record(phase: &[f64], tau0_s: f64) -> Result<RecordFit, AllanError> {
+    let ms = TauGrid::Log(fit::FIT_GRID).factors(
+        DevKind::Oadev,
+        phase.len(),
+        DataKind::Angle,
+        tau0_s,
+    )?;
+    let curve = allan_curve(DevKind::Oadev, phase, tau0_s, &ms, 0.683)?;
+    let mut points = fit_points(&curve, phase.len());
+    let mut terms = match fit::fit_noise_terms(&points) {
+        Ok(t) => t,
+        // no point with a positive deviation (a constant record)
+        Err(e) => {
+            let terms =
+                fit::NoiseTerms::unsupported(format!("{e}: the deviation is zero at every tau"));
+            return Ok(RecordFit {
+                curve,
+                points,
+                terms,
+            });
+        }
+    };
+    // Second pass: each point's EDF from the noise type of the fitted
+    // model's dominant term there. The type identified from the data is
+    // unreliable where few averages remain (the last taus): a white-phase
+    // type there gives an EDF many times too high, and the model would be
+    // judged to miss a point it describes.
+    if terms.goodness.is_some() {
+        let by_tau: Vec<(f64, usize)> = curve.iter().map(|p| (p.point.tau, p.point.m)).collect();
+        let refined: Vec<fit::CurvePoint> = points
+            .iter()
+            .map(|p| {
+                let m = by_tau.iter().find(|(t, _)| *t == p.tau_s).map(|(_, m)| *m);
+                let e = match (m, terms.dominant_alpha(p.tau_s)) {
+                    (Some(m), Some(a)) => {
+                        edf::edf(DevKind::Oadev, a, m, phase.len()).unwrap_or(p.edf)
+                    }
+                    _ => p.edf,
+                };
+                fit::CurvePoint { edf: e, ..*p }
+            })
+            .filter(|p| p.edf > 0.0 && p.edf.is_finite())
+            .collect();
+        if let Ok(t) = fit::fit_noise_terms(&refined) {
+            terms = t;
+            points = refined;
+        }
+    }
+    Ok(RecordFit {
+        curve,
+        points,
+        terms,
+    })
 }

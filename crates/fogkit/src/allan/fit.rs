@@ -9,37 +9,73 @@
 //! K rate random walk and R rate ramp. The bias-instability floor is
 //! σ = √(2 ln 2/π)·B = 0.664·B: B is the floor divided by 0.664.
 //!
-//! **Fit.** The whole curve is fitted at once: the five coefficients
-//! c = (Q², N², B², K², R²) ≥ 0 minimise Σ_i (edf_i/2)·(y_i − m_i)²/m_i²,
-//! where y_i is the measured Allan variance at τ_i, m_i the model, and
-//! 2m_i²/edf_i the variance of y_i (a chi-square estimate with edf_i degrees
-//! of freedom). The weights use the model of the previous iteration
-//! (iteratively reweighted least squares, starting from the data); each
-//! iteration solves the non-negative least-squares problem exactly by trying
-//! every set of active terms (2⁵ subsets).
+//! **Fit.** The curve the terms are read from is the fit's own: the
+//! overlapping Allan deviation on a dense grid ([`FIT_GRID`], ten factors
+//! per decade), whatever grid the user prints, so the terms are a property
+//! of the record and not of `--taus` ([`crate::allan::curve::fit_record`]).
+//! The five coefficients c = (Q², N², B², K², R²) ≥ 0 minimise
+//! Σ_i w_i·ln²(y_i/m_i), where y_i is the measured Allan variance at τ_i,
+//! m_i the model, and w_i = 1/(2/edf_i + tol²): the chi-square variance of
+//! ln y_i (2/edf) bounded by a model tolerance ([`MODEL_TOLERANCE`]). The
+//! bound matters on real sensors: the shortest τs carry 10⁵ degrees of
+//! freedom and are where an internal filter, quantisation or spikes make
+//! the curve least like the ideal model; with weights by EDF alone they
+//! bend the whole model (a bias instability spent on the first decade).
+//! On the dense log grid every decade then counts alike where the points
+//! are precise, and the long-τ points by their own statistics. The log
+//! residual is solved as iteratively reweighted least squares (to first
+//! order ln(y/m) = (y − m)/m); each iteration solves the non-negative
+//! problem exactly by trying every set of active terms (2⁵ subsets).
+//!
+//! **Range.** A point is *described* when the model lies in its 99 %
+//! chi-square interval widened by the tolerance ([`MISS_LEVEL`]). The fit
+//! starts at the first point from which the model describes every point
+//! (or misses the fewest), searched over the first [`MAX_TRIM_DECADES`]
+//! decades: an internal averaging filter or smoothing flattens the start of
+//! the curve, and no sum of the terms describes that; fitted anyway, it
+//! would be read as bias instability. What was left out is reported
+//! ([`Goodness::excluded_short`] and a warning).
+//!
+//! **Goodness.** [`Goodness`]: the reduced χ² of the log residuals with
+//! the tolerance, the worst model/curve ratio and its τ, the fitted range
+//! and the points the model misses; every miss is also a warning.
 //!
 //! **Support.** A term is reported only where the curve supports it: at
-//! least [`MIN_DOMINANT_POINTS`] points where the term is at least half of
-//! the fitted model, and at least [`MIN_TERM_DOF`] degrees of freedom of its
-//! own (see the bounds). Otherwise it is unsupported, with the reason —
-//! never a number read off a slope that belongs to another term, nor one
-//! guessed from the last few taus.
+//! least [`MIN_DOMINANT_POINTS`] points over a factor [`MIN_DOMINANT_SPAN`]
+//! in τ where the term is at least half of the fitted model, a model that
+//! describes at least 1 − [`MAX_MISSED_SHARE`] of those points, and at
+//! least [`MIN_TERM_DOF`] degrees of freedom of its own (see the bounds).
+//! Otherwise it is unsupported, with the reason — never a number read off a
+//! slope that belongs to another term, nor one guessed from the last few
+//! taus, nor one from a region the model does not follow.
 //!
 //! **Bounds (95 %).** Overlapping Allan estimates at neighbouring taus are
 //! strongly correlated, so the fit's formal covariance would be far too
-//! optimistic. Each term's bounds come instead from the single point that
-//! carries the most information about it: the point maximising
-//! edf_i·s_i², where s_i is the term's share of the model there. The term's
-//! own degrees of freedom are ν = edf_i·s_i² (its relative variance is
-//! that of the point divided by s_i²), and the coefficient c_k is bounded
-//! by c_k·ν/χ²_{0.975}(ν) … c_k·ν/χ²_{0.025}(ν); the reported values are
-//! their square roots.
+//! optimistic. Each term's degrees of freedom come from the single point
+//! that carries the most information about it: the point maximising
+//! edf_i·s_i², where s_i is the term's share of the model there
+//! (ν = edf_i·s_i²: its relative variance is that of the point divided by
+//! s_i²), or from the fit's covariance with the term's dominant points
+//! counted as one, whichever is smaller. Where the model departs from the
+//! curve by more than the points' statistics (the mean of
+//! ln²(y/m)·edf/2 over the term's dominant points exceeds 1), ν is divided
+//! by that misfit: the bounds widen as far as the model misses. The
+//! coefficient c_k is bounded by c_k·ν/χ²_{0.975}(ν) … c_k·ν/χ²_{0.025}(ν);
+//! the reported values are their square roots.
 
 use super::chi2::chi2_quantile;
 
 /// Points at which a term must be at least half of the model to be
 /// reported.
 pub const MIN_DOMINANT_POINTS: usize = 2;
+
+/// The factor in τ over which a term must be at least half of the model
+/// (from its first such point to its last): an octave.
+pub const MIN_DOMINANT_SPAN: f64 = 2.0;
+
+/// The grid of the curve the noise terms are fitted to: ten factors per
+/// decade ([`crate::allan::TauGrid::Log`]).
+pub const FIT_GRID: u32 = 10;
 
 /// The least information a reported term must have: its own degrees of
 /// freedom ν = edf·share² at its best point (ν = 8 bounds the coefficient
@@ -96,6 +132,20 @@ impl TermKind {
             TermKind::BiasInstability => 2.0 * std::f64::consts::LN_2 / std::f64::consts::PI,
             TermKind::Rrw => tau / 3.0,
             TermKind::RateRamp => tau * tau / 2.0,
+        }
+    }
+
+    /// The power-law noise type α of the term (S_y(f) ∝ f^α, SP 1065):
+    /// quantisation is white phase (2), ARW white rate (0), bias
+    /// instability flicker rate (−1), RRW random-walk rate (−2); a rate
+    /// ramp is not a power-law noise and is given −2, the nearest type the
+    /// EDF formulas cover.
+    pub fn alpha(self) -> i32 {
+        match self {
+            TermKind::Quantization => 2,
+            TermKind::Arw => 0,
+            TermKind::BiasInstability => -1,
+            TermKind::Rrw | TermKind::RateRamp => -2,
         }
     }
 
@@ -187,12 +237,44 @@ pub struct NoiseTerms {
     pub coefficients: [f64; 5],
     /// How the fit was made.
     pub fit_method: String,
+    /// How well the model describes the curve (None without a fit: too
+    /// few points).
+    pub goodness: Option<Goodness>,
+    /// One-line warnings about the fit (points left out, points missed,
+    /// no term at all), empty when there is nothing to say.
+    pub warnings: Vec<String>,
 }
 
 impl NoiseTerms {
+    /// No term: every one unsupported for `reason` (no fit could be made),
+    /// with a warning that says so.
+    pub fn unsupported(reason: String) -> NoiseTerms {
+        NoiseTerms {
+            terms: std::array::from_fn(|_| Term::Unsupported {
+                reason: reason.clone(),
+            }),
+            coefficients: [0.0; 5],
+            fit_method: method(),
+            goodness: None,
+            warnings: vec![format!("no noise term: {reason}")],
+        }
+    }
+
     /// The term of `kind`.
     pub fn term(&self, kind: TermKind) -> &Term {
         &self.terms[kind as usize]
+    }
+
+    /// The noise type α of the term with the largest share of the fitted
+    /// model at `tau` (None without a fitted term).
+    pub fn dominant_alpha(&self, tau: f64) -> Option<i32> {
+        TermKind::ALL
+            .iter()
+            .zip(&self.coefficients)
+            .map(|(k, c)| (k, c * k.basis(tau)))
+            .filter(|(_, v)| *v > 0.0)
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(k, _)| k.alpha())
     }
 
     /// The fitted model's Allan deviation at `tau` (all fitted terms).
@@ -290,96 +372,204 @@ fn nnls(a: &[[f64; 5]], y: &[f64], w: &[f64], allowed: u32) -> [f64; 5] {
     best.0
 }
 
-/// Fit the IEEE-952 terms to an overlapping Allan deviation curve of rate
-/// data (see the module docs for the method). Values are in input units.
-///
-/// # Examples
-/// ```
-/// use fogkit::allan::fit::{fit_noise_terms, CurvePoint, TermKind};
-/// // an exact white-noise curve: N = 0.5 U·√s
-/// let curve: Vec<CurvePoint> = (0..12)
-///     .map(|k| { let t = 2f64.powi(k); CurvePoint { tau_s: t, dev: 0.5 / t.sqrt(), edf: 1000.0 } })
-///     .collect();
-/// let terms = fit_noise_terms(&curve).unwrap();
-/// let n = terms.term(TermKind::Arw).value().unwrap();
-/// assert!((n - 0.5).abs() < 1e-9);
-/// assert!(terms.term(TermKind::Rrw).value().is_none());
-/// ```
-pub fn fit_noise_terms(curve: &[CurvePoint]) -> Result<NoiseTerms, FitError> {
-    if curve.is_empty() {
-        return Err(FitError::Empty);
-    }
-    for p in curve {
-        if !(p.tau_s.is_finite()
-            && p.tau_s > 0.0
-            && p.dev.is_finite()
-            && p.dev > 0.0
-            && p.edf.is_finite()
-            && p.edf > 0.0)
-        {
-            return Err(FitError::BadPoint {
-                tau_s: p.tau_s,
-                dev: p.dev,
-                edf: p.edf,
-            });
+/// Iteratively reweighted NNLS on the scaled problem: the weight of point
+/// i is `wlog[i]/model_i²` (a relative residual (y − m)/m is the log
+/// residual to first order).
+fn irls(a: &[[f64; 5]], y: &[f64], wlog: &[f64], allowed: u32) -> [f64; 5] {
+    let mut model = y.to_vec();
+    let mut c = [0.0; 5];
+    for _ in 0..30 {
+        let w: Vec<f64> = wlog
+            .iter()
+            .zip(&model)
+            .map(|(&wl, &m)| wl / (m.max(1e-300) * m.max(1e-300)))
+            .collect();
+        let next = nnls(a, y, &w, allowed);
+        let new_model: Vec<f64> = a
+            .iter()
+            .map(|row| row.iter().zip(&next).map(|(f, c)| f * c).sum::<f64>())
+            .collect();
+        let done = next
+            .iter()
+            .zip(&c)
+            .all(|(x, y)| (x - y).abs() <= 1e-12 * x.abs().max(1e-300));
+        c = next;
+        if new_model.iter().any(|m| *m <= 0.0) {
+            break;
+        }
+        model = new_model;
+        if done {
+            break;
         }
     }
-    // Scale the basis columns so the normal equations are well conditioned.
-    let raw: Vec<[f64; 5]> = curve
-        .iter()
-        .map(|p| TermKind::ALL.map(|k| k.basis(p.tau_s)))
-        .collect();
-    let mut scale = [0.0f64; 5];
-    for row in &raw {
-        for k in 0..5 {
-            scale[k] = scale[k].max(row[k]);
-        }
-    }
-    let ymax = curve.iter().map(|p| p.dev * p.dev).fold(0.0, f64::max);
-    let a: Vec<[f64; 5]> = raw
-        .iter()
-        .map(|r| std::array::from_fn(|k| r[k] / scale[k]))
-        .collect();
-    let y: Vec<f64> = curve.iter().map(|p| p.dev * p.dev / ymax).collect();
-    // Fit, drop the terms the curve does not support, refit with the rest,
-    // until every term left is supported (a term that is not there must
-    // not take part of the curve from one that is).
-    let mut allowed = 0b11111u32;
-    let mut reasons: [Option<String>; 5] = Default::default();
-    loop {
-        let c = irls(&a, &y, curve, allowed);
-        let coef: [f64; 5] = std::array::from_fn(|k| c[k] * ymax / scale[k]);
-        let terms = assess(curve, &raw, &coef);
-        let mut next = allowed;
-        let peak = max_shares(&raw, &coef);
-        for (k, t) in terms.iter().enumerate() {
-            // drop only terms that are nowhere a real part of the model; one
-            // that is, but is not supported, stays in the model (else another
-            // term would take its part of the curve) and is reported
-            // unsupported
-            if let Term::Unsupported { reason } = t {
-                if allowed & (1 << k) != 0 && peak[k] < DROP_SHARE {
-                    next &= !(1 << k);
-                    reasons[k] = Some(reason.clone());
-                }
+    c
+}
+
+/// Everything the fit needs to know about one point, computed once.
+struct Prepared {
+    /// Basis f_k(τ_i), unscaled.
+    raw: Vec<[f64; 5]>,
+    /// Basis scaled per column (well-conditioned normal equations).
+    a: Vec<[f64; 5]>,
+    /// Allan variance scaled by `ymax`.
+    y: Vec<f64>,
+    /// Column scales and the variance scale.
+    scale: [f64; 5],
+    ymax: f64,
+    /// Weight of the log residual: 1/(2/edf + tol²).
+    wlog: Vec<f64>,
+    /// The range of model variances (unscaled) that describes each point:
+    /// its chi-square interval at [`MISS_LEVEL`], widened by the model
+    /// tolerance.
+    accept: Vec<(f64, f64)>,
+}
+
+impl Prepared {
+    fn new(curve: &[CurvePoint]) -> Prepared {
+        let raw: Vec<[f64; 5]> = curve
+            .iter()
+            .map(|p| TermKind::ALL.map(|k| k.basis(p.tau_s)))
+            .collect();
+        let mut scale = [0.0f64; 5];
+        for row in &raw {
+            for k in 0..5 {
+                scale[k] = scale[k].max(row[k]);
             }
         }
-        if next == allowed || next == 0 {
-            let terms = std::array::from_fn(|k| match (&terms[k], &reasons[k]) {
-                (Term::Unsupported { .. }, Some(r)) => Term::Unsupported { reason: r.clone() },
-                (t, _) => t.clone(),
-            });
-            return Ok(result(terms, coef));
+        let ymax = curve.iter().map(|p| p.dev * p.dev).fold(0.0, f64::max);
+        let a = raw
+            .iter()
+            .map(|r| std::array::from_fn(|k| r[k] / scale[k]))
+            .collect();
+        let y = curve.iter().map(|p| p.dev * p.dev / ymax).collect();
+        let tol2 = MODEL_TOLERANCE * MODEL_TOLERANCE;
+        let wlog = curve.iter().map(|p| 1.0 / (2.0 / p.edf + tol2)).collect();
+        let widen = (MISS_Z * MODEL_TOLERANCE).exp();
+        let accept = curve
+            .iter()
+            .map(|p| {
+                let v = p.dev * p.dev;
+                let q = |pr: f64| chi2_quantile(pr, p.edf).ok().filter(|q| *q > 0.0);
+                let hi_q = q(0.5 + MISS_LEVEL / 2.0);
+                let lo_q = q(0.5 - MISS_LEVEL / 2.0);
+                let lo = hi_q.map_or(0.0, |q| v * p.edf / q) / widen;
+                let hi = lo_q.map_or(f64::INFINITY, |q| v * p.edf / q) * widen;
+                (lo, hi)
+            })
+            .collect();
+        Prepared {
+            raw,
+            a,
+            y,
+            scale,
+            ymax,
+            wlog,
+            accept,
         }
-        allowed = next;
+    }
+
+    /// The model variance at point i for coefficients in input units.
+    fn model(&self, i: usize, coef: &[f64; 5]) -> f64 {
+        (0..5).map(|k| coef[k] * self.raw[i][k]).sum()
+    }
+
+    /// Whether the model misses point i.
+    fn missed(&self, i: usize, coef: &[f64; 5]) -> bool {
+        let m = self.model(i, coef);
+        let (lo, hi) = self.accept[i];
+        !(m >= lo && m <= hi)
+    }
+
+    /// Fit the points `range`: IRLS, then drop the terms that are nowhere
+    /// a real part of the model and refit with the rest, until stable.
+    fn fit_range(&self, range: std::ops::Range<usize>) -> [f64; 5] {
+        let (a, y, w) = (
+            &self.a[range.clone()],
+            &self.y[range.clone()],
+            &self.wlog[range.clone()],
+        );
+        let mut allowed = 0b11111u32;
+        loop {
+            let c = irls(a, y, w, allowed);
+            let coef: [f64; 5] = std::array::from_fn(|k| c[k] * self.ymax / self.scale[k]);
+            let peak = max_shares(&self.raw[range.clone()], &coef);
+            let mut next = allowed;
+            for (k, p) in peak.iter().enumerate() {
+                if allowed & (1 << k) != 0 && *p < DROP_SHARE {
+                    next &= !(1 << k);
+                }
+            }
+            if next == allowed || next == 0 {
+                return coef;
+            }
+            allowed = next;
+        }
     }
 }
+
+/// Relative tolerance of the model on the Allan variance: how closely any
+/// sum of the five ideal terms can be expected to describe a real sensor's
+/// curve (internal filters, temperature, a flicker floor that is not
+/// exactly flat). It bounds each point's weight in the fit — a point known
+/// to 0.1 % counts no more than one known to 10 % — so that the points at
+/// the shortest τ (the most degrees of freedom, and the least ideal on a
+/// real sensor) cannot bend the whole model; and it widens the range in
+/// which a point counts as described.
+pub const MODEL_TOLERANCE: f64 = 0.1;
+
+/// Confidence level of the interval in which the model must lie for a
+/// point to count as described (then widened by [`MODEL_TOLERANCE`]).
+pub const MISS_LEVEL: f64 = 0.99;
+
+/// z-score that goes with [`MISS_LEVEL`] (two-sided, normal).
+const MISS_Z: f64 = 2.5758293035489;
+
+/// The fit may leave out the curve's shortest τs, up to this many decades
+/// above the first, where the model cannot describe them (an internal
+/// filter or smoothing flattens the start of the curve, spikes of a few
+/// samples make it flat).
+pub const MAX_TRIM_DECADES: f64 = 2.0;
+
+/// Fewest points a fit is made on.
+pub const MIN_FIT_POINTS: usize = 4;
+
+/// Largest share of a term's dominant points that the model may miss for
+/// the term to be reported.
+pub const MAX_MISSED_SHARE: f64 = 0.25;
 
 /// A term whose share of the model stays below this at every tau is
 /// dropped from the model and the rest refitted.
 const DROP_SHARE: f64 = 0.25;
 
-/// The largest share of the model each term has over the curve.
+/// How well the reported model describes the curve.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Goodness {
+    /// Σ ln²(curve/model)/(2/edf + tol²) over the fitted points, divided
+    /// by (points − fitted terms): about 1 or less when the model follows
+    /// the curve within its statistics and [`MODEL_TOLERANCE`]
+    /// (neighbouring overlapping points are correlated, so this is a
+    /// measure, not a chi-square test).
+    pub reduced_chi2: f64,
+    /// The model's deviation over the curve's at the fitted point where
+    /// they differ most (> 1: the model lies above the curve).
+    pub worst_ratio: f64,
+    /// The τ of that point, s.
+    pub worst_ratio_tau_s: f64,
+    /// The fitted range of τ, s.
+    pub tau_min_s: f64,
+    /// The fitted range of τ, s.
+    pub tau_max_s: f64,
+    /// Points fitted.
+    pub points: usize,
+    /// Points at the short end left out of the fit (not described by any
+    /// sum of the terms).
+    pub excluded_short: usize,
+    /// Fitted points whose 99 % interval (widened by the tolerance) the
+    /// model misses.
+    pub missed: usize,
+}
+
+/// The largest share of the model each term has over the points `raw`.
 fn max_shares(raw: &[[f64; 5]], coef: &[f64; 5]) -> [f64; 5] {
     let mut peak = [0.0f64; 5];
     for row in raw {
@@ -455,39 +645,145 @@ fn covariance_diag(curve: &[CurvePoint], raw: &[[f64; 5]], coef: &[f64; 5]) -> [
     out
 }
 
-/// Iteratively reweighted NNLS on the scaled problem.
-fn irls(a: &[[f64; 5]], y: &[f64], curve: &[CurvePoint], allowed: u32) -> [f64; 5] {
-    let mut model = y.to_vec();
-    let mut c = [0.0; 5];
-    for _ in 0..20 {
-        let w: Vec<f64> = curve
-            .iter()
-            .zip(&model)
-            .map(|(p, &m)| p.edf / (2.0 * m.max(1e-300) * m.max(1e-300)))
-            .collect();
-        let next = nnls(a, y, &w, allowed);
-        let new_model: Vec<f64> = a
-            .iter()
-            .map(|row| row.iter().zip(&next).map(|(f, c)| f * c).sum::<f64>())
-            .collect();
-        let done = next
-            .iter()
-            .zip(&c)
-            .all(|(x, y)| (x - y).abs() <= 1e-12 * x.abs().max(1e-300));
-        c = next;
-        if new_model.iter().any(|m| *m <= 0.0) {
-            break;
+/// Fit the IEEE-952 terms to an overlapping Allan deviation curve of rate
+/// data (see the module docs for the method). Values are in input units.
+///
+/// # Examples
+/// ```
+/// use fogkit::allan::fit::{fit_noise_terms, CurvePoint, TermKind};
+/// // an exact white-noise curve: N = 0.5 U·√s
+/// let curve: Vec<CurvePoint> = (0..12)
+///     .map(|k| { let t = 2f64.powi(k); CurvePoint { tau_s: t, dev: 0.5 / t.sqrt(), edf: 1000.0 } })
+///     .collect();
+/// let terms = fit_noise_terms(&curve).unwrap();
+/// let n = terms.term(TermKind::Arw).value().unwrap();
+/// assert!((n - 0.5).abs() < 1e-9);
+/// assert!(terms.term(TermKind::Rrw).value().is_none());
+/// let g = terms.goodness.unwrap();
+/// assert!(g.reduced_chi2 < 1e-12 && g.missed == 0);
+/// ```
+pub fn fit_noise_terms(curve: &[CurvePoint]) -> Result<NoiseTerms, FitError> {
+    if curve.is_empty() {
+        return Err(FitError::Empty);
+    }
+    for p in curve {
+        if !(p.tau_s.is_finite()
+            && p.tau_s > 0.0
+            && p.dev.is_finite()
+            && p.dev > 0.0
+            && p.edf.is_finite()
+            && p.edf > 0.0)
+        {
+            return Err(FitError::BadPoint {
+                tau_s: p.tau_s,
+                dev: p.dev,
+                edf: p.edf,
+            });
         }
-        model = new_model;
-        if done {
+    }
+    let n = curve.len();
+    if n < MIN_FIT_POINTS {
+        let reason = format!(
+            "the curve has {n} point{} (at least {MIN_FIT_POINTS} needed for any term): the record is too short",
+            if n == 1 { "" } else { "s" }
+        );
+        return Ok(NoiseTerms::unsupported(reason));
+    }
+    let prep = Prepared::new(curve);
+    // The fitted range starts at the first point from which the model
+    // describes every point (the fewest missed, the earliest start on a
+    // tie), searched over the first MAX_TRIM_DECADES.
+    let trim_limit = curve[0].tau_s * 10f64.powf(MAX_TRIM_DECADES);
+    let last_start = (0..n)
+        .take_while(|&s| curve[s].tau_s < trim_limit && n - s >= MIN_FIT_POINTS.max(n / 3))
+        .last()
+        .unwrap_or(0);
+    let mut best: Option<(usize, [f64; 5], usize)> = None;
+    for s in 0..=last_start {
+        let coef = prep.fit_range(s..n);
+        let missed = (s..n).filter(|&i| prep.missed(i, &coef)).count();
+        if best.as_ref().is_none_or(|b| missed < b.2) {
+            best = Some((s, coef, missed));
+        }
+        if missed == 0 {
             break;
         }
     }
-    c
+    let (start, coef, missed) = best.expect("at least one start");
+    let fitted = &curve[start..];
+    let raw = &prep.raw[start..];
+    let terms = assess(fitted, raw, &coef, |i| prep.missed(start + i, &coef));
+
+    // goodness over the fitted points
+    let p_fit = coef.iter().filter(|c| **c > 0.0).count();
+    let tol2 = MODEL_TOLERANCE * MODEL_TOLERANCE;
+    let mut chi2 = 0.0;
+    let mut worst = (1.0f64, fitted[0].tau_s);
+    for (i, p) in fitted.iter().enumerate() {
+        let m = prep.model(start + i, &coef);
+        let r = (p.dev * p.dev / m).ln();
+        chi2 += r * r / (2.0 / p.edf + tol2);
+        let ratio = (m / (p.dev * p.dev)).sqrt();
+        if ratio.ln().abs() > worst.0.ln().abs() {
+            worst = (ratio, p.tau_s);
+        }
+    }
+    let goodness = Goodness {
+        reduced_chi2: chi2 / (fitted.len().saturating_sub(p_fit).max(1)) as f64,
+        worst_ratio: worst.0,
+        worst_ratio_tau_s: worst.1,
+        tau_min_s: fitted[0].tau_s,
+        tau_max_s: fitted[fitted.len() - 1].tau_s,
+        points: fitted.len(),
+        excluded_short: start,
+        missed,
+    };
+    let mut warnings = Vec::new();
+    if start > 0 {
+        warnings.push(format!(
+            "the curve below tau = {} s does not follow any sum of the IEEE-952 terms ({start} point{} left out of the fit): \
+             an internal filter, smoothing or spikes; the terms are fitted from {} s on",
+            sig(curve[start].tau_s),
+            if start == 1 { "" } else { "s" },
+            sig(curve[start].tau_s)
+        ));
+    }
+    if missed > 0 {
+        warnings.push(format!(
+            "the fitted model misses the curve at {missed} of {} taus (worst: model/curve {} at tau = {} s); \
+             terms where it misses are not reported and the bounds are widened",
+            fitted.len(),
+            sig(worst.0),
+            sig(worst.1)
+        ));
+    }
+    Ok(NoiseTerms {
+        terms,
+        coefficients: coef,
+        fit_method: method(),
+        goodness: Some(goodness),
+        warnings,
+    })
 }
 
-/// Support and bounds of each term of a fit (coefficients in input units).
-fn assess(curve: &[CurvePoint], raw: &[[f64; 5]], coef: &[f64; 5]) -> [Term; 5] {
+/// Three significant digits, for messages.
+fn sig(v: f64) -> String {
+    if v != 0.0 && (v.abs() >= 1e4 || v.abs() < 1e-3) {
+        format!("{v:.2e}")
+    } else {
+        let d = (2 - v.abs().log10().floor() as i32).clamp(0, 6) as usize;
+        format!("{v:.d$}")
+    }
+}
+
+/// Support and bounds of each term of a fit (coefficients in input units)
+/// on the fitted points; `missed(i)` tells whether the model misses point i.
+fn assess(
+    curve: &[CurvePoint],
+    raw: &[[f64; 5]],
+    coef: &[f64; 5],
+    missed: impl Fn(usize) -> bool,
+) -> [Term; 5] {
     let model_at = |i: usize| -> f64 { (0..5).map(|k| coef[k] * raw[i][k]).sum() };
     let cov = covariance_diag(curve, raw, coef);
     std::array::from_fn(|k| {
@@ -503,22 +799,52 @@ fn assess(curve: &[CurvePoint], raw: &[[f64; 5]], coef: &[f64; 5]) -> [Term; 5] 
             })
             .collect();
         let dominant: Vec<usize> = (0..curve.len()).filter(|&i| shares[i] >= 0.5).collect();
-        if coef[k] <= 0.0 || dominant.len() < MIN_DOMINANT_POINTS {
+        let span = match (dominant.first(), dominant.last()) {
+            (Some(&f), Some(&l)) => curve[l].tau_s / curve[f].tau_s,
+            _ => 1.0,
+        };
+        if coef[k] <= 0.0 || dominant.len() < MIN_DOMINANT_POINTS || span < MIN_DOMINANT_SPAN {
             let reason = if coef[k] <= 0.0 {
                 format!("the fit gives this term no weight: no region of the curve with slope {} that the other terms do not explain", kind.slope())
             } else {
                 format!(
-                    "the term is at least half of the model at {} of {} taus (at least {MIN_DOMINANT_POINTS} needed): the record does not reach a region where the slope {} ({}) dominates",
+                    "the term is at least half of the model at {} of {} taus, over a factor {} in tau (at least {MIN_DOMINANT_POINTS} taus over a factor {MIN_DOMINANT_SPAN} needed): the record does not reach a region where the slope {} ({}) dominates",
                     dominant.len(),
                     curve.len(),
+                    sig(span),
                     kind.slope(),
                     kind.name()
                 )
             };
             return Term::Unsupported { reason };
         }
+        // the model must describe the curve where the term is claimed
+        let misses: Vec<usize> = dominant.iter().copied().filter(|&i| missed(i)).collect();
+        if misses.len() as f64 > MAX_MISSED_SHARE * dominant.len() as f64 {
+            let w = misses
+                .iter()
+                .copied()
+                .max_by(|&i, &j| {
+                    let r = |i: usize| (model_at(i) / (curve[i].dev * curve[i].dev)).ln().abs();
+                    r(i).total_cmp(&r(j))
+                })
+                .expect("misses");
+            return Term::Unsupported {
+                reason: format!(
+                    "the fitted model misses the curve where the {} (slope {}) would dominate: at {} of {} taus (model/curve {} at tau = {} s)",
+                    kind.name(),
+                    kind.slope(),
+                    misses.len(),
+                    dominant.len(),
+                    sig((model_at(w) / (curve[w].dev * curve[w].dev)).sqrt()),
+                    sig(curve[w].tau_s)
+                ),
+            };
+        }
         // the point with the most information about this term
-        let best = (0..curve.len())
+        let best = dominant
+            .iter()
+            .copied()
             .max_by(|&i, &j| {
                 (curve[i].edf * shares[i] * shares[i])
                     .total_cmp(&(curve[j].edf * shares[j] * shares[j]))
@@ -531,7 +857,17 @@ fn assess(curve: &[CurvePoint], raw: &[[f64; 5]], coef: &[f64; 5]) -> [Term; 5] 
         let nu_fit = cov[k].map_or(f64::INFINITY, |v| {
             2.0 * coef[k] * coef[k] / (v * dominant.len() as f64)
         });
-        let nu = nu_point.min(nu_fit);
+        // where the model departs from the curve by more than the points'
+        // statistics, the term is known less well than they say
+        let misfit = dominant
+            .iter()
+            .map(|&i| {
+                let r = (curve[i].dev * curve[i].dev / model_at(i)).ln();
+                r * r * curve[i].edf / 2.0
+            })
+            .sum::<f64>()
+            / dominant.len() as f64;
+        let nu = nu_point.min(nu_fit) / misfit.max(1.0);
         if nu < MIN_TERM_DOF {
             return Term::Unsupported {
                 reason: format!(
@@ -554,18 +890,22 @@ fn assess(curve: &[CurvePoint], raw: &[[f64; 5]], coef: &[f64; 5]) -> [Term; 5] 
     })
 }
 
-fn result(terms: [Term; 5], coefficients: [f64; 5]) -> NoiseTerms {
-    NoiseTerms {
-        terms,
-        coefficients,        fit_method: format!(
-            "IEEE Std 952-1997 Annex C model sigma^2(tau) = 3Q^2/tau^2 + N^2/tau + (2 ln2/pi) B^2 + K^2 tau/3 + R^2 tau^2/2 \
-             (bias-instability floor 0.664 B, 0.664 = sqrt(2 ln2/pi)), fitted to the whole overlapping Allan variance curve \
-             by iteratively reweighted non-negative least squares with weights edf/(2 model^2) (chi-square variance of each point); \
-             a term is reported where it is at least half of the model at {MIN_DOMINANT_POINTS} or more taus and has at least {MIN_TERM_DOF} degrees of freedom of its own; 95 % bounds from \
-             chi-square with the term's own degrees of freedom: the smaller of edf*share^2 at the point where that is largest and 2c^2/(var(c)*D) from the fit's covariance with its D dominant points counted as one (neighbouring \
-             overlapping estimates are correlated, so the points are not pooled); terms that are nowhere a quarter of the model are dropped and the rest refitted"
-        ),
-    }
+fn method() -> String {
+    format!(
+        "IEEE Std 952-1997 Annex C model sigma^2(tau) = 3Q^2/tau^2 + N^2/tau + (2 ln2/pi) B^2 + K^2 tau/3 + R^2 tau^2/2 \
+         (bias-instability floor 0.664 B, 0.664 = sqrt(2 ln2/pi)), fitted to the overlapping Allan variance curve by \
+         iteratively reweighted non-negative least squares of the log residuals, each point weighted 1/(2/edf + {MODEL_TOLERANCE}^2) \
+         (its chi-square variance, bounded by a model tolerance of {MODEL_TOLERANCE} so that no decade outweighs the others); \
+         the shortest taus (at most {MAX_TRIM_DECADES} decades) are left out where no sum of the terms describes them; \
+         a point is described when the model lies in its {MISS_LEVEL} chi-square interval widened by the tolerance; \
+         a term is reported where it is at least half of the model at {MIN_DOMINANT_POINTS} or more taus over a factor {MIN_DOMINANT_SPAN} in tau, \
+         the model describes at least {} % of those points, and it has at least {MIN_TERM_DOF} degrees of freedom of its own; \
+         95 % bounds from chi-square with the term's own degrees of freedom: the smaller of edf*share^2 at its most informative point and \
+         2c^2/(var(c)*D) from the fit's covariance with its D dominant points counted as one (overlapping estimates are correlated), \
+         divided by the mean squared misfit in units of the points' own variance where that exceeds 1; \
+         terms that are nowhere a quarter of the model are dropped and the rest refitted",
+        100.0 * (1.0 - MAX_MISSED_SHARE)
+    )
 }
 
 #[cfg(test)]

@@ -4,6 +4,7 @@
 use std::fmt;
 use std::str::FromStr;
 
+pub mod checks;
 pub mod chi2;
 pub mod ci;
 pub mod curve;
