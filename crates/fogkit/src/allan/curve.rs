@@ -4,7 +4,7 @@
 //! `fogkit allan` writes, and what the noise-term fit reads.
 
 use super::dev::{deviation_phase, DevPoint};
-use super::noise_id::{identify_curve, smooth_alphas};
+use super::noise_id::{carry_forward, identify_alpha, smooth_alphas};
 use super::{ci, edf, fit, AllanError, DataKind, DevKind, TauGrid};
 use rayon::prelude::*;
 
@@ -52,31 +52,81 @@ pub fn allan_curve(
     ms: &[usize],
     level: f64,
 ) -> Result<Vec<BoundedPoint>, AllanError> {
-    let points = deviation_phase(kind, phase, tau0_s, ms)?;
-    let alphas = identify_curve(phase, ms, kind);
+    allan_curve_with_progress(kind, phase, tau0_s, ms, level, &|_| {})
+}
+
+/// Taus per step of [`allan_curve_with_progress`].
+const PROGRESS_CHUNK: usize = 64;
+
+/// [`allan_curve`], calling `progress(k)` as each step of k taus is done:
+/// every tau is reported twice (once for its deviation and noise type, once
+/// for its bounds), so the total is `2 * ms.len()`. The work is done in
+/// steps of 64 taus; the result is the same as [`allan_curve`]'s, bit for
+/// bit. For long grids (`--taus all` is quadratic in the record length).
+///
+/// # Examples
+/// ```
+/// use fogkit::allan::curve::{allan_curve, allan_curve_with_progress};
+/// use fogkit::allan::DevKind;
+/// use std::sync::atomic::{AtomicUsize, Ordering};
+/// let x: Vec<f64> = (0..1000).map(|i| ((i * 7919) % 101) as f64).collect();
+/// let ms: Vec<usize> = (1..=300).collect();
+/// let done = AtomicUsize::new(0);
+/// let a = allan_curve_with_progress(DevKind::Oadev, &x, 1.0, &ms, 0.683, &|k| {
+///     done.fetch_add(k, Ordering::Relaxed);
+/// })
+/// .unwrap();
+/// assert_eq!(done.load(Ordering::Relaxed), 600);
+/// assert_eq!(a, allan_curve(DevKind::Oadev, &x, 1.0, &ms, 0.683).unwrap());
+/// ```
+pub fn allan_curve_with_progress(
+    kind: DevKind,
+    phase: &[f64],
+    tau0_s: f64,
+    ms: &[usize],
+    level: f64,
+    progress: &(dyn Fn(usize) + Sync),
+) -> Result<Vec<BoundedPoint>, AllanError> {
+    let mut points = Vec::with_capacity(ms.len());
+    let mut found = Vec::with_capacity(ms.len());
+    for chunk in ms.chunks(PROGRESS_CHUNK) {
+        points.extend(deviation_phase(kind, phase, tau0_s, chunk)?);
+        found.par_extend(chunk.par_iter().map(|&m| identify_alpha(phase, m, kind)));
+        progress(chunk.len());
+    }
+    let alphas = carry_forward(found);
     let first = alphas.iter().flatten().next().copied().unwrap_or(0);
     let n_phase = phase.len();
-    points
-        .par_iter()
-        .zip(alphas.par_iter())
-        .map(|(p, a)| {
-            let alpha = a.unwrap_or(first);
-            let iv = ci::interval(kind, p.dev, alpha, p.m, n_phase, level).map_err(|e| {
-                AllanError::Interval {
-                    kind,
-                    tau_s: p.tau,
-                    reason: e.to_string(),
-                }
-            })?;
-            Ok(BoundedPoint {
-                point: *p,
-                alpha,
-                edf: iv.edf,
-                lo: iv.lo,
-                hi: iv.hi,
+    let mut out = Vec::with_capacity(ms.len());
+    for (pc, ac) in points
+        .chunks(PROGRESS_CHUNK)
+        .zip(alphas.chunks(PROGRESS_CHUNK))
+    {
+        let part: Result<Vec<BoundedPoint>, AllanError> = pc
+            .par_iter()
+            .zip(ac.par_iter())
+            .map(|(p, a)| {
+                let alpha = a.unwrap_or(first);
+                let iv = ci::interval(kind, p.dev, alpha, p.m, n_phase, level).map_err(|e| {
+                    AllanError::Interval {
+                        kind,
+                        tau_s: p.tau,
+                        reason: e.to_string(),
+                    }
+                })?;
+                Ok(BoundedPoint {
+                    point: *p,
+                    alpha,
+                    edf: iv.edf,
+                    lo: iv.lo,
+                    hi: iv.hi,
+                })
             })
-        })
-        .collect()
+            .collect();
+        out.extend(part?);
+        progress(pc.len());
+    }
+    Ok(out)
 }
 
 /// An overlapping Allan curve as the IEEE-952 fit reads it: each point's

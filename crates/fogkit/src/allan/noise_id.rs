@@ -354,6 +354,19 @@ pub fn identify_curve(phase: &[f64], ms: &[usize], kind: DevKind) -> Vec<Option<
         .par_iter()
         .map(|&m| identify_alpha(phase, m, kind))
         .collect();
+    carry_forward(found)
+}
+
+/// Each `None` takes the nearest earlier `Some` (still `None` before the
+/// first): the step of [`identify_curve`] after the per-τ identification.
+///
+/// # Examples
+/// ```
+/// use fogkit::allan::noise_id::carry_forward;
+/// assert_eq!(carry_forward(vec![None, Some(0), None, Some(-1), None]),
+///            vec![None, Some(0), Some(0), Some(-1), Some(-1)]);
+/// ```
+pub fn carry_forward(found: Vec<Option<i32>>) -> Vec<Option<i32>> {
     let mut last = None;
     found
         .into_iter()
