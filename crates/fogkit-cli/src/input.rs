@@ -23,7 +23,9 @@ pub struct InputArgs {
     /// Timestamp column, seconds (default `t` if present); `none` ignores it.
     #[arg(long, value_name = "NAME")]
     pub time_column: Option<String>,
-    /// Sample rate, Hz, when there is no time column.
+    /// Sample rate, Hz: needed without a time column. With one it must agree with the
+    /// time column's nominal (median) interval within 1 % (else an error) and is then the
+    /// rate used.
     #[arg(long, value_name = "HZ", allow_negative_numbers = true)]
     pub sample_rate: Option<f64>,
     /// Unit of the rate column.
@@ -57,6 +59,7 @@ impl InputArgs {
             column: self.column.clone(),
             time_column,
             sample_rate_hz: self.sample_rate,
+            rate_tolerance: Some(fogkit::io::RATE_TOLERANCE),
             missing: self.missing.unwrap_or(Missing::Error),
             ..ReadOptions::default()
         })
@@ -184,10 +187,13 @@ impl Opened {
         self.unit.to_string()
     }
 
-    /// The sample rate, Hz: as given, else from the time column read so far.
+    /// The sample rate, Hz: as given (the reader has checked it against a
+    /// time column), else the time column's: 1 / its sample period
+    /// ([`fogkit::io::ReadSummary::time_interval_s`], which gaps do not
+    /// change), complete once the whole input is read.
     pub fn sample_rate(&self) -> Option<f64> {
         self.given_rate
-            .or_else(|| self.reader.summary().mean_interval_s().map(|dt| 1.0 / dt))
+            .or_else(|| self.reader.summary().time_interval_s().map(|dt| 1.0 / dt))
     }
 
     /// End of reading: clear the bar, print the summary's notes (skipped or

@@ -162,6 +162,42 @@ pub enum ReadError {
         /// How many non-finite values there were.
         missing: u64,
     },
+    /// A sample rate was given ([`ReadOptions::sample_rate_hz`](super::ReadOptions::sample_rate_hz))
+    /// with a time column whose nominal interval implies another rate,
+    /// further apart than [`ReadOptions::rate_tolerance`](super::ReadOptions::rate_tolerance).
+    RateMismatch {
+        /// File name as given.
+        file: String,
+        /// Line of the row where the nominal interval was established (the
+        /// last row of the median's intervals).
+        line: u64,
+        /// The time column.
+        column: ColumnSel,
+        /// The rate the time column implies, Hz: 1 / nominal interval.
+        time_hz: f64,
+        /// The rate given, Hz.
+        given_hz: f64,
+        /// The tolerance exceeded, relative (0.01 is 1 %).
+        tolerance: f64,
+    },
+    /// A long time column whose nominal interval (the median of its first
+    /// intervals) turns out to fit fewer than half of all its intervals.
+    IrregularTime {
+        /// File name as given.
+        file: String,
+        /// Last line of the input, where this is established.
+        line: u64,
+        /// The time column.
+        column: ColumnSel,
+        /// The nominal interval, s.
+        nominal_s: f64,
+        /// How many intervals it was the median of.
+        prefix: u64,
+        /// Intervals within the gap factor of it (either way).
+        fitting: u64,
+        /// All intervals.
+        intervals: u64,
+    },
     /// An option that cannot work with this input (e.g. a non-positive
     /// sample rate, a time column with binary input).
     BadOption {
@@ -182,6 +218,22 @@ pub(crate) fn shorten(bytes: &[u8]) -> String {
         let mut t: String = s.chars().take(MAX).collect();
         t.push('…');
         t
+    }
+}
+
+/// `x` with at most `digits` significant digits, for human-readable
+/// messages (`0.01`, `100`, `1.01`).
+pub(crate) fn sig(x: f64, digits: i32) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return x.to_string();
+    }
+    let mag = x.abs().log10().floor() as i32;
+    let decimals = (digits - 1 - mag).clamp(0, 17) as usize;
+    let s = format!("{x:.decimals$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
     }
 }
 
@@ -312,6 +364,40 @@ impl fmt::Display for ReadError {
                      ({missing} non-finite values)"
                 )
             }
+            RateMismatch {
+                file,
+                line,
+                column,
+                time_hz,
+                given_hz,
+                tolerance,
+            } => write!(
+                f,
+                "{file}:{line}: time column {column} gives {} Hz (median interval {} s), \
+                 but --sample-rate gives {} Hz ({} % apart, more than {} %): \
+                 drop --sample-rate to use the time column, or fix it \
+                 (--time-column none ignores the timestamps)",
+                sig(*time_hz, 6),
+                sig(1.0 / time_hz, 6),
+                sig(*given_hz, 6),
+                sig((given_hz / time_hz - 1.0).abs() * 100.0, 3),
+                sig(tolerance * 100.0, 6)
+            ),
+            IrregularTime {
+                file,
+                line,
+                column,
+                nominal_s,
+                prefix,
+                fitting,
+                intervals,
+            } => write!(
+                f,
+                "{file}:{line}: time column {column} has no steady interval: {} s, \
+                 the median of the first {prefix} intervals, fits only {fitting} of \
+                 {intervals}; give --time-column none --sample-rate HZ",
+                sig(*nominal_s, 6)
+            ),
             BadOption { file, message } => write!(f, "{file}: {message}"),
         }
     }
@@ -343,6 +429,8 @@ impl ReadError {
             | NotIncreasing { file, .. }
             | TrailingBytes { file, .. }
             | NoFiniteSamples { file, .. }
+            | RateMismatch { file, .. }
+            | IrregularTime { file, .. }
             | BadOption { file, .. } => file,
         }
     }
@@ -356,7 +444,9 @@ impl ReadError {
             | Ragged { line, .. }
             | BadNumber { line, .. }
             | BadTime { line, .. }
-            | NotIncreasing { line, .. } => Some(Location::Line(*line)),
+            | NotIncreasing { line, .. }
+            | RateMismatch { line, .. }
+            | IrregularTime { line, .. } => Some(Location::Line(*line)),
             TrailingBytes { offset, .. } => Some(Location::Byte(*offset)),
             _ => None,
         }

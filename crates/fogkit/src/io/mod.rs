@@ -21,7 +21,13 @@
 //!   are an error naming the first one unless [`Missing`] says to skip or
 //!   interpolate them; the counts are in [`ReadSummary`].
 //! * **Timestamps** must be finite and strictly increasing (else an error
-//!   naming the line and both values); gaps are counted in the summary.
+//!   naming the line and both values). The nominal interval is the median
+//!   of the intervals (of the first [`MEDIAN_INTERVALS`] in a longer
+//!   record, checked at the end to fit most of them); an interval longer
+//!   than [`ReadOptions::gap_factor`] × nominal is a gap, counted in the
+//!   summary. The sample period ([`ReadSummary::time_interval_s`]) is the
+//!   span divided by the number of nominal intervals in it, so gaps do not
+//!   change it.
 //!
 //! Two layers: [`TextRows`] reads rows of any text recording and gives
 //! `Option<f64>` cells of any columns (for commands that need several, some
@@ -60,8 +66,12 @@ pub mod write;
 pub use binary::decode_binary;
 pub use error::{Location, ReadError};
 pub use number::parse_f64;
-pub use recording::{read_all, Gap, ReadSummary, Recording, RecordingReader};
+pub use recording::{read_all, Gap, ReadSummary, Recording, RecordingReader, MEDIAN_INTERVALS};
 pub use text::{Row, TextRows};
+
+/// The relative tolerance the CLI allows between `--sample-rate` and the
+/// rate a time column implies (1 %; see [`ReadOptions::rate_tolerance`]).
+pub const RATE_TOLERANCE: f64 = 0.01;
 
 /// The name used for standard input in messages (for the path `-`).
 pub const STDIN_NAME: &str = "<stdin>";
@@ -334,9 +344,20 @@ pub struct ReadOptions {
     pub column: Option<ColumnSel>,
     /// The time column (text only).
     pub time_column: TimeColumn,
-    /// The nominal sample rate in Hz, if known: sets the nominal interval
-    /// 1/rate for gap detection (else the first interval is nominal).
+    /// The sample rate in Hz, if known: without a time column it is the
+    /// only time base; with one it sets the nominal interval 1/rate for gap
+    /// detection (else the time column's median interval is nominal), and
+    /// [`rate_tolerance`](Self::rate_tolerance) says how far the time
+    /// column may disagree with it.
     pub sample_rate_hz: Option<f64>,
+    /// With both [`sample_rate_hz`](Self::sample_rate_hz) and a time
+    /// column: the largest relative difference accepted between the given
+    /// rate and the one the time column's nominal (median) interval
+    /// implies; beyond it reading fails with [`ReadError::RateMismatch`].
+    /// `None` (the default) does not compare them: the given rate simply
+    /// overrides the nominal interval. The CLI uses
+    /// `Some(`[`RATE_TOLERANCE`]`)`.
+    pub rate_tolerance: Option<f64>,
     /// What to do with non-finite rate values.
     pub missing: Missing,
     /// An interval longer than `gap_factor` × nominal is a gap (default 1.5).
@@ -350,6 +371,7 @@ impl Default for ReadOptions {
             column: None,
             time_column: TimeColumn::Auto,
             sample_rate_hz: None,
+            rate_tolerance: None,
             missing: Missing::Error,
             gap_factor: 1.5,
         }

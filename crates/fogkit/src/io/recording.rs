@@ -4,13 +4,23 @@
 use std::io::Read;
 
 use super::binary::BinarySource;
-use super::error::shorten;
+use super::error::{shorten, sig};
 use super::source::{open_input, DynRead};
 use super::text::{Cell, TextRows};
 use super::{ColumnSel, Format, Location, Missing, ReadError, ReadOptions, TimeColumn};
 
 /// Most raw binary elements decoded at once when they are filtered.
 const RAW_CHUNK: usize = 1 << 16;
+
+/// Intervals of a time column whose median is the nominal interval: all of
+/// them in a record with at most this many, else the first this many (held
+/// until then: memory stays bounded). A nominal interval taken from the
+/// first intervals is verified at the end: it must fit (within the gap
+/// factor, either way) more than half of all the intervals, else reading
+/// fails with [`ReadError::IrregularTime`]. For a regular record the median
+/// of any run of intervals is the nominal interval, so the estimate is
+/// exact there.
+pub const MEDIAN_INTERVALS: usize = 4096;
 
 /// The first gap in the timestamps.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -47,8 +57,21 @@ pub struct ReadSummary {
     /// The first of those gaps.
     pub first_gap: Option<Gap>,
     /// The nominal interval used for gap detection, s: 1/sample rate when
-    /// given, else the first interval of the time column.
+    /// given, else the time column's median interval
+    /// ([`median_interval_s`](Self::median_interval_s)).
     pub nominal_interval_s: Option<f64>,
+    /// The time column's nominal interval, s: the median of its intervals
+    /// (of the first [`MEDIAN_INTERVALS`] in a longer record), refined to
+    /// the span of those intervals over the nominal intervals in it (see
+    /// [`nominal_intervals`](Self::nominal_intervals)), which removes the
+    /// rounding error of a difference of decimal timestamps. Known once
+    /// that many intervals are read, or at the end of a shorter record.
+    pub median_interval_s: Option<f64>,
+    /// Nominal intervals between the first and the last timestamp: each
+    /// interval counts round(interval / median interval), at least 1, so a
+    /// gap left by 100 missing samples counts 101. Without gaps, the number
+    /// of intervals.
+    pub nominal_intervals: u64,
     /// The factor that defines a gap.
     pub gap_factor: f64,
     /// First timestamp, s (with a time column).
@@ -58,8 +81,38 @@ pub struct ReadSummary {
 }
 
 impl ReadSummary {
+    /// The sample period the time column implies, s: (last − first) /
+    /// [`nominal_intervals`](Self::nominal_intervals). For a record without
+    /// gaps it is the mean interval; gaps of whole missing samples do not
+    /// change it (unlike [`mean_interval_s`](Self::mean_interval_s)), and
+    /// it is exact where the median of intervals computed from rounded
+    /// decimal timestamps is off by rounding.
+    ///
+    /// # Examples
+    /// ```
+    /// use fogkit::io::{ReadOptions, RecordingReader};
+    /// // 10 Hz, the samples at 0.3 s and 0.4 s missing
+    /// let data = b"t,rate\n0,1\n0.1,1\n0.2,1\n0.5,1\n0.6,1\n";
+    /// let rec = RecordingReader::new(&data[..], "x.csv", &ReadOptions::default())?.read_all()?;
+    /// assert_eq!(rec.summary.gaps, 1);
+    /// assert_eq!(rec.summary.nominal_intervals, 6);
+    /// assert_eq!(rec.summary.time_interval_s(), Some(0.1));
+    /// assert_eq!(rec.summary.mean_interval_s(), Some(0.15));
+    /// # Ok::<(), fogkit::io::ReadError>(())
+    /// ```
+    pub fn time_interval_s(&self) -> Option<f64> {
+        match (self.first_time_s, self.last_time_s) {
+            (Some(a), Some(b)) if self.nominal_intervals > 0 => {
+                Some((b - a) / self.nominal_intervals as f64)
+            }
+            _ => None,
+        }
+    }
+
     /// Mean interval between timestamps, s: (last − first)/(rows − 1).
     /// Timestamps of skipped rows count (they are checked like the others).
+    /// Gaps lengthen it: the sample period is
+    /// [`time_interval_s`](Self::time_interval_s).
     ///
     /// # Examples
     /// ```
@@ -113,17 +166,7 @@ impl ReadSummary {
 
 /// `x` with at most 6 significant digits, for human-readable notes.
 fn sig6(x: f64) -> String {
-    if x == 0.0 || !x.is_finite() {
-        return x.to_string();
-    }
-    let mag = x.abs().log10().floor() as i32;
-    let decimals = (5 - mag).clamp(0, 17) as usize;
-    let s = format!("{x:.decimals$}");
-    if s.contains('.') {
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        s
-    }
+    sig(x, 6)
 }
 
 /// A whole recording in memory (see [`RecordingReader::read_all`]).
@@ -281,8 +324,194 @@ struct TextSide<R> {
     time: Option<(usize, ColumnSel)>,
     prev_t: Option<f64>,
     prev_text: ShortText,
-    nominal: Option<f64>,
+    tb: TimeBase,
+}
+
+/// The time base of a text recording: the nominal interval (the median of
+/// the first [`MEDIAN_INTERVALS`] intervals), gaps, nominal intervals.
+#[derive(Debug)]
+struct TimeBase {
+    /// 1/sample rate, when given.
+    given: Option<f64>,
+    tolerance: Option<f64>,
     gap_factor: f64,
+    /// Line and timestamp of each row after the first until the median is
+    /// known (at most [`MEDIAN_INTERVALS`]).
+    pending: Vec<(u64, f64)>,
+    /// The timestamp before the first pending one.
+    pending_from: f64,
+    /// The median interval, once known.
+    median: Option<f64>,
+    /// The interval gaps are measured against.
+    nominal: f64,
+    /// Whether the median is of the first intervals only.
+    from_prefix: bool,
+    /// Intervals within `gap_factor` of the median, either way.
+    fitting: u64,
+    intervals: u64,
+    last_line: u64,
+}
+
+impl TimeBase {
+    fn new(opts: &ReadOptions) -> Self {
+        TimeBase {
+            given: opts.sample_rate_hz.map(|hz| 1.0 / hz),
+            tolerance: opts.rate_tolerance,
+            gap_factor: opts.gap_factor,
+            pending: Vec::new(),
+            pending_from: 0.0,
+            median: None,
+            nominal: 0.0,
+            from_prefix: false,
+            fitting: 0,
+            intervals: 0,
+            last_line: 0,
+        }
+    }
+
+    /// The interval from `p` to `t`, whose second timestamp is at `line`.
+    #[inline]
+    fn interval(
+        &mut self,
+        file: &str,
+        column: &ColumnSel,
+        line: u64,
+        (p, t): (f64, f64),
+        s: &mut ReadSummary,
+    ) -> Result<(), ReadError> {
+        if let Some(m) = self.median {
+            self.count(m, line, p, t, s);
+            return Ok(());
+        }
+        if self.pending.is_empty() {
+            self.pending_from = p;
+        }
+        self.pending.push((line, t));
+        if self.pending.len() >= MEDIAN_INTERVALS {
+            self.establish(file, column, s, true)?;
+        }
+        Ok(())
+    }
+
+    /// The pending intervals give the median: check it against the given
+    /// rate, then count them.
+    fn establish(
+        &mut self,
+        file: &str,
+        column: &ColumnSel,
+        s: &mut ReadSummary,
+        from_prefix: bool,
+    ) -> Result<(), ReadError> {
+        let pending = std::mem::take(&mut self.pending);
+        let Some(&(line, _)) = pending.last() else {
+            return Ok(());
+        };
+        let mut d = Vec::with_capacity(pending.len());
+        let mut p = self.pending_from;
+        for &(_, t) in &pending {
+            d.push(t - p);
+            p = t;
+        }
+        // The median of intervals between decimal timestamps is off by
+        // their rounding (45.01 − 45 is 0.009999999999999787); the span
+        // over the nominal intervals in it is not.
+        let raw = median(&mut d);
+        let k: u64 = d.iter().map(|&dt| nominal_count(dt, raw)).sum();
+        let m = (p - self.pending_from) / k as f64;
+        s.median_interval_s = Some(m);
+        if let (Some(g), Some(tol)) = (self.given, self.tolerance) {
+            // relative to the time column's rate: given/time − 1 = m/g − 1
+            if !((m / g - 1.0).abs() <= tol) {
+                return Err(ReadError::RateMismatch {
+                    file: file.to_string(),
+                    line,
+                    column: column.clone(),
+                    time_hz: 1.0 / m,
+                    given_hz: 1.0 / g,
+                    tolerance: tol,
+                });
+            }
+        }
+        self.median = Some(m);
+        self.nominal = self.given.unwrap_or(m);
+        self.from_prefix = from_prefix;
+        s.nominal_interval_s = Some(self.nominal);
+        let mut p = self.pending_from;
+        for (line, t) in pending {
+            self.count(m, line, p, t, s);
+            p = t;
+        }
+        Ok(())
+    }
+
+    #[inline]
+    fn count(&mut self, m: f64, line: u64, p: f64, t: f64, s: &mut ReadSummary) {
+        let dt = t - p;
+        s.nominal_intervals += nominal_count(dt, m);
+        self.intervals += 1;
+        self.last_line = line;
+        if dt <= self.gap_factor * m && dt * self.gap_factor >= m {
+            self.fitting += 1;
+        }
+        if dt > self.gap_factor * self.nominal {
+            s.gaps += 1;
+            if s.first_gap.is_none() {
+                s.first_gap = Some(Gap {
+                    line,
+                    from_s: p,
+                    to_s: t,
+                });
+            }
+        }
+    }
+
+    /// End of input: the median of a short record; the check of one taken
+    /// from the first intervals.
+    fn finish(
+        &mut self,
+        file: &str,
+        column: &ColumnSel,
+        s: &mut ReadSummary,
+    ) -> Result<(), ReadError> {
+        if self.median.is_none() {
+            self.establish(file, column, s, false)?;
+        }
+        let checked = self.given.is_none() || self.tolerance.is_some();
+        if let (Some(m), true) = (self.median, self.from_prefix && checked) {
+            if 2 * self.fitting <= self.intervals {
+                return Err(ReadError::IrregularTime {
+                    file: file.to_string(),
+                    line: self.last_line,
+                    column: column.clone(),
+                    nominal_s: m,
+                    prefix: MEDIAN_INTERVALS as u64,
+                    fitting: self.fitting,
+                    intervals: self.intervals,
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// How many nominal intervals `m` an interval `dt` counts as: the nearest
+/// whole number, at least 1.
+#[inline]
+fn nominal_count(dt: f64, m: f64) -> u64 {
+    (dt / m).round().max(1.0) as u64
+}
+
+/// The median of `d` (not empty; reordered): the middle value, or the mean
+/// of the two middle values.
+fn median(d: &mut [f64]) -> f64 {
+    let n = d.len();
+    let (lo, &mut mid, _) = d.select_nth_unstable_by(n / 2, f64::total_cmp);
+    if n % 2 == 1 {
+        mid
+    } else {
+        let below = lo.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        below + (mid - below) / 2.0
+    }
 }
 
 enum Side<R> {
@@ -449,8 +678,7 @@ impl<R: Read> RecordingReader<R> {
                     rate,
                     prev_t: None,
                     prev_text: ShortText::default(),
-                    nominal: opts.sample_rate_hz.map(|hz| 1.0 / hz),
-                    gap_factor: opts.gap_factor,
+                    tb: TimeBase::new(opts),
                 };
                 (Side::Text(Box::new(side)), columns, time.is_some())
             }
@@ -458,7 +686,7 @@ impl<R: Read> RecordingReader<R> {
         let summary = ReadSummary {
             gap_factor: opts.gap_factor,
             nominal_interval_s: match &side {
-                Side::Text(t) if t.time.is_some() => t.nominal,
+                Side::Text(t) if t.time.is_some() => t.tb.given,
                 _ => None,
             },
             ..ReadSummary::default()
@@ -726,11 +954,13 @@ fn fill_text<R: Read>(
         time,
         prev_t,
         prev_text,
-        nominal,
-        gap_factor,
+        tb,
     } = ts;
     while values.len() < max {
         let Some(row) = rows.next_row()? else {
+            if let Some((_, tlabel)) = time.as_ref() {
+                tb.finish(rows.file(), tlabel, summary)?;
+            }
             return Ok(true);
         };
         summary.rows += 1;
@@ -760,19 +990,7 @@ fn fill_text<R: Read>(
                         found: shorten(cell),
                     });
                 }
-                let dt = t - p;
-                let nom = *nominal.get_or_insert(dt);
-                summary.nominal_interval_s = Some(nom);
-                if dt > *gap_factor * nom {
-                    summary.gaps += 1;
-                    if summary.first_gap.is_none() {
-                        summary.first_gap = Some(Gap {
-                            line,
-                            from_s: p,
-                            to_s: t,
-                        });
-                    }
-                }
+                tb.interval(row.file(), tlabel, line, (p, t), summary)?;
             } else {
                 summary.first_time_s = Some(t);
             }
