@@ -188,12 +188,13 @@ impl Opened {
     }
 
     /// The sample rate, Hz: as given (the reader has checked it against a
-    /// time column), else the time column's: 1 / its sample period
-    /// ([`fogkit::io::ReadSummary::time_interval_s`], which gaps do not
-    /// change), complete once the whole input is read.
+    /// time column), else the time column's
+    /// ([`fogkit::io::ReadSummary::time_rate_hz`]: from its nominal
+    /// interval, which gaps do not change), complete once the whole input
+    /// is read.
     pub fn sample_rate(&self) -> Option<f64> {
         self.given_rate
-            .or_else(|| self.reader.summary().time_interval_s().map(|dt| 1.0 / dt))
+            .or_else(|| self.reader.summary().time_rate_hz())
     }
 
     /// End of reading: clear the bar, print the summary's notes (skipped or

@@ -764,6 +764,213 @@ fn gaps_are_counted_and_reported() {
     assert!((dt - 0.01).abs() < 1e-12);
 }
 
+// -------------------------------------------------------------- time base
+
+/// `t,rate` at `fs` Hz for `secs` s, timestamps written as the simulator
+/// writes them (shortest round trip of i/fs) plus `jitter(i)`, rows whose
+/// index is in `drop` left out.
+fn timed_csv(
+    fs: f64,
+    secs: f64,
+    drop: std::ops::Range<usize>,
+    jitter: impl Fn(usize) -> f64,
+) -> String {
+    let n = (secs * fs).round() as usize;
+    let mut s = String::from("t,rate\n");
+    for i in (0..n).filter(|i| !drop.contains(i)) {
+        let mut b = Vec::new();
+        push_f64(&mut b, i as f64 / fs + jitter(i));
+        s.push_str(std::str::from_utf8(&b).unwrap());
+        s.push_str(&format!(",{}\n", i % 7));
+    }
+    s
+}
+
+/// ±1e-6 s, deterministic.
+fn jitter_1us(i: usize) -> f64 {
+    let x = (i as u64)
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
+    ((x >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0) * 1e-6
+}
+
+#[test]
+fn one_gap_does_not_move_the_sample_period() {
+    // 90 s at 100 Hz with 100 rows (1 s) left out in the middle: today's
+    // record average (last − first)/(n − 1) is 1.1 % long.
+    let data = timed_csv(100.0, 90.0, 4500..4600, |_| 0.0);
+    let rec = read_bytes(data.as_bytes(), "g.csv", &opts()).unwrap();
+    let s = &rec.summary;
+    assert_eq!(rec.values.len(), 8900);
+    assert_eq!(s.gaps, 1);
+    let g = s.first_gap.unwrap();
+    assert_eq!((g.line, g.from_s, g.to_s), (4502, 44.99, 46.0));
+    assert_eq!(s.nominal_interval_s, Some(0.01));
+    assert_eq!(s.median_interval_s, Some(0.01));
+    assert_eq!(s.nominal_intervals, 8999);
+    assert_eq!(s.time_interval_s(), Some(0.01));
+    assert_eq!(1.0 / s.time_interval_s().unwrap(), 100.0);
+    assert!(
+        s.mean_interval_s().unwrap() > 0.0101,
+        "the record average is long"
+    );
+    assert_eq!(
+        s.notes(),
+        ["1 gaps in the timestamps (intervals > 1.5 × 0.01 s); \
+          the first at line 4502: 1.01 s after t = 44.99 s"]
+    );
+    // read in chunks: the same summary
+    let (_, _, cs) = chunked(data.as_bytes(), &opts(), &[1000, 1, 4097]);
+    assert_eq!(&cs, s);
+    // the same with the gap among the first MEDIAN_INTERVALS intervals
+    let data = timed_csv(100.0, 90.0, 1000..1100, |_| 0.0);
+    let s = read_bytes(data.as_bytes(), "g.csv", &opts())
+        .unwrap()
+        .summary;
+    assert_eq!((s.gaps, s.first_gap.unwrap().line), (1, 1002));
+    assert_eq!(s.time_rate_hz(), Some(100.0));
+    // and in a short record (the median of all intervals)
+    let data = timed_csv(100.0, 20.0, 1000..1100, |_| 0.0);
+    let s = read_bytes(data.as_bytes(), "g.csv", &opts())
+        .unwrap()
+        .summary;
+    assert_eq!(s.gaps, 1);
+    // 19.99 s / 1999: the timestamps' rounding shows; the rate is tidied
+    assert!((s.time_interval_s().unwrap() / 0.01 - 1.0).abs() < 1e-15);
+    assert_eq!(s.time_rate_hz(), Some(100.0));
+    assert_eq!(1.0 / s.time_rate_hz().unwrap(), 0.01);
+}
+
+#[test]
+fn jittered_timestamps_give_the_nominal_rate() {
+    for (drop, secs) in [(0..0, 90.0), (4500..4600, 90.0), (500..600, 20.0)] {
+        let data = timed_csv(100.0, secs, drop.clone(), jitter_1us);
+        let s = read_bytes(data.as_bytes(), "j.csv", &opts())
+            .unwrap()
+            .summary;
+        let fs = s.time_rate_hz().unwrap();
+        assert!((fs / 100.0 - 1.0).abs() < 1e-6, "{drop:?}: {fs} Hz");
+        assert!((fs - 100.0).abs() < 1e-5, "{drop:?}: {fs} Hz");
+        assert_ne!(fs, 100.0, "jitter is not tidied away");
+        let m = s.median_interval_s.unwrap();
+        assert!((m / 0.01 - 1.0).abs() < 1e-6, "{drop:?}: median {m}");
+        assert_eq!(s.gaps, u64::from(!drop.is_empty()), "{drop:?}");
+    }
+}
+
+#[test]
+fn epoch_timestamps_give_the_nominal_rate() {
+    // Unix-epoch seconds: their binary rounding (2.4e-7 s) is much larger
+    // than at t = 0, and is allowed for.
+    let mut d = String::from("t,rate\n");
+    for i in (0..9000).filter(|i| !(4500..4600).contains(i)) {
+        d.push_str(&format!("{},1\n", 1.7e9 + i as f64 / 100.0));
+    }
+    let s = read_bytes(d.as_bytes(), "e.csv", &opts()).unwrap().summary;
+    assert_eq!(s.gaps, 1);
+    assert_eq!(s.time_rate_hz(), Some(100.0));
+}
+
+#[test]
+fn long_records_use_the_median_of_the_first_intervals() {
+    use fogkit::io::MEDIAN_INTERVALS;
+    // exactly MEDIAN_INTERVALS intervals, and one more
+    for n in [MEDIAN_INTERVALS + 1, MEDIAN_INTERVALS + 2] {
+        let s = read_bytes(t_rate_csv(n).as_bytes(), "r.csv", &opts())
+            .unwrap()
+            .summary;
+        assert_eq!(s.nominal_intervals, n as u64 - 1);
+        assert_eq!(s.time_rate_hz(), Some(100.0), "{n}");
+        assert_eq!(s.gaps, 0);
+    }
+    // the first intervals at 100 Hz, then four times as many at 1 kHz: the
+    // nominal interval of the first ones fits too few to be the record's
+    let mut d = String::from("t,rate\n");
+    let k = MEDIAN_INTERVALS + 1;
+    for i in 0..k {
+        d.push_str(&format!("{},1\n", i as f64 / 100.0));
+    }
+    let t0 = (k - 1) as f64 / 100.0;
+    for i in 1..=4 * k {
+        d.push_str(&format!("{},1\n", t0 + i as f64 / 1000.0));
+    }
+    let e = err_bytes(d.as_bytes(), "two.csv", &opts());
+    assert!(matches!(e, ReadError::IrregularTime { .. }), "{e}");
+    let last = 1 + k as u64 + 4 * k as u64;
+    assert_eq!(e.line(), Some(last));
+    assert_eq!(
+        e.to_string(),
+        format!(
+            "two.csv:{last}: time column 't' has no steady interval: 0.01 s, \
+             the median of the first {MEDIAN_INTERVALS} intervals, fits only \
+             {MEDIAN_INTERVALS} of {}; give --time-column none --sample-rate HZ",
+            MEDIAN_INTERVALS + 4 * k
+        )
+    );
+}
+
+#[test]
+fn a_given_rate_is_checked_against_the_time_column() {
+    let checked = |hz: f64| ReadOptions {
+        sample_rate_hz: Some(hz),
+        rate_tolerance: Some(fogkit::io::RATE_TOLERANCE),
+        ..opts()
+    };
+    let long = timed_csv(100.0, 90.0, 4500..4600, |_| 0.0);
+    let short = timed_csv(100.0, 2.0, 50..60, |_| 0.0);
+    // disagreement: an error at the line where the median is known
+    for (hz, pct) in [(50.0, "50"), (200.0, "100"), (98.9, "1.1")] {
+        let e = err_bytes(long.as_bytes(), "g.csv", &checked(hz));
+        assert!(matches!(e, ReadError::RateMismatch { .. }), "{e}");
+        assert_eq!(e.file(), "g.csv");
+        let line = fogkit::io::MEDIAN_INTERVALS as u64 + 2;
+        assert_eq!(e.line(), Some(line));
+        assert_eq!(
+            e.to_string(),
+            format!(
+                "g.csv:{line}: time column 't' gives 100 Hz (median interval 0.01 s), \
+                 but --sample-rate gives {hz} Hz ({pct} % apart, more than 1 %): \
+                 drop --sample-rate to use the time column, or fix it \
+                 (--time-column none ignores the timestamps)"
+            )
+        );
+        // a short record: at its last line
+        let e = err_bytes(short.as_bytes(), "s.csv", &checked(hz));
+        assert_eq!(e.line(), Some(191), "{e}");
+    }
+    // agreement within 1 %: the given rate is the nominal interval
+    for hz in [100.0, 100.99, 99.01] {
+        let s = read_bytes(long.as_bytes(), "g.csv", &checked(hz))
+            .unwrap()
+            .summary;
+        assert_eq!(s.nominal_interval_s, Some(1.0 / hz));
+        assert_eq!(s.median_interval_s, Some(0.01));
+        assert_eq!(s.time_rate_hz(), Some(100.0));
+        assert_eq!(s.gaps, 1);
+    }
+    // without a time column nothing is compared
+    let r = read_bytes(
+        long.as_bytes(),
+        "g.csv",
+        &ReadOptions {
+            time_column: TimeColumn::Off,
+            ..checked(50.0)
+        },
+    )
+    .unwrap();
+    assert_eq!(r.times, None);
+    // a bad tolerance
+    let e = err_bytes(
+        short.as_bytes(),
+        "s.csv",
+        &ReadOptions {
+            rate_tolerance: Some(-1.0),
+            ..checked(100.0)
+        },
+    );
+    assert!(matches!(e, ReadError::BadOption { .. }), "{e}");
+}
+
 #[test]
 fn stdin_like_reading_from_bytes() {
     let data = t_rate_csv(10);

@@ -91,13 +91,13 @@ impl ReadSummary {
     /// # Examples
     /// ```
     /// use fogkit::io::{ReadOptions, RecordingReader};
-    /// // 10 Hz, the samples at 0.3 s and 0.4 s missing
-    /// let data = b"t,rate\n0,1\n0.1,1\n0.2,1\n0.5,1\n0.6,1\n";
+    /// // 2 Hz, the samples at 1.5 s and 2 s missing
+    /// let data = b"t,rate\n0,1\n0.5,1\n1,1\n2.5,1\n3,1\n";
     /// let rec = RecordingReader::new(&data[..], "x.csv", &ReadOptions::default())?.read_all()?;
     /// assert_eq!(rec.summary.gaps, 1);
     /// assert_eq!(rec.summary.nominal_intervals, 6);
-    /// assert_eq!(rec.summary.time_interval_s(), Some(0.1));
-    /// assert_eq!(rec.summary.mean_interval_s(), Some(0.15));
+    /// assert_eq!(rec.summary.time_interval_s(), Some(0.5));
+    /// assert_eq!(rec.summary.mean_interval_s(), Some(0.75));
     /// # Ok::<(), fogkit::io::ReadError>(())
     /// ```
     pub fn time_interval_s(&self) -> Option<f64> {
@@ -107,6 +107,37 @@ impl ReadSummary {
             }
             _ => None,
         }
+    }
+
+    /// The sample rate the time column implies, Hz: 1 /
+    /// [`time_interval_s`](Self::time_interval_s), tidied — where a
+    /// rate or period with fewer significant digits lies within the
+    /// rounding error of the timestamps as binary numbers (a few units in
+    /// the last place, relative to the span), that one: so a record at
+    /// 100 Hz written with decimal timestamps gives exactly 100 Hz and
+    /// τ0 = 0.01 s, while jitter of real clocks is kept.
+    ///
+    /// # Examples
+    /// ```
+    /// use fogkit::io::{ReadOptions, RecordingReader};
+    /// let mut d = String::from("t,rate\n");
+    /// for i in 0..2000 {
+    ///     d.push_str(&format!("{},1\n", i as f64 / 100.0));
+    /// }
+    /// let s = RecordingReader::new(d.as_bytes(), "x.csv", &ReadOptions::default())?
+    ///     .read_all()?
+    ///     .summary;
+    /// assert_eq!(s.time_interval_s(), Some(0.009999999999999998)); // 19.99 / 1999
+    /// assert_eq!(s.time_rate_hz(), Some(100.0));
+    /// # Ok::<(), fogkit::io::ReadError>(())
+    /// ```
+    pub fn time_rate_hz(&self) -> Option<f64> {
+        let p = self.time_interval_s()?;
+        let (a, b) = (self.first_time_s?, self.last_time_s?);
+        let eps = 4.0 * f64::EPSILON * (1.0 + (a.abs() + b.abs()) / (b - a));
+        let (r, dr) = shortest_within(1.0 / p, eps);
+        let (q, dq) = shortest_within(p, eps);
+        Some(if dq < dr { 1.0 / q } else { r })
     }
 
     /// Mean interval between timestamps, s: (last − first)/(rows − 1).
@@ -162,6 +193,19 @@ impl ReadSummary {
         }
         v
     }
+}
+
+/// The number with the fewest significant digits (at most 15) within
+/// relative `eps` of `x`, and how many digits it has (17 for `x` itself).
+fn shortest_within(x: f64, eps: f64) -> (f64, usize) {
+    for d in 1..=15 {
+        if let Ok(y) = format!("{:.*e}", d - 1, x).parse::<f64>() {
+            if ((y - x) / x).abs() <= eps {
+                return (y, d);
+            }
+        }
+    }
+    (x, 17)
 }
 
 /// `x` with at most 6 significant digits, for human-readable notes.
@@ -582,6 +626,13 @@ fn check_options(file: &str, opts: &ReadOptions, format: Format) -> Result<(), R
         if !(hz.is_finite() && hz > 0.0) {
             return bad(format!(
                 "sample rate must be a positive number of Hz, got {hz}"
+            ));
+        }
+    }
+    if let Some(tol) = opts.rate_tolerance {
+        if !(tol.is_finite() && tol >= 0.0) {
+            return bad(format!(
+                "rate tolerance must be a non-negative fraction, got {tol}"
             ));
         }
     }
