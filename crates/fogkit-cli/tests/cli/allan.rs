@@ -1506,3 +1506,109 @@ fn bad_input_leaves_an_existing_output_unchanged() {
         &["beyond the record"],
     );
 }
+
+// --------------------------------------------------------------- time base
+
+/// The issue's record: 90 s at 100 Hz (seed 3) with 100 rows, 1 s, left
+/// out in the middle (data rows 4500..4600, lines 4502..4601).
+fn gapped_record(d: &Path) {
+    simulate(
+        d,
+        "s.csv",
+        None,
+        &[
+            "--duration",
+            "90",
+            "--sample-rate",
+            "100",
+            "--arw",
+            "0.005",
+            "--scale",
+            "34000",
+            "--seed",
+            "3",
+        ],
+    );
+    let text = fs::read_to_string(d.join("s.csv")).unwrap();
+    let kept: Vec<&str> = text
+        .lines()
+        .enumerate()
+        .filter(|(i, _)| !(4501..4601).contains(i))
+        .map(|(_, l)| l)
+        .collect();
+    assert_eq!(kept.len(), 1 + 8900);
+    write(d, "g.csv", kept.join("\n") + "\n");
+}
+
+/// A 1 s gap does not move τ0: the taus are 0.01 × 2^k exactly, the gap is
+/// reported, and the curve is the one `--sample-rate 100` gives the same
+/// samples without their timestamps.
+#[test]
+fn a_gap_in_the_time_column_keeps_tau0() {
+    let d = tmp();
+    gapped_record(d.path());
+    let r = ok(
+        d.path(),
+        &[
+            "allan", "g.csv", "--scale", "34000", "--json", "fit.json", "-o", "c.csv",
+        ],
+    );
+    let c = Csv::read(&d.path().join("c.csv"));
+    let taus = c.col("tau");
+    assert!(taus.len() >= 8, "{taus:?}");
+    for (k, tau) in taus.iter().enumerate() {
+        assert_eq!(*tau, 0.01 * (1u64 << k) as f64, "tau {k}");
+    }
+    assert_eq!(&c.text("tau")[..4], ["0.01", "0.02", "0.04", "0.08"]);
+    let j = json(&d.path().join("fit.json"));
+    assert_eq!(j["sample_rate_hz"], 100.0);
+    assert_eq!(j["input_report"]["gaps"], 1);
+    assert_eq!(j["input_report"]["first_gap_line"], 4502);
+    let note = "1 gaps in the timestamps (intervals > 1.5 × 0.01 s); \
+                the first at line 4502: 1.01 s after t = 44.99 s";
+    assert_eq!(j["input_report"]["notes"][0], note);
+    assert!(
+        r.stderr.contains(&format!("note: g.csv: {note}")),
+        "{}",
+        r.stderr
+    );
+    // = the same samples at --sample-rate 100 without the time column, and
+    // = with an agreeing --sample-rate
+    let c = fs::read(d.path().join("c.csv")).unwrap();
+    for extra in [
+        &["--time-column", "none", "--sample-rate", "100"][..],
+        &["--sample-rate", "100"][..],
+    ] {
+        let v = [&["allan", "g.csv", "--scale", "34000"][..], extra].concat();
+        assert_eq!(ok(d.path(), &v).stdout, c, "{extra:?}");
+    }
+}
+
+/// `--sample-rate` that disagrees with the time column by more than 1 %:
+/// one error line naming the file, the line, both rates and what to do;
+/// no output. Within 1 % it is accepted and it is the rate used.
+#[test]
+fn a_sample_rate_that_disagrees_with_the_time_column() {
+    let d = tmp();
+    gapped_record(d.path());
+    for hz in ["50", "200", "98.9", "101.2"] {
+        let e = bad(
+            d.path(),
+            &all_outputs("g.csv", &["--sample-rate", hz]),
+            &[
+                "g.csv:4098:",
+                "time column 't' gives 100 Hz",
+                &format!("--sample-rate gives {hz} Hz"),
+                "drop --sample-rate",
+            ],
+        );
+        assert!(!e.contains("gaps"), "{e}");
+    }
+    // within 1 %: the flag wins (τ0 = 1/100.5 s), the gap is still reported
+    ok(d.path(), &all_outputs("g.csv", &["--sample-rate", "100.5"]));
+    let j = json(&d.path().join("fit.json"));
+    assert_eq!(j["sample_rate_hz"], 100.5);
+    assert_eq!(j["input_report"]["gaps"], 1);
+    let c = Csv::read(&d.path().join("curve.csv"));
+    assert_eq!(c.col("tau")[0], 1.0 / 100.5);
+}

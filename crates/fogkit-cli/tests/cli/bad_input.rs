@@ -583,3 +583,48 @@ fn a_closed_stdout_pipe_is_not_an_error() {
     );
     assert_eq!((code, err.as_str()), (Some(0), ""), "simulate | head");
 }
+
+/// `t,rate` at 100 Hz for 20 s with 1 s (rows 1000..1100) left out.
+fn gapped(d: &Path) {
+    let mut s = String::from("t,rate\n");
+    for i in (0..2000).filter(|i| !(1000..1100).contains(i)) {
+        s.push_str(&format!("{},{}\n", num(i as f64 / 100.0), i % 13));
+    }
+    write(d, "gap.csv", s);
+}
+
+#[test]
+fn sample_rate_disagreeing_with_the_time_column() {
+    let d = tmp();
+    gapped(d.path());
+    let needles = [
+        "gap.csv:1901:",
+        "gives 100 Hz",
+        "--sample-rate gives 50 Hz",
+        "drop --sample-rate",
+    ];
+    bad(
+        d.path(),
+        &comp("gap.csv", &["--sample-rate", "50"]),
+        &needles,
+    );
+    bad(
+        d.path(),
+        &["stats", "gap.csv", "--sample-rate", "50"],
+        &needles,
+    );
+    // standard input: named <stdin>, nothing on standard output
+    let text = fs::read(d.path().join("gap.csv")).unwrap();
+    let r = run_stdin(
+        d.path(),
+        &["compensate", "-", "--sample-rate", "50", "-o", "-"],
+        &text,
+    );
+    check_bad(&r, &[], &["<stdin>:1901:", "50 Hz"]);
+    assert!(r.stdout.is_empty());
+    // agreeing within 1 %: accepted, and the rate used
+    ok(d.path(), &comp("gap.csv", &["--sample-rate", "99.5"]));
+    let rep = report(d.path(), "report.json");
+    assert_eq!(rep["sample_rate_hz"], 99.5);
+    assert_eq!(rep["input_report"]["gaps"], 1);
+}

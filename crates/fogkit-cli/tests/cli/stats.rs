@@ -327,3 +327,29 @@ fn bad_input_file() {
     write(d.path(), "x.csv", "rate\n1\n2\nabc\n");
     bad(d.path(), &["stats", "x.csv"], &["x.csv:4", "abc"]);
 }
+
+/// A 1 s gap in a 100 Hz time column: the sample rate is 100 Hz (the
+/// nominal interval, not the record average), so the 10 s windows hold
+/// 1000 samples; the gap is reported.
+#[test]
+fn a_gap_in_the_time_column_keeps_the_sample_rate() {
+    let d = tmp();
+    let mut s = String::from("t,rate\n");
+    let mut x = Vec::new();
+    for i in (0..3000).filter(|i| !(1000..1100).contains(i)) {
+        s.push_str(&format!("{},{}\n", num(i as f64 / 100.0), i % 13));
+        x.push((i % 13) as f64);
+    }
+    write(d.path(), "gap.csv", s);
+    let j = stats_json(d.path(), &["gap.csv", "--window", "10"]);
+    assert_eq!(j["sample_rate_hz"], 100.0);
+    assert_eq!(j["bias_stability"][0]["windows"], 2);
+    assert_close(
+        f(&j["bias_stability"][0]["bias_stability"]),
+        gjb(&x, 1000).unwrap(),
+        1e-9,
+        "10 s windows of 1000 samples",
+    );
+    assert_eq!(j["input_report"]["gaps"], 1);
+    assert_eq!(j["input_report"]["first_gap_line"], 1002);
+}
