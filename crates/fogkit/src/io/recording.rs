@@ -465,7 +465,7 @@ impl TimeBase {
         s.median_interval_s = Some(m);
         if let (Some(g), Some(tol)) = (self.given, self.tolerance) {
             // relative to the time column's rate: given/time − 1 = m/g − 1
-            if !((m / g - 1.0).abs() <= tol) {
+            if (m / g - 1.0).abs() > tol {
                 return Err(ReadError::RateMismatch {
                     file: file.to_string(),
                     line,
