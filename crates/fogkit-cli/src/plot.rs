@@ -3,6 +3,7 @@
 use crate::error::{CliError, CliResult};
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
 use std::sync::Once;
 
@@ -306,8 +307,9 @@ impl PlotTarget {
     }
 }
 
-/// The Allan curve: log-log deviation with confidence bars and the fitted
-/// noise-term lines.
+/// The Allan curve: log-log deviation with confidence bars, the fitted
+/// IEEE-952 noise-term lines where they apply, and a box of the fitted
+/// values below the plot.
 pub fn allan_plot(
     target: &PlotTarget,
     kind: fogkit::allan::DevKind,
@@ -324,16 +326,167 @@ pub fn allan_plot(
             target.path.display()
         ))
     };
+    let values = term_values(fit, unit, to_deg_h);
+    // the values box sits below the chart, so it never covers the curve
+    let size = (1000, 750 + values_box_height(&values));
     let r = if target.svg {
-        let root = SVGBackend::new(&target.tmp, (1000, 750)).into_drawing_area();
-        draw_allan(&root, kind, rows, fit, unit, (to_deg_h, level))
+        let root = SVGBackend::new(&target.tmp, size).into_drawing_area();
+        draw_allan(&root, kind, rows, fit, &values, unit, (to_deg_h, level))
             .and_then(|()| root.present().map_err(|x| x.to_string()))
     } else {
-        let root = BitMapBackend::new(&target.tmp, (1000, 750)).into_drawing_area();
-        draw_allan(&root, kind, rows, fit, unit, (to_deg_h, level))
+        let root = BitMapBackend::new(&target.tmp, size).into_drawing_area();
+        draw_allan(&root, kind, rows, fit, &values, unit, (to_deg_h, level))
             .and_then(|()| root.present().map_err(|x| x.to_string()))
     };
     r.map_err(e)
+}
+
+/// Whether the IEEE-952 terms, fitted to the overlapping Allan variance
+/// σ² = 3Q²/τ² + N²/τ + (2 ln2/π)B² + K²τ/3 + R²τ²/2, are drawn on `kind`'s
+/// axes: on adev and oadev (the same expectation, the same formulas); not on
+/// the others, whose formulas per noise type differ (the modified, time,
+/// Hadamard and total deviations).
+fn terms_drawn_on(kind: fogkit::allan::DevKind) -> bool {
+    use fogkit::allan::DevKind;
+    matches!(kind, DevKind::Adev | DevKind::Oadev)
+}
+
+/// Okabe–Ito colours (safe for the common colour-vision deficiencies).
+const CURVE_COLOR: RGBColor = RGBColor(0, 114, 178);
+const MODEL_COLOR: RGBColor = RGBColor(0, 0, 0);
+
+/// The colour of a term's line, marker and value row.
+fn term_color(kind: fogkit::allan::fit::TermKind) -> RGBColor {
+    use fogkit::allan::fit::TermKind;
+    match kind {
+        TermKind::Quantization => RGBColor(204, 121, 167),
+        TermKind::Arw => RGBColor(213, 94, 0),
+        TermKind::BiasInstability => RGBColor(0, 158, 115),
+        TermKind::Rrw => RGBColor(230, 159, 0),
+        TermKind::RateRamp => RGBColor(86, 180, 233),
+    }
+}
+
+/// `v` to three significant digits (exponent form when very small or
+/// large).
+fn sig3(v: f64) -> String {
+    if !v.is_finite() {
+        return "∞".to_string();
+    }
+    if v == 0.0 {
+        return "0".to_string();
+    }
+    let e = v.abs().log10().floor() as i32;
+    if !(-3..5).contains(&e) {
+        format!("{v:.2e}")
+    } else {
+        format!("{v:.*}", (2 - e).max(0) as usize)
+    }
+}
+
+/// One row of the values box.
+struct ValueRow {
+    kind: fogkit::allan::fit::TermKind,
+    /// symbol and name, value with unit, bounds, where it is marked
+    cols: [String; 4],
+    /// Where the term is marked on the plot (τ in s, deviation in the
+    /// curve's input units) and the marker's text, when supported.
+    mark: Option<(f64, f64, &'static str)>,
+}
+
+/// The values box: a heading and one row per term (N, B, K always;
+/// Q and R when supported).
+struct Values {
+    heading: String,
+    rows: Vec<ValueRow>,
+}
+
+fn values_box_height(v: &Values) -> u32 {
+    36 + 22 * v.rows.len() as u32
+}
+
+/// The fitted values, in gyro units when the unit is known (`to_deg_h`),
+/// else in the input (rate) unit `unit`, each with its 95 % bounds.
+fn term_values(fit: Option<&crate::cmd::fit::FitOut>, unit: &str, to_deg_h: Option<f64>) -> Values {
+    use fogkit::allan::fit::{bias_instability_factor, Term, TermKind};
+    let terms = fit.and_then(|f| f.terms.as_ref());
+    let heading = match terms {
+        Some(_) => "IEEE-952 noise terms fitted to the overlapping Allan deviation (95 % bounds):"
+            .to_string(),
+        None => "IEEE-952 noise terms: no fit could be made to the overlapping Allan deviation"
+            .to_string(),
+    };
+    let yunit = if to_deg_h.is_some() { "deg/h" } else { unit };
+    let k = to_deg_h.unwrap_or(1.0);
+    let term_unit = |t: TermKind| match (to_deg_h, t) {
+        (Some(_), TermKind::Quantization) => "deg".to_string(),
+        (Some(_), TermKind::Arw) => "deg/√h".to_string(),
+        (Some(_), TermKind::BiasInstability) => "deg/h".to_string(),
+        (Some(_), TermKind::Rrw) => "deg/h/√h".to_string(),
+        (Some(_), TermKind::RateRamp) => "deg/h²".to_string(),
+        (None, TermKind::Quantization) => format!("{unit}·s"),
+        (None, TermKind::Arw) => format!("{unit}·√s"),
+        (None, TermKind::BiasInstability) => unit.to_string(),
+        (None, TermKind::Rrw) => format!("{unit}/√s"),
+        (None, TermKind::RateRamp) => format!("{unit}/s"),
+    };
+    let symbol = |t: TermKind| match t {
+        TermKind::Quantization => "Q",
+        TermKind::Arw => "N",
+        TermKind::BiasInstability => "B",
+        TermKind::Rrw => "K",
+        TermKind::RateRamp => "R",
+    };
+    let mut rows = Vec::new();
+    for t in TermKind::ALL {
+        let name = format!("{} ({})", symbol(t), t.name());
+        let supported = terms.and_then(|ts| match ts.term(t) {
+            Term::Supported { value, lo, hi, .. } => Some((*value, *lo, *hi)),
+            _ => None,
+        });
+        let Some((value, lo, hi)) = supported else {
+            if matches!(t, TermKind::Arw | TermKind::BiasInstability | TermKind::Rrw) {
+                let cols = [name, "not supported".into(), String::new(), String::new()];
+                rows.push(ValueRow {
+                    kind: t,
+                    cols,
+                    mark: None,
+                });
+            }
+            continue;
+        };
+        let f = to_deg_h.map_or(1.0, |d| t.to_gyro_units(d));
+        let u = term_unit(t);
+        // the term's line σ = √(c·f(τ)) at the reference tau: N at 1 s, K at 3 s
+        // (both equal to the coefficient there), B's floor 0.664·B
+        let (note, mark) = match t {
+            TermKind::Arw => (
+                format!("ARW line at τ = 1 s: {} {yunit}", sig3(value * k)),
+                Some((1.0, value, "N")),
+            ),
+            TermKind::BiasInstability => {
+                let floor = bias_instability_factor() * value;
+                (format!("floor 0.664·B = {} {yunit}", sig3(floor * k)), None)
+            }
+            TermKind::Rrw => (
+                format!("RRW line at τ = 3 s: {} {yunit}", sig3(value * k)),
+                Some((3.0, value, "K")),
+            ),
+            _ => (String::new(), None),
+        };
+        let cols = [
+            name,
+            format!("= {} {u}", sig3(value * f)),
+            format!("95 %: {} to {}", sig3(lo * f), sig3(hi * f)),
+            note,
+        ];
+        rows.push(ValueRow {
+            kind: t,
+            cols,
+            mark,
+        });
+    }
+    Values { heading, rows }
 }
 
 fn draw_allan<DB: DrawingBackend>(
@@ -341,13 +494,16 @@ fn draw_allan<DB: DrawingBackend>(
     kind: fogkit::allan::DevKind,
     rows: &[crate::cmd::allan::CurveRow],
     fit: Option<&crate::cmd::fit::FitOut>,
+    values: &Values,
     unit: &str,
     (to_deg_h, level): (Option<f64>, f64),
 ) -> Result<(), String>
 where
     DB::ErrorType: 'static,
 {
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    use fogkit::allan::fit::TermKind;
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    root.fill(&WHITE).map_err(err)?;
     let pts: Vec<&crate::cmd::allan::CurveRow> = rows
         .iter()
         .filter(|r| r.point.dev > 0.0 && r.point.dev.is_finite())
@@ -355,6 +511,7 @@ where
     if pts.is_empty() {
         return Err("no positive deviation to plot".into());
     }
+    let drawn = terms_drawn_on(kind);
     // show °/h when the unit is known (what datasheets use), else input units
     let k = to_deg_h.unwrap_or(1.0);
     let yunit = if to_deg_h.is_some() {
@@ -377,20 +534,57 @@ where
         fogkit::allan::DevKind::Tdev => format!("time deviation ({yunit}·s)"),
         _ => format!("{} ({yunit})", kind.name()),
     };
-    let mut chart = ChartBuilder::on(root)
-        .caption(
+    let pct = (level * 1000.0).round() / 10.0;
+
+    let (w, h) = root.dim_in_pixel();
+    let (top, panel) = root.split_vertically(h - values_box_height(values));
+    let (head, plot) = top.split_vertically(64);
+    // title, and under it which terms are drawn
+    let (title, note) = if drawn {
+        (
+            format!("{} with {pct} % bounds and IEEE-952 terms", kind.name()),
             format!(
-                "{} with {} % bounds and IEEE-952 terms",
-                kind.name(),
-                (level * 1000.0).round() / 10.0
+                "noise terms: fitted to the overlapping Allan deviation, drawn with its formulas{}",
+                if kind == fogkit::allan::DevKind::Adev {
+                    " (adev has the same expectation)"
+                } else {
+                    ""
+                }
             ),
-            ("sans-serif", 24),
         )
+    } else {
+        (
+            format!("{} with {pct} % bounds", kind.name()),
+            format!(
+                "noise terms: fitted to the overlapping Allan deviation, not drawn on {} axes",
+                kind.name()
+            ),
+        )
+    };
+    let centre = Pos::new(HPos::Center, VPos::Top);
+    head.draw(&Text::new(
+        title,
+        (w as i32 / 2, 12),
+        ("sans-serif", 24).into_font().color(&BLACK).pos(centre),
+    ))
+    .map_err(err)?;
+    head.draw(&Text::new(
+        note,
+        (w as i32 / 2, 42),
+        ("sans-serif", 15)
+            .into_font()
+            .color(&RGBColor(60, 60, 60))
+            .pos(centre),
+    ))
+    .map_err(err)?;
+
+    let mut chart = ChartBuilder::on(&plot)
         .margin(15)
+        .margin_top(0)
         .x_label_area_size(50)
         .y_label_area_size(90)
         .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
-        .map_err(|e| e.to_string())?;
+        .map_err(err)?;
     chart
         .configure_mesh()
         .x_desc("averaging time tau (s)")
@@ -400,14 +594,14 @@ where
         .x_label_formatter(&|v| format!("{v:.0e}"))
         .y_label_formatter(&|v| format!("{v:.1e}"))
         .draw()
-        .map_err(|e| e.to_string())?;
-    let blue = RGBColor(31, 119, 180);
+        .map_err(err)?;
+    let blue = CURVE_COLOR;
     chart
         .draw_series(LineSeries::new(
             pts.iter().map(|r| (r.point.tau, r.point.dev * k)),
             blue.stroke_width(2),
         ))
-        .map_err(|e| e.to_string())?
+        .map_err(err)?
         .label(kind.name())
         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], blue.stroke_width(3)));
     chart
@@ -415,7 +609,7 @@ where
             pts.iter()
                 .map(|r| Circle::new((r.point.tau, r.point.dev * k), 3, blue.filled())),
         )
-        .map_err(|e| e.to_string())?;
+        .map_err(err)?;
     chart
         .draw_series(pts.iter().filter(|r| r.lo > 0.0).map(|r| {
             PathElement::new(
@@ -423,27 +617,21 @@ where
                 blue.mix(0.6).stroke_width(1),
             )
         }))
-        .map_err(|e| e.to_string())?
-        .label(format!(
-            "{} % confidence bounds",
-            (level * 1000.0).round() / 10.0
-        ))
+        .map_err(err)?
+        .label(format!("{pct} % confidence bounds"))
         .legend(move |(x, y)| {
             PathElement::new(vec![(x + 10, y - 6), (x + 10, y + 6)], blue.stroke_width(1))
         });
-    if let Some(f) = fit {
-        let colors = [
-            RGBColor(148, 103, 189),
-            RGBColor(214, 39, 40),
-            RGBColor(44, 160, 44),
-            RGBColor(255, 127, 14),
-            RGBColor(140, 86, 75),
-        ];
+    let in_view = |t: f64, v: f64| t > x0 && t < x1 && v > y0 && v < y1;
+    if let (Some(f), true) = (fit, drawn) {
         let taus: Vec<f64> = (0..=60)
             .map(|i| x0 * (x1 / x0).powf(i as f64 / 60.0))
             .collect();
-        for (idx, (name, line)) in f.term_lines(&taus).into_iter().enumerate() {
-            let c = colors[idx % colors.len()];
+        for (name, line) in f.term_lines(&taus) {
+            let term = TermKind::ALL
+                .into_iter()
+                .find(|t| name.starts_with(t.name()));
+            let (c, width) = term.map_or((MODEL_COLOR, 1), |t| (term_color(t), 2));
             let pts: Vec<(f64, f64)> = taus
                 .iter()
                 .zip(&line)
@@ -453,13 +641,51 @@ where
             if pts.len() < 2 {
                 continue;
             }
+            let label = match term {
+                Some(TermKind::BiasInstability) => format!("{name}, floor 0.664·B"),
+                _ => name,
+            };
             chart
-                .draw_series(DashedLineSeries::new(pts, 8, 5, c.stroke_width(2)))
-                .map_err(|e| e.to_string())?
-                .label(name)
+                .draw_series(DashedLineSeries::new(pts, 8, 5, c.stroke_width(width)))
+                .map_err(err)?
+                .label(label)
                 .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(width))
                 });
+        }
+        // N at 1 s and K at 3 s on their lines; "0.664·B" on the floor
+        let font = ("sans-serif", 16).into_font();
+        for r in &values.rows {
+            let c = term_color(r.kind);
+            if let Some((t, v, text)) = r.mark {
+                let v = v * k;
+                if in_view(t, v) {
+                    chart
+                        .draw_series(std::iter::once(
+                            EmptyElement::at((t, v))
+                                + Circle::new((0, 0), 6, c.filled())
+                                + Circle::new((0, 0), 6, BLACK.stroke_width(1))
+                                + Text::new(text, (-16, -22), font.clone().color(&BLACK)),
+                        ))
+                        .map_err(err)?;
+                }
+            }
+        }
+        if let Some(b) = f
+            .terms
+            .as_ref()
+            .and_then(|t| t.term(TermKind::BiasInstability).value())
+        {
+            let floor = fogkit::allan::fit::bias_instability_factor() * b * k;
+            let t = x0 * 1.15;
+            if in_view(t, floor) {
+                chart
+                    .draw_series(std::iter::once(
+                        EmptyElement::at((t, floor))
+                            + Text::new("0.664·B", (0, -22), font.clone().color(&BLACK)),
+                    ))
+                    .map_err(err)?;
+            }
         }
     }
     chart
@@ -469,7 +695,49 @@ where
         .label_font(("sans-serif", 15))
         .position(SeriesLabelPosition::UpperRight)
         .draw()
-        .map_err(|e| e.to_string())?;
+        .map_err(err)?;
+
+    // the values box
+    let (pw, ph) = panel.dim_in_pixel();
+    let (left, right) = (20i32, pw as i32 - 20);
+    panel
+        .draw(&Rectangle::new(
+            [(left, 2), (right, ph as i32 - 8)],
+            RGBColor(248, 248, 248).filled(),
+        ))
+        .map_err(err)?;
+    panel
+        .draw(&Rectangle::new(
+            [(left, 2), (right, ph as i32 - 8)],
+            BLACK.stroke_width(1),
+        ))
+        .map_err(err)?;
+    let text = ("sans-serif", 15).into_font();
+    panel
+        .draw(&Text::new(
+            values.heading.clone(),
+            (left + 12, 10),
+            text.clone().color(&BLACK),
+        ))
+        .map_err(err)?;
+    let xs = [left + 34, left + 250, left + 420, left + 620];
+    for (i, r) in values.rows.iter().enumerate() {
+        let y = 34 + 22 * i as i32;
+        let c = term_color(r.kind);
+        panel
+            .draw(&Rectangle::new(
+                [(left + 14, y + 2), (left + 26, y + 14)],
+                c.filled(),
+            ))
+            .map_err(err)?;
+        for (x, s) in xs.iter().zip(&r.cols) {
+            if !s.is_empty() {
+                panel
+                    .draw(&Text::new(s.clone(), (*x, y), text.clone().color(&BLACK)))
+                    .map_err(err)?;
+            }
+        }
+    }
     Ok(())
 }
 
