@@ -326,7 +326,7 @@ pub fn allan_plot(
             target.path.display()
         ))
     };
-    let values = term_values(fit, unit, to_deg_h);
+    let values = term_values(fit, unit, to_deg_h, terms_drawn_on(kind));
     // the values box sits below the chart, so it never covers the curve
     let size = (1000, 750 + values_box_height(&values));
     let r = if target.svg {
@@ -392,6 +392,8 @@ struct ValueRow {
     /// Where the term is marked on the plot (τ in s, deviation in the
     /// curve's input units) and the marker's text, when supported.
     mark: Option<(f64, f64, &'static str)>,
+    /// Whether the fit supports the term.
+    supported: bool,
 }
 
 /// The values box: a heading and one row per term (N, B, K always;
@@ -406,8 +408,15 @@ fn values_box_height(v: &Values) -> u32 {
 }
 
 /// The fitted values, in gyro units when the unit is known (`to_deg_h`),
-/// else in the input (rate) unit `unit`, each with its 95 % bounds.
-fn term_values(fit: Option<&crate::cmd::fit::FitOut>, unit: &str, to_deg_h: Option<f64>) -> Values {
+/// else in the input (rate) unit `unit`, each with its 95 % bounds; `drawn`:
+/// whether the term lines are on the plot (else the line values are the
+/// overlapping Allan deviation's, said so).
+fn term_values(
+    fit: Option<&crate::cmd::fit::FitOut>,
+    unit: &str,
+    to_deg_h: Option<f64>,
+    drawn: bool,
+) -> Values {
     use fogkit::allan::fit::{bias_instability_factor, Term, TermKind};
     let terms = fit.and_then(|f| f.terms.as_ref());
     let heading = match terms {
@@ -437,6 +446,7 @@ fn term_values(fit: Option<&crate::cmd::fit::FitOut>, unit: &str, to_deg_h: Opti
         TermKind::Rrw => "K",
         TermKind::RateRamp => "R",
     };
+    let on = if drawn { "" } else { "oadev " };
     let mut rows = Vec::new();
     for t in TermKind::ALL {
         let name = format!("{} ({})", symbol(t), t.name());
@@ -451,6 +461,7 @@ fn term_values(fit: Option<&crate::cmd::fit::FitOut>, unit: &str, to_deg_h: Opti
                     kind: t,
                     cols,
                     mark: None,
+                    supported: false,
                 });
             }
             continue;
@@ -461,15 +472,18 @@ fn term_values(fit: Option<&crate::cmd::fit::FitOut>, unit: &str, to_deg_h: Opti
         // (both equal to the coefficient there), B's floor 0.664·B
         let (note, mark) = match t {
             TermKind::Arw => (
-                format!("ARW line at τ = 1 s: {} {yunit}", sig3(value * k)),
+                format!("{on}ARW line at τ = 1 s: {} {yunit}", sig3(value * k)),
                 Some((1.0, value, "N")),
             ),
             TermKind::BiasInstability => {
                 let floor = bias_instability_factor() * value;
-                (format!("floor 0.664·B = {} {yunit}", sig3(floor * k)), None)
+                (
+                    format!("{on}floor 0.664·B = {} {yunit}", sig3(floor * k)),
+                    None,
+                )
             }
             TermKind::Rrw => (
-                format!("RRW line at τ = 3 s: {} {yunit}", sig3(value * k)),
+                format!("{on}RRW line at τ = 3 s: {} {yunit}", sig3(value * k)),
                 Some((3.0, value, "K")),
             ),
             _ => (String::new(), None),
@@ -484,6 +498,7 @@ fn term_values(fit: Option<&crate::cmd::fit::FitOut>, unit: &str, to_deg_h: Opti
             kind: t,
             cols,
             mark,
+            supported: true,
         });
     }
     Values { heading, rows }
@@ -723,17 +738,26 @@ where
     let xs = [left + 34, left + 250, left + 420, left + 620];
     for (i, r) in values.rows.iter().enumerate() {
         let y = 34 + 22 * i as i32;
-        let c = term_color(r.kind);
+        // the term's colour when its line is drawn, an empty grey square otherwise
+        let swatch = if r.supported && drawn {
+            term_color(r.kind).filled()
+        } else {
+            RGBColor(150, 150, 150).stroke_width(1)
+        };
         panel
             .draw(&Rectangle::new(
                 [(left + 14, y + 2), (left + 26, y + 14)],
-                c.filled(),
+                swatch,
             ))
             .map_err(err)?;
-        for (x, s) in xs.iter().zip(&r.cols) {
+        for (i, (x, s)) in xs.iter().zip(&r.cols).enumerate() {
+            let mut s = s.clone();
+            if i == 3 && drawn && r.mark.is_some_and(|(t, v, _)| !in_view(t, v * k)) {
+                s.push_str(" (off the plot)");
+            }
             if !s.is_empty() {
                 panel
-                    .draw(&Text::new(s.clone(), (*x, y), text.clone().color(&BLACK)))
+                    .draw(&Text::new(s, (*x, y), text.clone().color(&BLACK)))
                     .map_err(err)?;
             }
         }
