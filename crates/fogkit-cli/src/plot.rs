@@ -309,7 +309,8 @@ impl PlotTarget {
 
 /// The Allan curve: log-log deviation with confidence bars, the fitted
 /// IEEE-952 noise-term lines where they apply, and a box of the fitted
-/// values below the plot.
+/// values below the plot. `unit` is the input's rate unit (the deviation's,
+/// for angle data too), `to_deg_h` its factor to °/h when known.
 pub fn allan_plot(
     target: &PlotTarget,
     kind: fogkit::allan::DevKind,
@@ -555,7 +556,14 @@ where
     let (top, panel) = root.split_vertically(h - values_box_height(values));
     let (head, plot) = top.split_vertically(64);
     // title, and under it which terms are drawn
-    let (title, note) = if drawn {
+    let any = values.rows.iter().any(|r| r.supported);
+    let (title, note) = if drawn && !any {
+        (
+            format!("{} with {pct} % bounds", kind.name()),
+            "noise terms: fitted to the overlapping Allan deviation, none supported by this curve"
+                .to_string(),
+        )
+    } else if drawn {
         (
             format!("{} with {pct} % bounds and IEEE-952 terms", kind.name()),
             format!(

@@ -214,16 +214,13 @@ pub fn run(args: Args) -> CliResult {
         j.write_all(s.as_bytes())?;
     }
     if let Some(p) = plot_out.as_mut() {
-        let unit_label = match data_kind {
-            DataKind::Rate => unit.to_string(),
-            DataKind::Angle => format!("{unit}·s"),
-        };
+        // the deviation is in the rate unit for angle data too (angle/τ)
         crate::plot::allan_plot(
             p,
             args.dev,
             &rows,
             terms.as_ref(),
-            &unit_label,
+            &unit.to_string(),
             to_deg_h,
             args.ci,
         )?;

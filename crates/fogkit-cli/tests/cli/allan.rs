@@ -835,6 +835,193 @@ fn plot_png_and_svg() {
     );
 }
 
+/// The SVG's texts of `fogkit allan REC ARGS --plot p.svg`.
+fn plot_texts(d: &Path, rec: &str, args: &[&str]) -> Vec<String> {
+    let mut v = vec!["allan", rec, "--plot", "p.svg", "-o", "pc.csv"];
+    v.extend(args);
+    ok(d, &v);
+    svg_texts(&fs::read_to_string(d.join("p.svg")).expect("p.svg"))
+}
+
+/// The number after `prefix` in the text that contains it.
+#[track_caller]
+fn number_after(texts: &[String], prefix: &str) -> f64 {
+    let t = texts
+        .iter()
+        .find(|t| t.contains(prefix))
+        .unwrap_or_else(|| panic!("no text with {prefix:?}: {texts:?}"));
+    let rest = &t[t.find(prefix).expect("found") + prefix.len()..];
+    let num: String = rest
+        .trim_start()
+        .chars()
+        .take_while(|c| c.is_ascii_digit() || matches!(c, '.' | 'e' | '-' | '+'))
+        .collect();
+    num.parse()
+        .unwrap_or_else(|e| panic!("{prefix:?} then {rest:?}: {e}"))
+}
+
+#[track_caller]
+fn assert_3_digits(shown: f64, value: f64) {
+    assert!(
+        (shown - value).abs() <= 5e-3 * value.abs(),
+        "shown {shown}, value {value}"
+    );
+}
+
+/// The plot's values box: N, B with its floor 0.664·B, and the line value at
+/// 1 s, equal (to the three digits shown) to FIT.json, in gyro units; the
+/// term lines with their legend entries on oadev and adev, not on the other
+/// deviations, and a note saying which.
+#[test]
+fn plot_values_box_and_term_lines_only_on_allan_axes() {
+    let d = tmp();
+    simulate(
+        d.path(),
+        "rec.csv",
+        None,
+        &[
+            "--duration",
+            "36000",
+            "--sample-rate",
+            "2",
+            "--arw",
+            "0.01",
+            "--bias-instability",
+            "0.05",
+            "--scale",
+            "34000",
+            "--seed",
+            "1",
+        ],
+    );
+    let j = fit(d.path(), "rec.csv", &[]);
+    let n = j["arw_deg_sqrt_h"].as_f64().expect("N supported");
+    let b = j["bias_instability_deg_h"].as_f64().expect("B supported");
+    let factor = j["bias_instability_factor"].as_f64().expect("factor");
+    for dev in ["oadev", "adev", "mdev", "tdev", "hdev", "ohdev", "totdev"] {
+        let texts = plot_texts(d.path(), "rec.csv", &["--scale", "34000", "--dev", dev]);
+        let has = |s: &str| texts.iter().any(|t| t.contains(s));
+        assert!(has("N (angle random walk)"), "{dev}: {texts:?}");
+        assert!(has("deg/√h"), "{dev}: N in deg/√h: {texts:?}");
+        let only = |unit: &str| -> Vec<String> {
+            let v: Vec<String> = texts
+                .iter()
+                .filter(|t| t.starts_with("= ") && t.ends_with(unit))
+                .cloned()
+                .collect();
+            assert_eq!(v.len(), 1, "{dev}: one value in {unit}: {texts:?}");
+            v
+        };
+        assert_3_digits(number_after(&only(" deg/√h"), "= "), n);
+        assert_3_digits(number_after(&only(" deg/h"), "= "), b);
+        assert_3_digits(number_after(&texts, "0.664·B = "), factor * b);
+        let lo = j["arw_deg_sqrt_h_lo"].as_f64().expect("lo");
+        assert_3_digits(number_after(&texts, "95 %: "), lo);
+        // the ARW line at 1 s: N in deg/√h is N·60 deg/h there
+        assert_3_digits(number_after(&texts, "at τ = 1 s: "), 60.0 * n);
+        assert!(
+            has("K (rate random walk)") && has("not supported"),
+            "{texts:?}"
+        );
+        let legend = has("angle random walk (slope -1/2)");
+        if dev == "oadev" || dev == "adev" {
+            assert!(legend, "{dev}: term lines drawn: {texts:?}");
+            assert!(
+                has("bias instability (slope 0), floor 0.664·B"),
+                "{texts:?}"
+            );
+            assert!(has("fitted model") && has("0.664·B"), "{texts:?}");
+            assert!(has("and IEEE-952 terms"), "{texts:?}");
+        } else {
+            assert!(!legend, "{dev}: no oadev term lines: {texts:?}");
+            assert!(!has("(slope") && !has("fitted model"), "{texts:?}");
+            assert!(
+                has(&format!(
+                    "noise terms: fitted to the overlapping Allan deviation, not drawn on {dev} axes"
+                )),
+                "{dev}: the note: {texts:?}"
+            );
+            assert!(has("oadev ARW line at τ = 1 s"), "{texts:?}");
+            assert!(!has("IEEE-952 terms"), "{texts:?}");
+        }
+    }
+}
+
+/// Without a known unit the values are in input units (LSB·√s, LSB); for
+/// angle data the deviation, and so the values, are in the rate unit; a
+/// record that supports no term plots, saying so.
+#[test]
+fn plot_values_in_input_units_and_no_supported_term() {
+    let d = tmp();
+    simulate(
+        d.path(),
+        "rec.csv",
+        None,
+        &[
+            "--duration",
+            "600",
+            "--sample-rate",
+            "10",
+            "--arw",
+            "0.05",
+            "--scale",
+            "34000",
+            "--seed",
+            "1",
+        ],
+    );
+    let texts = plot_texts(d.path(), "rec.csv", &[]);
+    let has = |s: &str| texts.iter().any(|t| t.contains(s));
+    assert!(has("LSB·√s") && has("ARW line at τ = 1 s"), "{texts:?}");
+    assert!(!has("deg"), "{texts:?}");
+    // the same record as integrated angle (LSB·s): the deviation is in LSB
+    let csv = fs::read_to_string(d.path().join("rec.csv")).expect("rec.csv");
+    let mut x = 0.0;
+    let mut angle = String::from("angle\n0\n");
+    for line in csv.lines().skip(1) {
+        let v: f64 = line.rsplit(',').next().expect("rate").parse().expect("f64");
+        x += v * 0.1;
+        angle.push_str(&format!("{x}\n"));
+    }
+    fs::write(d.path().join("angle.csv"), angle).expect("angle.csv");
+    let texts_a = plot_texts(
+        d.path(),
+        "angle.csv",
+        &["--data", "angle", "--sample-rate", "10"],
+    );
+    let has_a = |s: &str| texts_a.iter().any(|t| t.contains(s));
+    assert!(has_a("oadev (LSB)") && has_a("LSB·√s"), "{texts_a:?}");
+    assert!(!has_a("LSB·s"), "{texts_a:?}");
+    // 20 s: no term supported
+    simulate(
+        d.path(),
+        "short.csv",
+        None,
+        &[
+            "--duration",
+            "20",
+            "--sample-rate",
+            "1",
+            "--arw",
+            "0.05",
+            "--scale",
+            "34000",
+            "--seed",
+            "1",
+        ],
+    );
+    for dev in ["oadev", "mdev"] {
+        let texts = plot_texts(d.path(), "short.csv", &["--scale", "34000", "--dev", dev]);
+        let has = |s: &str| texts.iter().any(|t| t.contains(s));
+        let unsupported = texts.iter().filter(|t| *t == "not supported").count();
+        assert_eq!(unsupported, 3, "N, B, K: {texts:?}");
+        assert!(!has("(slope") && !has("IEEE-952 terms"), "{texts:?}");
+        if dev == "oadev" {
+            assert!(has("none supported by this curve"), "{texts:?}");
+        }
+    }
+}
+
 fn svg_texts(svg: &str) -> Vec<String> {
     let mut out = Vec::new();
     let mut rest = svg;
