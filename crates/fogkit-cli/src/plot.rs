@@ -682,13 +682,20 @@ where
             let c = term_color(r.kind);
             if let Some((t, v, text)) = r.mark {
                 let v = v * k;
+                // the letter on the side away from the line: above right of
+                // the falling ARW line, above left of the rising RRW line
+                let offset = if r.kind == TermKind::Rrw {
+                    (-22, -24)
+                } else {
+                    (10, -24)
+                };
                 if in_view(t, v) {
                     chart
                         .draw_series(std::iter::once(
                             EmptyElement::at((t, v))
                                 + Circle::new((0, 0), 6, c.filled())
                                 + Circle::new((0, 0), 6, BLACK.stroke_width(1))
-                                + Text::new(text, (-16, -22), font.clone().color(&BLACK)),
+                                + Text::new(text, offset, font.clone().color(&BLACK)),
                         ))
                         .map_err(err)?;
                 }
