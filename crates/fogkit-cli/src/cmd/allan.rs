@@ -5,7 +5,7 @@ use crate::error::{CliError, CliResult};
 use crate::input::{InputArgs, Opened};
 use crate::output::Output;
 use fogkit::allan::checks::RecordChecks;
-use fogkit::allan::curve::{allan_curve, fit_record};
+use fogkit::allan::curve::{allan_curve, allan_curve_with_progress, fit_record};
 use fogkit::allan::dev::rate_to_phase;
 use fogkit::allan::taus::phase_len;
 use fogkit::allan::{DataKind, DevKind, TauGrid};
@@ -24,6 +24,16 @@ chi-square bounds at --ci (default 0.683, Stable32's convention).
 --json writes the IEEE-952 noise terms fitted to the overlapping Allan deviation and
 the GJB-style bias stability (std of 10 s and 100 s means); both need a known unit
 (--unit deg/s|deg/h|rad/s, or lsb with --scale).
+
+--taus all computes every m: each is a pass over the whole record, so the time
+grows with the square of the record length (seconds for 5*10^4 samples, minutes
+beyond 10^5). It is refused beyond 50 000 samples unless --force; a progress bar
+shows on long jobs. The noise terms are fitted on their own grid (oadev at log:10)
+whatever --taus prints, so they do not depend on it. FIT.json's `fit_goodness`
+says how well the model describes the curve (reduced chi-square, worst
+model/curve ratio and its tau, fitted range, points missed); `warnings` says when
+the record looks spiky or smoothed, when the shortest taus were left out of the
+fit, and when the model misses the curve (also printed on standard error).
 
 Examples:
   fogkit allan static.csv --scale 34000 --json fit.json --plot adev.png -o adev.csv
@@ -62,10 +72,20 @@ pub struct Args {
     /// Write the log-log curve with bounds and fitted terms (.png or .svg).
     #[arg(long, value_name = "FILE.png|FILE.svg")]
     pub plot: Option<PathBuf>,
+    /// Run `--taus all` on a record longer than 50 000 samples anyway
+    /// (its cost grows with the square of the record length).
+    #[arg(long)]
+    pub force: bool,
     /// No progress bar.
     #[arg(short, long)]
     pub quiet: bool,
 }
+
+/// The longest record `--taus all` runs on without `--force`: every m is a
+/// pass over the whole record, so the work grows as n²/2 (measured on the
+/// project's 2-core machine: 3.3 s for 2·10⁴ samples, 5.6 s for 4·10⁴,
+/// 19 s for 8·10⁴ under load; 436 s for 3.6·10⁵).
+pub const ALL_TAUS_MAX_SAMPLES: usize = 50_000;
 
 /// `--data`.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -79,15 +99,26 @@ pub enum DataArg {
 /// One point of the curve with its bounds.
 pub use fogkit::allan::curve::BoundedPoint as CurveRow;
 
-/// Compute a curve with bounds on phase data.
+/// Compute a curve with bounds on phase data, with a progress bar over
+/// the taus when the job is large (`quiet`: never).
 fn curve(
     kind: DevKind,
     phase: &[f64],
     tau0: f64,
     ms: &[usize],
     level: f64,
+    quiet: bool,
 ) -> CliResult<Vec<CurveRow>> {
-    allan_curve(kind, phase, tau0, ms, level).map_err(CliError::input)
+    // work in sample passes: one per tau
+    let big = ms.len() as f64 * phase.len() as f64 > 2e9;
+    if !big {
+        return allan_curve(kind, phase, tau0, ms, level).map_err(CliError::input);
+    }
+    let pb = crate::progress::items_bar(2 * ms.len() as u64, "taus", quiet);
+    let rows = allan_curve_with_progress(kind, phase, tau0, ms, level, &|k| pb.inc(k as u64))
+        .map_err(CliError::input);
+    pb.finish_and_clear();
+    rows
 }
 
 /// Run `fogkit allan`.
@@ -136,6 +167,13 @@ pub fn run(args: Args) -> CliResult {
         DataArg::Angle => DataKind::Angle,
     };
     let n = data.len();
+    if grid == TauGrid::All && n > ALL_TAUS_MAX_SAMPLES && !args.force {
+        return Err(CliError::input(format!(
+            "{}: --taus all on {n} samples computes about {} taus, each a pass over the whole record (the time grows with the square of its length: minutes beyond 10^5 samples); use --taus log:N (e.g. log:100) or add --force to run it anyway (limit without --force: {ALL_TAUS_MAX_SAMPLES} samples)",
+            opened.name(),
+            n / 2
+        )));
+    }
     let ms = grid
         .factors(args.dev, n, data_kind, tau0)
         .map_err(|e| CliError::input(format!("{}: {e}", opened.name())))?;
@@ -171,8 +209,8 @@ pub fn run(args: Args) -> CliResult {
         DataKind::Angle => data,
     };
     debug_assert_eq!(phase.len(), phase_len(n, data_kind));
+    let rows = curve(args.dev, &phase, tau0, &ms, args.ci, args.quiet)?;
     let pb = crate::progress::spinner("computing", args.quiet || n < 20_000_000);
-    let rows = curve(args.dev, &phase, tau0, &ms, args.ci)?;
     // the noise terms are read from the overlapping Allan deviation on the
     // fit's own dense grid, whatever grid is printed
     let fitted = want_fit.then(|| {

@@ -29,9 +29,14 @@
 //!
 //! **Range.** A point is *described* when the model lies in its 99 %
 //! chi-square interval widened by the tolerance ([`MISS_LEVEL`]). The fit
-//! starts at the first point from which the model describes every point
-//! (or misses the fewest), searched over the first [`MAX_TRIM_DECADES`]
-//! decades: an internal averaging filter or smoothing flattens the start of
+//! starts at the point s that minimises a trimmed least-squares cost: each
+//! of the s points left out counts z_c² (z_c = 2.576, the miss level), each
+//! fitted point its squared standardised log residual
+//! ln²(y/m)/(2/edf + tol²) capped at z_c² (the earliest s on a tie),
+//! searched over the first [`MAX_TRIM_DECADES`] decades. The start moves up
+//! only where the short end itself is what the model cannot follow (leaving
+//! it in bends the model over many points), never to dodge a misfit
+//! elsewhere, which stays in the range whatever the start: an internal averaging filter or smoothing flattens the start of
 //! the curve, and no sum of the terms describes that; fitted anyway, it
 //! would be read as bias instability. What was left out is reported
 //! ([`Goodness::excluded_short`] and a warning).
@@ -698,25 +703,38 @@ pub fn fit_noise_terms(curve: &[CurvePoint]) -> Result<NoiseTerms, FitError> {
         .take_while(|&s| curve[s].tau_s < trim_limit && n - s >= MIN_FIT_POINTS.max(n / 3))
         .last()
         .unwrap_or(0);
-    let mut best: Option<(usize, [f64; 5], usize)> = None;
+    // cost of a start s: each point left out counts as a miss, z_c², and
+    // each fitted point its squared standardised log residual, capped at
+    // z_c² (a trimmed least-squares criterion over starts only); the start
+    // moves up only where the short end itself is what the model cannot
+    // follow, never to dodge a misfit elsewhere
+    let zc2 = MISS_Z * MISS_Z;
+    let tol2 = MODEL_TOLERANCE * MODEL_TOLERANCE;
+    let mut best: Option<(usize, [f64; 5], f64)> = None;
     for s in 0..=last_start {
-        let coef = prep.fit_range(s..n);
-        let missed = (s..n).filter(|&i| prep.missed(i, &coef)).count();
-        if best.as_ref().is_none_or(|b| missed < b.2) {
-            best = Some((s, coef, missed));
+        if best.as_ref().is_some_and(|b| s as f64 * zc2 >= b.2) {
+            break; // cannot beat the best any more
         }
-        if missed == 0 {
-            break;
+        let coef = prep.fit_range(s..n);
+        let cost = s as f64 * zc2
+            + (s..n)
+                .map(|i| {
+                    let r = (curve[i].dev * curve[i].dev / prep.model(i, &coef)).ln();
+                    (r * r / (2.0 / curve[i].edf + tol2)).min(zc2)
+                })
+                .sum::<f64>();
+        if best.as_ref().is_none_or(|b| cost < b.2) {
+            best = Some((s, coef, cost));
         }
     }
-    let (start, coef, missed) = best.expect("at least one start");
+    let (start, coef, _) = best.expect("at least one start");
+    let missed = (start..n).filter(|&i| prep.missed(i, &coef)).count();
     let fitted = &curve[start..];
     let raw = &prep.raw[start..];
     let terms = assess(fitted, raw, &coef, |i| prep.missed(start + i, &coef));
 
     // goodness over the fitted points
     let p_fit = coef.iter().filter(|c| **c > 0.0).count();
-    let tol2 = MODEL_TOLERANCE * MODEL_TOLERANCE;
     let mut chi2 = 0.0;
     let mut worst = (1.0f64, fitted[0].tau_s);
     for (i, p) in fitted.iter().enumerate() {
@@ -1007,5 +1025,168 @@ mod tests {
         assert_eq!(TermKind::Arw.to_gyro_units(1.0), 1.0 / 60.0);
         assert_eq!(TermKind::Rrw.to_gyro_units(1.0), 60.0);
         assert!((bias_instability_factor() - 0.664).abs() < 5e-4);
+    }
+
+    fn log10_grid(t0: f64, decades: f64) -> Vec<f64> {
+        let n = (decades * 10.0) as i32;
+        (0..=n).map(|k| t0 * 10f64.powf(k as f64 / 10.0)).collect()
+    }
+
+    #[test]
+    fn flattened_start_is_left_out_and_does_not_become_bias_instability() {
+        // N + B, 0.01 s … 1000 s; the first decade pulled down as by an
+        // internal averaging filter (the deviation at 0.01 s at 45 % of the
+        // white line, rejoining it by 0.1 s)
+        let c = [0.0, 0.04, 0.01, 0.0, 0.0];
+        let mut pts = curve(c, &log10_grid(0.01, 5.0), 1e5);
+        for p in pts.iter_mut() {
+            let x = (p.tau_s / 0.01).log10(); // 0 … 1 over the first decade
+            if x < 1.0 {
+                p.dev *= 0.45 + 0.55 * x;
+            }
+        }
+        for p in pts.iter_mut() {
+            p.edf = (1e5 / p.tau_s).clamp(5.0, 1e5);
+        }
+        let t = fit_noise_terms(&pts).unwrap();
+        let g = t.goodness.clone().unwrap();
+        assert!(g.excluded_short >= 5, "{g:?}");
+        assert!(g.tau_min_s <= 0.11, "{g:?}");
+        assert_eq!(g.missed, 0, "{g:?}");
+        let n = t.term(TermKind::Arw).value().unwrap();
+        let b = t.term(TermKind::BiasInstability).value().unwrap();
+        assert!((n / 0.2 - 1.0).abs() < 0.01, "N {n}");
+        assert!((b / 0.1 - 1.0).abs() < 0.05, "B {b}");
+        assert!(
+            t.warnings.iter().any(|w| w.contains("left out")),
+            "{:?}",
+            t.warnings
+        );
+    }
+
+    #[test]
+    fn the_old_weights_would_have_spent_b_on_the_first_decade() {
+        // the same curve fitted without trimming and with edf weights only
+        // (what the fit did before): B far from the truth; the new fit keeps
+        // it within 5 % (previous test). This pins why both parts are there.
+        let c = [0.0, 0.04, 0.01, 0.0, 0.0];
+        let mut pts = curve(c, &log10_grid(0.01, 5.0), 1e5);
+        for p in pts.iter_mut() {
+            let x = (p.tau_s / 0.01).log10();
+            if x < 1.0 {
+                p.dev *= 0.45 + 0.55 * x;
+            }
+            p.edf = (1e5 / p.tau_s).clamp(5.0, 1e5);
+        }
+        let prep = Prepared::new(&pts);
+        let w: Vec<f64> = pts.iter().map(|p| p.edf / 2.0).collect();
+        let cs = irls(&prep.a, &prep.y, &w, 0b11111);
+        let b_old = (cs[2] * prep.ymax / prep.scale[2]).sqrt();
+        assert!((b_old / 0.1 - 1.0).abs() > 0.25, "old B {b_old}");
+    }
+
+    #[test]
+    fn a_region_the_model_misses_is_not_supported() {
+        // ARW, then a hump the terms cannot follow where B would dominate:
+        // a periodic disturbance (here a sine-like bump) at 3–30 s
+        let c = [0.0, 0.04, 0.01, 0.0, 0.0];
+        let mut pts = curve(c, &log10_grid(0.01, 4.0), 1e4);
+        for p in pts.iter_mut() {
+            let x = (p.tau_s / 3.0).log10(); // 0 … 1 over 3–30 s
+            if (0.0..=1.0).contains(&x) {
+                p.dev *= 1.0 + 2.0 * (std::f64::consts::PI * x).sin();
+            }
+        }
+        let t = fit_noise_terms(&pts).unwrap();
+        let g = t.goodness.clone().unwrap();
+        assert!(
+            g.missed > 0 && g.worst_ratio.ln().abs() > 1.25f64.ln(),
+            "{g:?}"
+        );
+        assert_eq!(
+            g.excluded_short, 0,
+            "the misfit is not at the short end: {g:?}"
+        );
+        assert!(
+            t.warnings.iter().any(|w| w.contains("misses")),
+            "{:?}",
+            t.warnings
+        );
+        // whatever the fit gives B (or RRW for the rising side), no term is
+        // reported over a region where the model misses a quarter of its
+        // points
+        for k in TermKind::ALL {
+            if let Term::Supported {
+                dominant_taus_s, ..
+            } = t.term(k)
+            {
+                let missed = dominant_taus_s
+                    .iter()
+                    .filter(|tau| {
+                        let i = pts.iter().position(|p| p.tau_s == **tau).unwrap();
+                        let m = t.model_dev(pts[i].tau_s);
+                        (m / pts[i].dev - 1.0).abs() > 0.5
+                    })
+                    .count();
+                assert!(
+                    (missed as f64) <= MAX_MISSED_SHARE * dominant_taus_s.len() as f64,
+                    "{k:?} supported over a missed region: {:?}",
+                    t.term(k)
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn bounds_widen_when_the_model_misfits() {
+        // N + B; a 4 % ripple on the deviation is far beyond what points of
+        // 10⁴ degrees of freedom allow (0.7 %), within the tolerance
+        let c = [0.0, 0.04, 0.01, 0.0, 0.0];
+        let taus = log10_grid(0.01, 5.0);
+        let clean = curve(c, &taus, 1e4);
+        let mut wavy = clean.clone();
+        for (i, p) in wavy.iter_mut().enumerate() {
+            p.dev *= 1.0 + 0.04 * if i % 2 == 0 { 1.0 } else { -1.0 };
+        }
+        let width = |pts: &[CurvePoint]| match fit_noise_terms(pts)
+            .unwrap()
+            .term(TermKind::BiasInstability)
+        {
+            Term::Supported { lo, hi, .. } => hi / lo,
+            t => panic!("{t:?}"),
+        };
+        assert!(
+            width(&wavy).ln() > 3.0 * width(&clean).ln(),
+            "{} vs {}",
+            width(&wavy),
+            width(&clean)
+        );
+    }
+
+    #[test]
+    fn too_few_points_give_no_term_with_reasons() {
+        let t =
+            fit_noise_terms(&curve([0.0, 0.04, 0.0, 0.0, 0.0], &[1.0, 2.0, 4.0], 50.0)).unwrap();
+        assert!(t.goodness.is_none());
+        for k in TermKind::ALL {
+            match t.term(k) {
+                Term::Unsupported { reason } => assert!(reason.contains("3 points"), "{reason}"),
+                s => panic!("{s:?}"),
+            }
+        }
+        assert_eq!(t.warnings.len(), 1);
+    }
+
+    #[test]
+    fn dominant_alpha_follows_the_model() {
+        let t = fit_noise_terms(&curve(
+            [0.0, 0.04, 1e-4, 1e-7, 0.0],
+            &log10_grid(0.01, 6.0),
+            1e4,
+        ))
+        .unwrap();
+        assert_eq!(t.dominant_alpha(0.01), Some(0));
+        assert_eq!(t.dominant_alpha(1000.0), Some(-1));
+        assert_eq!(t.dominant_alpha(1e6), Some(-2));
     }
 }
