@@ -1799,3 +1799,257 @@ fn a_sample_rate_that_disagrees_with_the_time_column() {
     let c = Csv::read(&d.path().join("curve.csv"));
     assert_eq!(c.col("tau")[0], 1.0 / 100.5);
 }
+
+// ------------------------------------------------ the fit describes the curve
+
+/// The noise terms are the record's, not the grid's: the fit reads its own
+/// curve (oadev at log:10), so `--taus octave`, `decade`, `log:10` and an
+/// explicit list give the same FIT.json terms, bit for bit.
+#[test]
+fn fit_terms_do_not_depend_on_the_output_grid() {
+    let d = tmp();
+    simulate(
+        d.path(),
+        "rec.csv",
+        None,
+        &[
+            "--duration",
+            "1800",
+            "--sample-rate",
+            "50",
+            "--arw",
+            "0.01",
+            "--bias-instability",
+            "0.1",
+            "--scale",
+            "34000",
+            "--quantize",
+            "--seed",
+            "21",
+        ],
+    );
+    let grids = ["octave", "decade", "log:10", "0.1,1,10,100"];
+    let fits: Vec<Value> = grids
+        .iter()
+        .map(|g| fit(d.path(), "rec.csv", &["--taus", g]))
+        .collect();
+    for (g, j) in grids.iter().zip(&fits) {
+        check_terms(j);
+        for k in TERMS {
+            for suffix in ["", "_lo", "_hi"] {
+                let key = format!("{k}{suffix}");
+                assert_eq!(j[&key], fits[0][&key], "{key} with --taus {g}");
+            }
+        }
+        assert_eq!(j["fit_goodness"], fits[0]["fit_goodness"], "--taus {g}");
+        assert!(
+            j["fit_grid"].as_str().is_some_and(|s| s.contains("log:10")),
+            "{}",
+            j["fit_grid"]
+        );
+    }
+    assert!(fits[0]["arw_deg_sqrt_h"].is_number());
+}
+
+/// FIT.json says how well the model describes the curve.
+#[test]
+fn fit_goodness_is_reported() {
+    let d = tmp();
+    simulate(
+        d.path(),
+        "rec.csv",
+        None,
+        &[
+            "--duration",
+            "600",
+            "--sample-rate",
+            "100",
+            "--arw",
+            "0.01",
+            "--scale",
+            "34000",
+            "--seed",
+            "5",
+        ],
+    );
+    let j = fit(d.path(), "rec.csv", &[]);
+    let g = &j["fit_goodness"];
+    for k in [
+        "reduced_chi2",
+        "worst_ratio",
+        "worst_ratio_tau_s",
+        "tau_min_s",
+        "tau_max_s",
+        "points",
+        "excluded_short",
+        "missed",
+    ] {
+        assert!(g[k].is_number(), "fit_goodness.{k}: {g}");
+    }
+    // white noise: the model follows the whole curve
+    assert_eq!(g["excluded_short"], 0, "{g}");
+    assert_eq!(g["missed"], 0, "{g}");
+    assert!(f(&g["reduced_chi2"]) < 2.0, "{g}");
+    assert_eq!(f(&g["tau_min_s"]), 0.01);
+    assert_eq!(j["warnings"], serde_json::json!([]), "{}", j["warnings"]);
+}
+
+/// A spiky record (the paper preset, as recorded) and a smoothed one (its
+/// `compensate` output) are flagged in FIT.json's `warnings` and on
+/// standard error, with what to do; the despiked, unsmoothed column is not.
+#[test]
+fn spiky_and_smoothed_records_are_warned() {
+    let d = tmp();
+    simulate(
+        d.path(),
+        "rec.csv",
+        None,
+        &["--preset", "paper", "--seed", "2"],
+    );
+    let run_fit = |file: &str, column: &str| {
+        let r = ok(
+            d.path(),
+            &[
+                "allan", file, "--column", column, "--scale", "34000", "--json", "w.json", "-o",
+                "w.csv",
+            ],
+        );
+        (json(&d.path().join("w.json")), r.stderr.clone())
+    };
+    let texts = |j: &Value| -> Vec<String> {
+        j["warnings"]
+            .as_array()
+            .expect("warnings is a list")
+            .iter()
+            .map(|w| w.as_str().expect("a string").to_string())
+            .collect()
+    };
+    let (j, err) = run_fit("rec.csv", "rate");
+    let w = texts(&j);
+    assert!(
+        w.iter()
+            .any(|s| s.contains("spiky") && s.contains("despiked")),
+        "{w:?}"
+    );
+    assert!(
+        err.contains("warning: rec.csv: the record looks spiky"),
+        "{err}"
+    );
+    for s in &w {
+        assert!(!s.contains('\n'), "one line: {s:?}");
+    }
+
+    ok(d.path(), &["compensate", "rec.csv", "-o", "comp.csv"]);
+    let (j, err) = run_fit("comp.csv", "compensated");
+    let w = texts(&j);
+    assert!(
+        w.iter()
+            .any(|s| s.contains("smoothed") && s.contains("--smooth none")),
+        "{w:?}"
+    );
+    assert!(err.contains("smoothed"), "{err}");
+
+    ok(
+        d.path(),
+        &[
+            "compensate",
+            "rec.csv",
+            "--detrend",
+            "none",
+            "--smooth",
+            "none",
+            "-o",
+            "desp.csv",
+        ],
+    );
+    let (j, _) = run_fit("desp.csv", "despiked");
+    let w = texts(&j);
+    assert!(
+        !w.iter()
+            .any(|s| s.contains("spiky") || s.contains("smoothed")),
+        "{w:?}"
+    );
+}
+
+/// A record too short for any term: exit 0, every term null with its
+/// reason, and a warning.
+#[test]
+fn too_few_points_for_any_term() {
+    let d = tmp();
+    write_rate_csv(d.path(), "tiny.csv", &[1.0, 2.0, 3.0, 2.0, 5.0]);
+    let r = ok(
+        d.path(),
+        &[
+            "allan",
+            "tiny.csv",
+            "--sample-rate",
+            "1",
+            "--scale",
+            "34000",
+            "--json",
+            "t.json",
+        ],
+    );
+    let j = json(&d.path().join("t.json"));
+    check_terms(&j);
+    for k in TERMS {
+        assert_null_with_reason(&j, k);
+    }
+    assert!(
+        j["warnings"][0]
+            .as_str()
+            .is_some_and(|w| w.contains("no noise term")),
+        "{}",
+        j["warnings"]
+    );
+    assert!(
+        r.stderr.contains("warning: tiny.csv: no noise term"),
+        "{}",
+        r.stderr
+    );
+}
+
+/// `--taus all` is quadratic: refused beyond 50 000 samples without
+/// `--force`, with the reason and the way out, and no output left.
+#[test]
+fn bad_taus_all_beyond_the_limit_without_force() {
+    let d = tmp();
+    let bytes: Vec<u8> = (0..50_001u32)
+        .flat_map(|i| f64::from(i % 7).to_le_bytes())
+        .collect();
+    write(d.path(), "big.f64", &bytes);
+    bad(
+        d.path(),
+        &[
+            "allan",
+            "big.f64",
+            "--format",
+            "f64le",
+            "--sample-rate",
+            "10",
+            "--taus",
+            "all",
+            "-o",
+            "c.csv",
+        ],
+        &["big.f64", "--taus all", "50001 samples", "--force", "log:"],
+    );
+    assert!(!d.path().join("c.csv").exists());
+    // at the limit it runs
+    write(d.path(), "ok.f64", &bytes[..8 * 2000]);
+    ok(
+        d.path(),
+        &[
+            "allan",
+            "ok.f64",
+            "--format",
+            "f64le",
+            "--sample-rate",
+            "10",
+            "--taus",
+            "all",
+            "-o",
+            "c.csv",
+        ],
+    );
+}
