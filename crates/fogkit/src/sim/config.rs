@@ -1,5 +1,6 @@
 //! The simulator's configuration: [`SimConfig`], its presets and checks.
 
+use super::filter::SensorFilter;
 use super::SimError;
 
 /// Everything that defines a simulated record. All rates are physical
@@ -59,8 +60,27 @@ pub struct SimConfig {
     pub dwell_s: f64,
     /// Time to turn from one position to the next, s (θ moves linearly).
     pub turn_s: f64,
-    /// Round the output to integer LSB (half away from zero).
+    /// Round the output to integer LSB (half away from zero). Ignored when
+    /// [`SimConfig::quantum_deg_s`] is set.
     pub quantize: bool,
+    /// Output step in physical units, °/s: the output is rounded (half away
+    /// from zero) to a multiple of quantum·D LSB, like a MEMS gyro whose
+    /// counts are `quantum` °/s each. `None`: no step (then `quantize`
+    /// decides). When set it wins over `quantize` (an output that is a
+    /// multiple of quantum·D is not, in general, a whole number of LSB).
+    /// The rounding error goes into `noise`, as for `quantize`.
+    pub quantum_deg_s: Option<f64>,
+    /// The sensor's internal filter, applied to the output before
+    /// quantisation ([`super::filter`]); each truth column is then the
+    /// filtered component.
+    pub filter: SensorFilter,
+    /// Span of the bias-instability comb: its slowest Gauss–Markov process
+    /// has the first half-decade correlation time ≥ `flicker_span` ×
+    /// `duration_s` ([`super::flicker`]). 1 (the default) stops the comb at
+    /// the record length, so the Allan floor falls off over the last
+    /// decade of τ; real flicker goes on beyond the record, which a span of
+    /// 100 imitates (floor flat to τ ≈ duration/3). In [1, 10^6].
+    pub flicker_span: f64,
 }
 
 impl Default for SimConfig {
@@ -86,6 +106,9 @@ impl Default for SimConfig {
             dwell_s: 60.0,
             turn_s: 5.0,
             quantize: false,
+            quantum_deg_s: None,
+            filter: SensorFilter::None,
+            flicker_span: 1.0,
         }
     }
 }
@@ -143,6 +166,135 @@ impl SimConfig {
             dwell_s: 60.0,
             turn_s: 5.0,
             quantize: true,
+            quantum_deg_s: None,
+            filter: SensorFilter::None,
+            flicker_span: 1.0,
+        }
+    }
+
+    /// A MEMS-like gyro for testing the noise-term fit: 100 Hz, 10^6
+    /// samples, output in °/s, quantised, with an internal filter, bias
+    /// instability that goes on beyond the record and a visible rate random
+    /// walk. Drift, spikes and the Earth rate's heading dependence are left
+    /// as in [`SimConfig::default`] (no drift, no spikes, axis north).
+    ///
+    /// | field | value | why |
+    /// |---|---|---|
+    /// | `scale_lsb_per_deg_s` | 1 | output (and truth) in °/s, as MEMS drivers deliver it; the Earth rate is 0.0036 °/s |
+    /// | `sample_rate_hz`, `duration_s` | 100, 10000 | 10^6 samples per axis |
+    /// | `bias_deg_h` | 720 | 0.2 °/s, a typical uncalibrated MEMS turn-on bias |
+    /// | `arw_deg_sqrt_h` | 2 | the target ARW: 0.333 °/s per sample at 100 Hz |
+    /// | `bias_instability_deg_h` | 25 | the target in-run bias stability (IEEE 952 B): Allan floor 16.6 °/h |
+    /// | `flicker_span` | 100 | flicker beyond the record: the floor does not sag at long τ |
+    /// | `rrw_deg_h_sqrt_h` | 50 | see below: RRW in the last decade, floor over 1.3 decades |
+    /// | `filter` | `lowpass:40` | short-τ slope −0.452 over 0.01–0.1 s instead of −0.5 (see below) |
+    /// | `quantum_deg_s` | 0.05 | the output step (0.05 °/s per count); `quantize` is then ignored |
+    /// | `seed` | 1 | |
+    ///
+    /// *RRW.* With N = 2 °/√h, floor F = 0.664·B = 16.6 °/h and K, the
+    /// Allan variance is N²/τ + F² + K²τ/3 (τ in h). The bias-instability
+    /// term carries more than half of it where F² > N²/τ + K²τ/3; for
+    /// K = 50 °/h/√h that is τ from 55 s to 1140 s (1.32 decades); RRW
+    /// equals the floor at τ = 3F²/K² = 0.331 h = 1190 s and dominates the
+    /// last decade (at 10^4 s RRW alone is 48 °/h, three times the floor:
+    /// the curve rises with slope ≈ +0.35 from 10^3 to 10^4 s). K = 60
+    /// would leave only 1.14 decades, K = 40 would push the RRW crossing
+    /// to 1860 s.
+    ///
+    /// *Filter.* A first-order low-pass at f_c with pole p = e^(−2π f_c/f_s)
+    /// ([`super::filter`]) colours the white noise (autocorrelation p^|k|);
+    /// its Allan deviation at τ = m/f_s follows in closed form, and the
+    /// slope log(σ(0.1 s)/σ(0.01 s))/log 10 is −0.408 at 30 Hz, −0.434 at
+    /// 35 Hz, −0.452 at 40 Hz (−0.4519 with the quantisation noise added),
+    /// −0.465 at 45 Hz. 40 Hz is the round value closest to −0.45; the
+    /// Allan deviation is 11.6 % low at 0.01 s, 1.2 % at 0.1 s and 0.12 %
+    /// at 1 s. (A moving average cannot do this at 100 Hz: two taps already
+    /// give −0.22.)
+    ///
+    /// *Quantum.* 0.05 °/s = 180 °/h per count, far below the per-sample
+    /// noise (0.333 °/s before the filter, 0.307 °/s after): the rounding
+    /// error (σ = 0.05/√12 = 0.0144 °/s) adds 0.19 % to the white-noise
+    /// variance, so the ARW the fit should find is 2.0019 °/√h.
+    ///
+    /// # Examples
+    /// ```
+    /// use fogkit::sim::SimConfig;
+    /// let c = SimConfig::mems();
+    /// assert_eq!(c.len(), 1_000_000);
+    /// assert!(c.validate().is_ok());
+    /// ```
+    pub fn mems() -> Self {
+        SimConfig {
+            duration_s: 10_000.0,
+            sample_rate_hz: 100.0,
+            seed: 1,
+            scale_lsb_per_deg_s: 1.0,
+            bias_deg_h: 720.0,
+            arw_deg_sqrt_h: 2.0,
+            bias_instability_deg_h: 25.0,
+            rrw_deg_h_sqrt_h: 50.0,
+            quantize: false,
+            quantum_deg_s: Some(0.05),
+            filter: SensorFilter::LowPass { bandwidth_hz: 40.0 },
+            flicker_span: 100.0,
+            ..SimConfig::default()
+        }
+    }
+
+    /// A FOG-like gyro for testing the noise-term fit: the paper's scale
+    /// factor and integer-LSB output, a mild internal filter, bias
+    /// instability beyond the record and a small rate random walk, 3 h at
+    /// 100 Hz. No drift, no spikes (they are the paper preset's business).
+    ///
+    /// | field | value | why |
+    /// |---|---|---|
+    /// | `scale_lsb_per_deg_s` | 34000 | the paper's gyro |
+    /// | `lat_deg`, `heading_deg` | 30.25, 0 | as the paper: true rate 122.71 LSB |
+    /// | `sample_rate_hz`, `duration_s` | 100, 10800 | 3 h, 1.08·10^6 samples |
+    /// | `bias_deg_h` | 11.98 | the paper preset's turn-on bias |
+    /// | `arw_deg_sqrt_h` | 0.005 | 3 °/h = 28.3 LSB per sample at 100 Hz |
+    /// | `bias_instability_deg_h` | 0.05 | Allan floor 0.0332 °/h |
+    /// | `flicker_span` | 100 | flicker beyond the record: no sag at long τ |
+    /// | `rrw_deg_h_sqrt_h` | 0.02 | small: see below |
+    /// | `filter` | `lowpass:10` | a mild anti-alias filter, well below Nyquist (50 Hz), above 1 Hz |
+    /// | `quantize` | true | integer LSB (1 LSB = 0.106 °/h, σ 0.29 LSB against 28.3 LSB of noise) |
+    /// | `seed` | 1 | |
+    ///
+    /// *Floor.* ARW equals the floor at τ = (N/F)² h = 81.6 s; with
+    /// K = 0.02 RRW would equal it only at 3F²/K² = 8.3 h, beyond the
+    /// record, so the bias-instability term carries more than half of the
+    /// Allan variance from 82 s to the end of the record (10800 s, 2.1
+    /// decades; usable τ ≤ 3600 s: 1.6 decades); at τ = 1 h RRW adds 12 %
+    /// to the variance, a slight upturn at the end.
+    ///
+    /// *Filter.* The 10 Hz low-pass (pole p = e^(−0.2π) = 0.533) lowers the
+    /// Allan deviation by 62 % at 0.01 s, 12 % at 0.1 s and 1.1 % at 1 s:
+    /// the first decade of τ is smoothed (slope −0.13 instead of −0.5 from
+    /// 0.01 to 0.1 s), the white-noise region from 1 s to the floor is
+    /// clean.
+    ///
+    /// # Examples
+    /// ```
+    /// use fogkit::sim::SimConfig;
+    /// let c = SimConfig::fog();
+    /// assert_eq!(c.len(), 1_080_000);
+    /// assert!(c.validate().is_ok());
+    /// ```
+    pub fn fog() -> Self {
+        SimConfig {
+            duration_s: 10_800.0,
+            sample_rate_hz: 100.0,
+            seed: 1,
+            scale_lsb_per_deg_s: 34_000.0,
+            bias_deg_h: 11.98,
+            arw_deg_sqrt_h: 0.005,
+            bias_instability_deg_h: 0.05,
+            rrw_deg_h_sqrt_h: 0.02,
+            quantize: true,
+            quantum_deg_s: None,
+            filter: SensorFilter::LowPass { bandwidth_hz: 10.0 },
+            flicker_span: 100.0,
+            ..SimConfig::default()
         }
     }
 
@@ -250,6 +402,30 @@ impl SimConfig {
             positive("dwell_s", self.dwell_s)?;
             non_negative("turn_s", self.turn_s)?;
         }
+        if let Some(q) = self.quantum_deg_s {
+            positive("quantum_deg_s", q)?;
+            let step = q * self.scale_lsb_per_deg_s;
+            check(
+                "quantum_deg_s",
+                q,
+                "a step that is a positive finite number of LSB",
+                step.is_finite() && step > 0.0,
+            )?;
+        }
+        if let Some(f) = self.filter.bandwidth_hz() {
+            check(
+                "filter",
+                f,
+                "a positive bandwidth below the Nyquist frequency, Hz",
+                f.is_finite() && f > 0.0 && f < self.sample_rate_hz / 2.0,
+            )?;
+        }
+        check(
+            "flicker_span",
+            self.flicker_span,
+            "a factor in [1, 1e6]",
+            (1.0..=1e6).contains(&self.flicker_span),
+        )?;
         Ok(())
     }
 

@@ -23,16 +23,24 @@
 //! ```
 //!
 //! The comb spans T from T_min, the first half decade ≥ 2 sample periods,
-//! to T_max, the first ≥ the record length. Its Allan deviation is then
+//! to T_max, the first ≥ the record length times `flicker_span`
+//! ([`super::SimConfig::flicker_span`], default 1; the simulator passes
+//! `duration_s · flicker_span` as the `duration_s` of the functions
+//! below). Its Allan deviation is then
 //! within 1.5 % of 0.664·B for τ from 30·T_min to T_max/30 and within 7 %
 //! from 6·T_min to T_max/4 (below, it falls off like the missing faster
-//! processes: −11 % at 3·T_min). T_min is 2 to 6.3 sample periods.
+//! processes: −11 % at 3·T_min). T_min is 2 to 6.3 sample periods. With
+//! span 1 the floor therefore sags over the record's last decade (1.7 to
+//! 4.5 % low at τ = record/3); a span of 100 moves the edge two decades
+//! beyond the record for 4 more processes, and the floor is flat (within
+//! 0.5 %) to τ = record/2.
 //!
 //! Each process is simulated exactly at knots every m samples
 //! (x_{j+1} = a·x_j + s·sqrt(1 − a²)·w_j, a = e^(−m·Ts/T), started from
 //! its stationary distribution) and interpolated linearly between knots,
-//! with m = max(1, ⌊T/(16·Ts)⌋): the slow processes cost almost nothing per
-//! sample, and what the interpolation removes (variations faster than
+//! with m = max(1, ⌊T/(16·Ts)⌋): the slow processes cost one
+//! multiply-add per sample (vectorised) and a normal deviate per knot,
+//! and what the interpolation removes (variations faster than
 //! T/16) is a few per cent of that process's own, already minor,
 //! contribution at those short times.
 

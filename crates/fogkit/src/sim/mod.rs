@@ -7,7 +7,7 @@
 //! multiplied by D/3600), sample i at t = i/f_s:
 //!
 //! ```text
-//! rate = true_rate + bias + trend + noise + spike        (then quantised)
+//! rate = F[true_rate + bias + trend + noise + spike]     (then quantised)
 //! true_rate = D·ω_ie·cos L·cos(φ + θ(t))                  (paper eq. 1)
 //! bias  = ω0 + Σ_k GM_k(t) + RRW(t)
 //! noise = white rate noise (ARW) [+ quantisation error]
@@ -26,7 +26,13 @@
 //! * **Bias instability** B (°/h): a comb of first-order Gauss–Markov
 //!   processes, one per half decade of correlation time, each of standard
 //!   deviation B·sqrt(ln 10/(2π)) ≈ 0.605·B, which makes the Allan
-//!   deviation flat at B·sqrt(2 ln 2/π) ≈ 0.664·B (see [`flicker`]).
+//!   deviation flat at B·sqrt(2 ln 2/π) ≈ 0.664·B (see [`flicker`]). The
+//!   slowest process has the first half-decade T ≥ `flicker_span` ×
+//!   `duration_s`. With the default 1 the expected floor sags over the
+//!   last decade of τ: 1.7–4.5 % low at τ = duration/3 and up to 6.3 % at
+//!   duration/2, depending on where the duration falls between half
+//!   decades; with 100, as for real flicker that goes on beyond the
+//!   record, it is within 0.5 % of 0.664·B to the end (4 more processes).
 //! * **RRW** K (°/h/√h): a random walk with steps of standard deviation
 //!   K·sqrt(Ts)/60 °/h per sample, starting at 0: σ(τ) = K·sqrt(τ/3)
 //!   (IEEE 952).
@@ -41,19 +47,32 @@
 //!   time), each of sign ± with probability 1/2, height
 //!   A·U(0.6, 1.4) with A = `spike_amplitude_lsb`, held for 1, 2 or 3
 //!   samples (equally likely). Overlapping spikes add.
-//! * **Quantisation** (`quantize`): rate = round(sum), half away from
-//!   zero (values in (−0.5, 0.5) give +0), sum taken in the order
-//!   `true_rate + bias + trend + noise + spike`. The rounding error
-//!   (rate − sum, within ±0.5 LSB; about white, variance 1/12 LSB²) is put
-//!   into the `noise` truth, so the truth columns still sum to `rate`:
-//!   `true_rate + bias + trend + noise + spike == rate` up to f64 rounding
-//!   (a few 1e-13 LSB, checked to 1e-9). Without quantisation `noise` is
-//!   the white noise alone.
+//! * **Sensor filter** F (`filter`): none, a moving average or a
+//!   first-order low-pass of a given −3 dB bandwidth ([`filter`]), applied
+//!   to the output before quantisation. It is linear, so it is applied to
+//!   each component separately with the same filter (its own state per
+//!   component, carried across blocks): the truth columns `true_rate`,
+//!   `bias`, `trend`, `noise`, `spike` are the *filtered* components and
+//!   still sum to the filtered output (`spike` is then spread over the
+//!   filter's memory, `noise` is coloured at short τ). DC gain 1: the
+//!   long-τ noise terms are unchanged.
+//! * **Quantisation** (`quantize`, `quantum_deg_s`): with `quantize`,
+//!   rate = round(sum), half away from zero (values in (−0.5, 0.5) give
+//!   +0); with a quantum q (°/s) the step is Δ = q·D LSB and
+//!   rate = round(sum/Δ)·Δ, a whole multiple of Δ (the quantum wins over
+//!   `quantize`). The sum is taken in the order
+//!   `true_rate + bias + trend + noise + spike` (after the filter). The
+//!   rounding error (rate − sum, within ±Δ/2; about white, variance
+//!   Δ²/12) is put into the `noise` truth, so the truth columns still sum
+//!   to `rate`: `true_rate + bias + trend + noise + spike == rate` up to
+//!   f64 rounding (a few 1e-13 LSB, checked to 1e-9). Without quantisation
+//!   `noise` is the (filtered) white noise alone.
 //!
 //! The Gauss–Markov processes start from their stationary distribution,
 //! so the bias-instability part of `bias` has a random turn-on value
 //! (standard deviation 0.605·B·√(number of processes), about 1.7·B for a
-//! 90 s record at 100 Hz); the random walk starts at 0.
+//! 90 s record at 100 Hz; 2.4·B for the 16 processes of
+//! [`SimConfig::mems`]); the random walk starts at 0.
 //!
 //! # Reproducibility
 //!
@@ -86,12 +105,15 @@
 //! ```
 
 mod config;
+pub mod filter;
 pub mod flicker;
 pub mod rng;
 
 pub use config::SimConfig;
+pub use filter::SensorFilter;
 
 use crate::units::EARTH_RATE_DEG_H;
+use filter::FilterState;
 use flicker::FlickerComb;
 use rng::Xoshiro256StarStar;
 
@@ -208,6 +230,12 @@ pub struct Simulator {
     trend_lsb_per_c: f64,
     drift_on: bool,
     spike_gap_mean_samples: f64,
+    /// Output step, LSB: 1 with `quantize`, quantum·D with a quantum.
+    step_lsb: Option<f64>,
+
+    /// The sensor filter, one state per component (true rate, bias,
+    /// trend, noise, spike).
+    filters: Option<Box<[FilterState; 5]>>,
 
     // Random streams and process states.
     arw_rng: Xoshiro256StarStar,
@@ -268,8 +296,20 @@ impl Simulator {
         let arw_sigma_lsb = cfg.arw_deg_sqrt_h * 60.0 / libm::sqrt(ts) * k;
         // RRW: step σ = K·√(Ts/3600) °/h (K in °/h/√h).
         let rrw_step_lsb = cfg.rrw_deg_h_sqrt_h * libm::sqrt(ts) / 60.0 * k;
-        let flicker = (cfg.bias_instability_deg_h > 0.0)
-            .then(|| FlickerComb::new(seed, cfg.bias_instability_deg_h * k, ts, cfg.duration_s));
+        let flicker = (cfg.bias_instability_deg_h > 0.0).then(|| {
+            FlickerComb::new(
+                seed,
+                cfg.bias_instability_deg_h * k,
+                ts,
+                cfg.duration_s * cfg.flicker_span,
+            )
+        });
+        let step_lsb = match cfg.quantum_deg_s {
+            Some(q) => Some(q * cfg.scale_lsb_per_deg_s),
+            None => cfg.quantize.then_some(1.0),
+        };
+        let filters = (cfg.filter != SensorFilter::None)
+            .then(|| Box::new(std::array::from_fn(|_| FilterState::new(&cfg.filter, fs))));
         let drift_on = cfg.drift_deg_h_per_h != 0.0;
         let trend_lsb_per_c = if drift_on {
             cfg.drift_deg_h_per_h * (cfg.drift_period_s / 2.0) / (3600.0 * cfg.temp_swing_c) * k
@@ -304,6 +344,8 @@ impl Simulator {
             trend_lsb_per_c,
             drift_on,
             spike_gap_mean_samples,
+            step_lsb,
+            filters,
             arw_rng: Xoshiro256StarStar::for_stream(seed, TAG_ARW),
             rrw_rng: Xoshiro256StarStar::for_stream(seed, TAG_RRW),
             rrw_state: 0.0,
@@ -557,12 +599,30 @@ impl Simulator {
             }
         }
 
+        // The sensor filter, on each component (it is linear: the sum of
+        // the filtered components is the filtered sum).
+        if let Some(f) = &mut self.filters {
+            let [f0, f1, f2, f3, f4] = &mut **f;
+            f0.apply(true_rate);
+            f1.apply(bias);
+            f2.apply(trend);
+            f3.apply(noise);
+            f4.apply(spike);
+        }
+
         // Output.
         let rate = &mut b.rate[..n];
-        if self.cfg.quantize {
+        if self.step_lsb == Some(1.0) {
             for j in 0..n {
                 let s = true_rate[j] + bias[j] + trend[j] + noise[j] + spike[j];
                 let q = round_half_away(s);
+                noise[j] += q - s;
+                rate[j] = q;
+            }
+        } else if let Some(step) = self.step_lsb {
+            for j in 0..n {
+                let s = true_rate[j] + bias[j] + trend[j] + noise[j] + spike[j];
+                let q = round_half_away(s / step) * step;
                 noise[j] += q - s;
                 rate[j] = q;
             }
