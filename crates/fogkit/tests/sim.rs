@@ -3,7 +3,10 @@
 //! terms, spikes, turntable positions and the paper preset.
 
 use fogkit::sim::rng::{stream_seed, SplitMix64, Xoshiro256StarStar};
-use fogkit::sim::{SimConfig, SimError, SimSample, Simulator};
+use fogkit::allan::{deviation, DataKind, DevKind};
+use fogkit::sim::filter::{low_pass_pole, moving_average_len};
+use fogkit::sim::flicker::comb_allan_dev_per_b;
+use fogkit::sim::{SensorFilter, SimConfig, SimError, SimSample, Simulator};
 use fogkit::units::EARTH_RATE_DEG_H;
 
 /// A clean config (true rate only) at the given rate and duration.
@@ -791,6 +794,412 @@ fn invalid_configs_are_rejected() {
     assert!(SimConfig {
         drift_period_s: 0.0,
         dwell_s: -1.0,
+        ..d()
+    }
+    .validate()
+    .is_ok());
+}
+
+// ---------------------------------------------------------------- sensor models
+
+/// The five truth columns of a record.
+fn columns(s: &[SimSample]) -> [Vec<f64>; 5] {
+    [
+        s.iter().map(|x| x.true_rate).collect(),
+        s.iter().map(|x| x.bias).collect(),
+        s.iter().map(|x| x.trend).collect(),
+        s.iter().map(|x| x.noise).collect(),
+        s.iter().map(|x| x.spike).collect(),
+    ]
+}
+
+/// The reference moving average: the direct mean of the last `l` samples,
+/// the first sample repeated before the start.
+fn reference_ma(x: &[f64], l: usize) -> Vec<f64> {
+    (0..x.len())
+        .map(|i| (0..l).map(|j| x[i.saturating_sub(j)]).sum::<f64>() / l as f64)
+        .collect()
+}
+
+/// The reference one-pole low-pass y_n = p·y_{n−1} + (1 − p)·x_n, y_{−1} = x_0.
+fn reference_low_pass(x: &[f64], p: f64) -> Vec<f64> {
+    let mut y = x[0];
+    x.iter()
+        .map(|&v| {
+            y = p * y + (1.0 - p) * v;
+            y
+        })
+        .collect()
+}
+
+/// Everything on (drift, spikes, RRW, positions), no quantisation: 5400
+/// samples, six blocks.
+fn busy() -> SimConfig {
+    SimConfig {
+        rrw_deg_h_sqrt_h: 0.3,
+        spikes_per_min: 120.0,
+        quantize: false,
+        ..SimConfig::paper()
+    }
+    .with_positions(&[0.0, 90.0, 180.0], 16.0, 3.0)
+}
+
+#[test]
+fn new_fields_default_to_the_old_behaviour() {
+    let d = SimConfig::default();
+    assert_eq!(
+        (d.filter, d.quantum_deg_s, d.flicker_span),
+        (SensorFilter::None, None, 1.0)
+    );
+    let p = SimConfig::paper();
+    assert_eq!(
+        (p.filter, p.quantum_deg_s, p.flicker_span),
+        (SensorFilter::None, None, 1.0)
+    );
+}
+
+#[test]
+fn filter_streams_like_a_reference_filter_on_the_unfiltered_record() {
+    let base = busy();
+    let raw = run(&base);
+    assert_eq!(raw.len(), 5400);
+    let raw_cols = columns(&raw);
+    let fs = base.sample_rate_hz;
+    for filter in [
+        SensorFilter::MovingAverage { bandwidth_hz: 3.0 },
+        SensorFilter::LowPass { bandwidth_hz: 7.0 },
+    ] {
+        let got = run(&SimConfig {
+            filter,
+            ..base.clone()
+        });
+        let got_cols = columns(&got);
+        let want_cols: Vec<Vec<f64>> = raw_cols
+            .iter()
+            .map(|c| match filter {
+                SensorFilter::MovingAverage { bandwidth_hz } => {
+                    reference_ma(c, moving_average_len(bandwidth_hz, fs))
+                }
+                SensorFilter::LowPass { bandwidth_hz } => {
+                    reference_low_pass(c, low_pass_pole(bandwidth_hz, fs))
+                }
+                SensorFilter::None => unreachable!(),
+            })
+            .collect();
+        for (k, (g, w)) in got_cols.iter().zip(&want_cols).enumerate() {
+            for i in 0..g.len() {
+                assert!(
+                    (g[i] - w[i]).abs() < 1e-9,
+                    "{filter} column {k} sample {i}: {} vs {}",
+                    g[i],
+                    w[i]
+                );
+            }
+        }
+        // The filter did something, and the output is the filtered sum.
+        assert!(got.iter().zip(&raw).any(|(a, b)| (a.rate - b.rate).abs() > 1.0));
+        let want_rate: Vec<f64> = (0..got.len())
+            .map(|i| want_cols.iter().map(|c| c[i]).sum())
+            .collect();
+        for (x, w) in got.iter().zip(&want_rate) {
+            assert!((x.rate - w).abs() < 1e-9, "{filter}");
+            // temp and pos are not sensor outputs: unfiltered.
+        }
+        assert!(got.iter().zip(&raw).all(|(a, b)| (a.temp, a.pos) == (b.temp, b.pos)));
+        // Chunking does not matter.
+        let mut sim = Simulator::new(&SimConfig {
+            filter,
+            ..base.clone()
+        })
+        .unwrap();
+        let mut out = Vec::new();
+        while sim.fill(&mut out, 777) > 0 {}
+        assert_eq!(out, got, "{filter}");
+    }
+    assert_eq!(moving_average_len(3.0, 100.0), 15);
+}
+
+#[test]
+fn a_constant_passes_the_filter_unchanged() {
+    // The clean gyro: a constant true rate, plus a constant bias.
+    for filter in [
+        SensorFilter::MovingAverage { bandwidth_hz: 0.5 },
+        SensorFilter::LowPass { bandwidth_hz: 2.0 },
+    ] {
+        let s = run(&SimConfig {
+            filter,
+            bias_deg_h: 11.98,
+            ..clean(100.0, 30.0, 0)
+        });
+        let r = s[0].true_rate + 11.98 * LSB_PER_DEG_H;
+        for x in &s {
+            assert!((x.rate - r).abs() < 1e-10, "{filter}: {} vs {r}", x.rate);
+        }
+    }
+}
+
+#[test]
+fn truth_sums_to_rate_with_filter_and_quantum() {
+    for (filter, quantum, quantize) in [
+        (SensorFilter::LowPass { bandwidth_hz: 20.0 }, Some(0.00123), false),
+        (SensorFilter::MovingAverage { bandwidth_hz: 5.0 }, Some(0.0007), true),
+        (SensorFilter::LowPass { bandwidth_hz: 10.0 }, None, true),
+        (SensorFilter::None, Some(0.00377), false),
+    ] {
+        let cfg = SimConfig {
+            filter,
+            quantum_deg_s: quantum,
+            quantize,
+            ..busy()
+        };
+        let s = run(&cfg);
+        let unq = run(&SimConfig {
+            quantum_deg_s: None,
+            quantize: false,
+            ..cfg.clone()
+        });
+        let step = quantum.map_or(1.0, |q| q * 34_000.0);
+        let label = format!("{filter} quantum {quantum:?} quantize {quantize}");
+        for (x, u) in s.iter().zip(&unq) {
+            let sum = x.true_rate + x.bias + x.trend + x.noise + x.spike;
+            assert!((sum - x.rate).abs() < 1e-9, "{label}: {sum} vs {}", x.rate);
+            // A whole multiple of the step (the quantum wins over quantize).
+            let k = (x.rate / step).round();
+            assert_eq!(k * step, x.rate, "{label}");
+            // The rounding error is in the noise, within half a step.
+            assert_eq!(
+                (x.true_rate, x.bias, x.trend, x.spike),
+                (u.true_rate, u.bias, u.trend, u.spike)
+            );
+            let e = x.noise - u.noise;
+            assert!(e.abs() <= step / 2.0 + 1e-9, "{label}: {e}");
+            assert!((x.rate - (u.rate + e)).abs() < 1e-9);
+        }
+        // The steps are really used (several levels, not all on whole LSB).
+        let levels: std::collections::BTreeSet<i64> =
+            s.iter().map(|x| (x.rate / step).round() as i64).collect();
+        assert!(levels.len() >= 5, "{label}: {} levels", levels.len());
+        if quantum.is_some() {
+            assert!(s.iter().any(|x| x.rate.fract() != 0.0), "{label}");
+        }
+    }
+}
+
+#[test]
+fn mems_quantum_is_0_05_deg_s() {
+    let s = run(&SimConfig {
+        duration_s: 20.0,
+        ..SimConfig::mems()
+    });
+    assert_eq!(s.len(), 2000);
+    for x in &s {
+        let k = (x.rate / 0.05).round();
+        assert_eq!(k * 0.05, x.rate);
+        let sum = x.true_rate + x.bias + x.trend + x.noise + x.spike;
+        assert!((sum - x.rate).abs() < 1e-12);
+    }
+    // Output in °/s: about the 0.2 °/s bias, noise of 0.3 °/s.
+    let rate: Vec<f64> = s.iter().map(|x| x.rate).collect();
+    let (m, sd) = mean_std(&rate);
+    assert!((m - 0.2).abs() < 0.05, "mean {m} °/s");
+    assert!((sd - 0.307).abs() < 0.03, "sd {sd} °/s");
+}
+
+/// The flicker span: the Allan deviation of bias instability alone at
+/// τ ≈ record/3 stays at the floor with span 100 and sags with span 1.
+#[test]
+fn flicker_span_keeps_the_floor_flat_to_the_end_of_the_record() {
+    let floor = (2.0 * std::f64::consts::LN_2 / std::f64::consts::PI).sqrt();
+    // 1 Hz, 1000 s: with span 1 the comb stops at T = 1000 s exactly, the
+    // worst case (the expected floor at 333 s is 4.5 % low).
+    let (ts, dur, m) = (1.0, 1000.0, 333usize);
+    let tau = m as f64 * ts;
+    let a1 = comb_allan_dev_per_b(ts, dur, tau) / floor;
+    let a100 = comb_allan_dev_per_b(ts, 100.0 * dur, tau) / floor;
+    assert!((a1 - 0.955).abs() < 0.002, "span 1, analytic: {a1}");
+    assert!((a100 - 1.0).abs() < 0.005, "span 100, analytic: {a100}");
+    // Simulated: 1600 records of each, the same seeds (the shared processes
+    // are the same streams, so the difference is the slow processes').
+    let seeds = 1600u64;
+    let mut avar = [0.0f64; 2];
+    let mut diffs = Vec::with_capacity(seeds as usize);
+    for seed in 0..seeds {
+        let mut one = [0.0; 2];
+        for (a, span) in [1.0, 100.0].into_iter().enumerate() {
+            let s = run(&SimConfig {
+                bias_instability_deg_h: 1.0,
+                scale_lsb_per_deg_s: 3600.0, // 1 LSB = 1 °/h
+                flicker_span: span,
+                ..clean(1.0 / ts, dur, 50_000 + seed)
+            });
+            let y: Vec<f64> = s.iter().map(|x| x.bias).collect();
+            let d = deviation(DevKind::Oadev, &y, DataKind::Rate, ts, &[m]).unwrap()[0].dev;
+            one[a] = d * d;
+            avar[a] += d * d / seeds as f64;
+        }
+        diffs.push((one[1] - one[0]) / (floor * floor));
+    }
+    let d1 = avar[0].sqrt() / floor;
+    let d100 = avar[1].sqrt() / floor;
+    assert!((d100 - 1.0).abs() < 0.10, "span 100: {d100} of the floor");
+    assert!(d1 < d100, "span 1 {d1} vs span 100 {d100}");
+    // The difference of the Allan variances: 0.080 of the floor² expected.
+    let (mean, sd) = mean_std(&diffs);
+    let se = sd / (seeds as f64).sqrt();
+    assert!(mean > 4.0 * se, "difference {mean} ± {se}");
+    assert!((mean - (a100 * a100 - a1 * a1)).abs() < 4.0 * se, "{mean} ± {se}");
+}
+
+#[test]
+fn mems_short_tau_slope_is_minus_0_45() {
+    let cfg = SimConfig {
+        duration_s: 1000.0,
+        ..SimConfig::mems()
+    };
+    let rate: Vec<f64> = run(&cfg).iter().map(|x| x.rate).collect();
+    let c = deviation(DevKind::Oadev, &rate, DataKind::Rate, 0.01, &[1, 10]).unwrap();
+    let slope = (c[1].dev / c[0].dev).log10();
+    assert!((slope + 0.45).abs() < 0.03, "slope {slope}");
+    // Without the filter it is the white −1/2.
+    let rate: Vec<f64> = run(&SimConfig {
+        filter: SensorFilter::None,
+        ..cfg
+    })
+    .iter()
+    .map(|x| x.rate)
+    .collect();
+    let c = deviation(DevKind::Oadev, &rate, DataKind::Rate, 0.01, &[1, 10]).unwrap();
+    let slope = (c[1].dev / c[0].dev).log10();
+    assert!((slope + 0.5).abs() < 0.01, "unfiltered slope {slope}");
+}
+
+#[test]
+fn mems_and_fog_preset_values() {
+    let m = SimConfig::mems();
+    assert_eq!(m.len(), 1_000_000);
+    assert_eq!(
+        (m.sample_rate_hz, m.scale_lsb_per_deg_s, m.arw_deg_sqrt_h),
+        (100.0, 1.0, 2.0)
+    );
+    assert_eq!(
+        (m.bias_instability_deg_h, m.rrw_deg_h_sqrt_h, m.flicker_span),
+        (25.0, 50.0, 100.0)
+    );
+    assert_eq!(m.quantum_deg_s, Some(0.05));
+    assert_eq!(m.filter, SensorFilter::LowPass { bandwidth_hz: 40.0 });
+    assert_eq!((m.drift_deg_h_per_h, m.spikes_per_min), (0.0, 0.0));
+    // RRW: the bias-instability term carries more than half of the Allan
+    // variance over at least one decade, and RRW takes over before 10^3.5 s.
+    let f2 = (0.664 * 25.0f64).powi(2);
+    let (n2, k2) = (4.0, 2500.0 / 3.0);
+    let disc = (f2 * f2 - 4.0 * k2 * n2).sqrt();
+    let (lo, hi) = ((f2 - disc) / (2.0 * k2), (f2 + disc) / (2.0 * k2));
+    assert!((hi / lo).log10() > 1.0, "{} .. {} s", lo * 3600.0, hi * 3600.0);
+    assert!(3.0 * f2 / 2500.0 * 3600.0 < 10f64.powf(3.5));
+
+    let f = SimConfig::fog();
+    assert_eq!(f.len(), 1_080_000);
+    assert_eq!(
+        (f.scale_lsb_per_deg_s, f.arw_deg_sqrt_h, f.bias_instability_deg_h),
+        (34_000.0, 0.005, 0.05)
+    );
+    assert_eq!((f.rrw_deg_h_sqrt_h, f.flicker_span), (0.02, 100.0));
+    assert!(f.quantize);
+    assert_eq!(f.quantum_deg_s, None);
+    assert_eq!(f.filter, SensorFilter::LowPass { bandwidth_hz: 10.0 });
+    let s = run(&SimConfig {
+        duration_s: 20.0,
+        ..f
+    });
+    assert!(s.iter().all(|x| x.rate == x.rate.round()));
+}
+
+#[test]
+fn invalid_sensor_model_values_are_rejected() {
+    let d = SimConfig::default;
+    let cases: Vec<(SimConfig, &str)> = vec![
+        (
+            SimConfig {
+                quantum_deg_s: Some(0.0),
+                ..d()
+            },
+            "quantum_deg_s",
+        ),
+        (
+            SimConfig {
+                quantum_deg_s: Some(-0.05),
+                ..d()
+            },
+            "quantum_deg_s",
+        ),
+        (
+            SimConfig {
+                quantum_deg_s: Some(f64::INFINITY),
+                ..d()
+            },
+            "quantum_deg_s",
+        ),
+        (
+            SimConfig {
+                quantum_deg_s: Some(1e-20),
+                ..d()
+            },
+            "quantum_deg_s",
+        ),
+        (
+            SimConfig {
+                filter: SensorFilter::LowPass { bandwidth_hz: 50.0 },
+                ..d()
+            },
+            "filter",
+        ),
+        (
+            SimConfig {
+                filter: SensorFilter::MovingAverage { bandwidth_hz: 0.0 },
+                ..d()
+            },
+            "filter",
+        ),
+        (
+            SimConfig {
+                filter: SensorFilter::LowPass {
+                    bandwidth_hz: f64::NAN,
+                },
+                ..d()
+            },
+            "filter",
+        ),
+        (
+            SimConfig {
+                flicker_span: 0.5,
+                ..d()
+            },
+            "flicker_span",
+        ),
+        (
+            SimConfig {
+                flicker_span: f64::NAN,
+                ..d()
+            },
+            "flicker_span",
+        ),
+        (
+            SimConfig {
+                flicker_span: 1e7,
+                ..d()
+            },
+            "flicker_span",
+        ),
+    ];
+    for (cfg, field) in cases {
+        match Simulator::new(&cfg) {
+            Err(SimError::Invalid { name, .. }) => assert_eq!(name, field),
+            other => panic!("{field}: {:?}", other.map(|_| ())),
+        }
+    }
+    // Just below Nyquist is fine.
+    assert!(SimConfig {
+        filter: SensorFilter::LowPass { bandwidth_hz: 49.9 },
         ..d()
     }
     .validate()

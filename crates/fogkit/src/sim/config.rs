@@ -68,7 +68,8 @@ pub struct SimConfig {
     /// counts are `quantum` °/s each. `None`: no step (then `quantize`
     /// decides). When set it wins over `quantize` (an output that is a
     /// multiple of quantum·D is not, in general, a whole number of LSB).
-    /// The rounding error goes into `noise`, as for `quantize`.
+    /// The rounding error goes into `noise`, as for `quantize`. Positive,
+    /// with a step quantum·D of at least 1e-12 LSB.
     pub quantum_deg_s: Option<f64>,
     /// The sensor's internal filter, applied to the output before
     /// quantisation ([`super::filter`]); each truth column is then the
@@ -408,8 +409,8 @@ impl SimConfig {
             check(
                 "quantum_deg_s",
                 q,
-                "a step that is a positive finite number of LSB",
-                step.is_finite() && step > 0.0,
+                "a step (quantum times the scale factor) of at least 1e-12 LSB",
+                step.is_finite() && step >= 1e-12,
             )?;
         }
         if let Some(f) = self.filter.bandwidth_hz() {

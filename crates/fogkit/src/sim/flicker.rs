@@ -143,10 +143,19 @@ struct GmProcess {
     c: f64,
 }
 
+/// The knot interval m = max(1, ⌊T_k/(16·Ts)⌋) of process k, in samples.
+fn knot_interval(k: i32, ts: f64) -> u64 {
+    libm::floor(correlation_time_s(k) / (KNOTS_PER_T * ts)).max(1.0) as u64
+}
+
 impl GmProcess {
     fn new(seed: u64, k: i32, ts: f64, sigma: f64) -> Self {
+        GmProcess::with_interval(seed, k, ts, sigma, knot_interval(k, ts))
+    }
+
+    /// Process k with knots every `m` samples.
+    fn with_interval(seed: u64, k: i32, ts: f64, sigma: f64, m: u64) -> Self {
         let t = correlation_time_s(k);
-        let m = libm::floor(t / (KNOTS_PER_T * ts)).max(1.0) as u64;
         let a = libm::exp(-(m as f64) * ts / t);
         let c = sigma * libm::sqrt(1.0 - a * a);
         let mut rng = Xoshiro256StarStar::for_stream(seed, gm_tag(k));
@@ -211,11 +220,31 @@ pub(crate) struct FlickerComb {
 
 impl FlickerComb {
     /// The comb for coefficient `b` (output units) at sample period `ts`
-    /// over `duration_s`, drawing from sub-streams of `seed`.
-    pub(crate) fn new(seed: u64, b: f64, ts: f64, duration_s: f64) -> Self {
+    /// for a record of `duration_s` and a comb of `span` × that
+    /// ([`comb_indices`] of `duration_s · span`), drawing from sub-streams
+    /// of `seed`.
+    ///
+    /// The processes beyond the span-1 comb (T longer than its slowest,
+    /// T_1) keep the knot interval of T_1 instead of T/16: their
+    /// variations within the record, at τ up to the record length, are
+    /// then followed as closely as those of the slowest in-record process
+    /// (with T/16 knots, a process of T = 100 × record would have knots
+    /// only every 6 records' lengths and its Allan variance at τ ≈
+    /// record/3 would be mostly lost to the interpolation). They cost a
+    /// normal deviate per knot (≤ 16 per record length) and one
+    /// multiply-add per sample.
+    pub(crate) fn new(seed: u64, b: f64, ts: f64, duration_s: f64, span: f64) -> Self {
         let sigma = b * gm_sigma_per_b();
-        let procs = comb_indices(ts, duration_s)
-            .map(|k| GmProcess::new(seed, k, ts, sigma))
+        let in_record = comb_indices(ts, duration_s);
+        let (last, m_last) = (*in_record.end(), knot_interval(*in_record.end(), ts));
+        let procs = comb_indices(ts, duration_s * span)
+            .map(|k| {
+                if k <= last {
+                    GmProcess::new(seed, k, ts, sigma)
+                } else {
+                    GmProcess::with_interval(seed, k, ts, sigma, m_last)
+                }
+            })
             .collect();
         FlickerComb {
             procs,

@@ -301,7 +301,8 @@ impl Simulator {
                 seed,
                 cfg.bias_instability_deg_h * k,
                 ts,
-                cfg.duration_s * cfg.flicker_span,
+                cfg.duration_s,
+                cfg.flicker_span,
             )
         });
         let step_lsb = match cfg.quantum_deg_s {
