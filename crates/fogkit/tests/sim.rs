@@ -2,10 +2,10 @@
 //! the generator, the truth identity, the Allan signatures of the noise
 //! terms, spikes, turntable positions and the paper preset.
 
-use fogkit::sim::rng::{stream_seed, SplitMix64, Xoshiro256StarStar};
 use fogkit::allan::{deviation, DataKind, DevKind};
 use fogkit::sim::filter::{low_pass_pole, moving_average_len};
 use fogkit::sim::flicker::comb_allan_dev_per_b;
+use fogkit::sim::rng::{stream_seed, SplitMix64, Xoshiro256StarStar};
 use fogkit::sim::{SensorFilter, SimConfig, SimError, SimSample, Simulator};
 use fogkit::units::EARTH_RATE_DEG_H;
 
@@ -897,7 +897,10 @@ fn filter_streams_like_a_reference_filter_on_the_unfiltered_record() {
             }
         }
         // The filter did something, and the output is the filtered sum.
-        assert!(got.iter().zip(&raw).any(|(a, b)| (a.rate - b.rate).abs() > 1.0));
+        assert!(got
+            .iter()
+            .zip(&raw)
+            .any(|(a, b)| (a.rate - b.rate).abs() > 1.0));
         let want_rate: Vec<f64> = (0..got.len())
             .map(|i| want_cols.iter().map(|c| c[i]).sum())
             .collect();
@@ -905,7 +908,10 @@ fn filter_streams_like_a_reference_filter_on_the_unfiltered_record() {
             assert!((x.rate - w).abs() < 1e-9, "{filter}");
             // temp and pos are not sensor outputs: unfiltered.
         }
-        assert!(got.iter().zip(&raw).all(|(a, b)| (a.temp, a.pos) == (b.temp, b.pos)));
+        assert!(got
+            .iter()
+            .zip(&raw)
+            .all(|(a, b)| (a.temp, a.pos) == (b.temp, b.pos)));
         // Chunking does not matter.
         let mut sim = Simulator::new(&SimConfig {
             filter,
@@ -941,8 +947,16 @@ fn a_constant_passes_the_filter_unchanged() {
 #[test]
 fn truth_sums_to_rate_with_filter_and_quantum() {
     for (filter, quantum, quantize) in [
-        (SensorFilter::LowPass { bandwidth_hz: 20.0 }, Some(0.00123), false),
-        (SensorFilter::MovingAverage { bandwidth_hz: 5.0 }, Some(0.0007), true),
+        (
+            SensorFilter::LowPass { bandwidth_hz: 20.0 },
+            Some(0.00123),
+            false,
+        ),
+        (
+            SensorFilter::MovingAverage { bandwidth_hz: 5.0 },
+            Some(0.0007),
+            true,
+        ),
         (SensorFilter::LowPass { bandwidth_hz: 10.0 }, None, true),
         (SensorFilter::None, Some(0.00377), false),
     ] {
@@ -965,7 +979,7 @@ fn truth_sums_to_rate_with_filter_and_quantum() {
             assert!((sum - x.rate).abs() < 1e-9, "{label}: {sum} vs {}", x.rate);
             // A whole multiple of the step (the quantum wins over quantize).
             let k = (x.rate / step).round();
-            assert_eq!(k * step, x.rate, "{label}");
+            assert!((k * step - x.rate).abs() <= 1e-12 * x.rate.abs(), "{label}");
             // The rounding error is in the noise, within half a step.
             assert_eq!(
                 (x.true_rate, x.bias, x.trend, x.spike),
@@ -993,8 +1007,9 @@ fn mems_quantum_is_0_05_deg_s() {
     });
     assert_eq!(s.len(), 2000);
     for x in &s {
+        // k/20: the double nearest to k·0.05 exactly (0.15, not 3·0.05).
         let k = (x.rate / 0.05).round();
-        assert_eq!(k * 0.05, x.rate);
+        assert_eq!(k / 20.0, x.rate);
         let sum = x.true_rate + x.bias + x.trend + x.noise + x.spike;
         assert!((sum - x.rate).abs() < 1e-12);
     }
@@ -1047,7 +1062,10 @@ fn flicker_span_keeps_the_floor_flat_to_the_end_of_the_record() {
     let (mean, sd) = mean_std(&diffs);
     let se = sd / (seeds as f64).sqrt();
     assert!(mean > 4.0 * se, "difference {mean} ± {se}");
-    assert!((mean - (a100 * a100 - a1 * a1)).abs() < 4.0 * se, "{mean} ± {se}");
+    assert!(
+        (mean - (a100 * a100 - a1 * a1)).abs() < 4.0 * se,
+        "{mean} ± {se}"
+    );
 }
 
 #[test]
@@ -1094,13 +1112,22 @@ fn mems_and_fog_preset_values() {
     let (n2, k2) = (4.0, 2500.0 / 3.0);
     let disc = (f2 * f2 - 4.0 * k2 * n2).sqrt();
     let (lo, hi) = ((f2 - disc) / (2.0 * k2), (f2 + disc) / (2.0 * k2));
-    assert!((hi / lo).log10() > 1.0, "{} .. {} s", lo * 3600.0, hi * 3600.0);
+    assert!(
+        (hi / lo).log10() > 1.0,
+        "{} .. {} s",
+        lo * 3600.0,
+        hi * 3600.0
+    );
     assert!(3.0 * f2 / 2500.0 * 3600.0 < 10f64.powf(3.5));
 
     let f = SimConfig::fog();
     assert_eq!(f.len(), 1_080_000);
     assert_eq!(
-        (f.scale_lsb_per_deg_s, f.arw_deg_sqrt_h, f.bias_instability_deg_h),
+        (
+            f.scale_lsb_per_deg_s,
+            f.arw_deg_sqrt_h,
+            f.bias_instability_deg_h
+        ),
         (34_000.0, 0.005, 0.05)
     );
     assert_eq!((f.rrw_deg_h_sqrt_h, f.flicker_span), (0.02, 100.0));

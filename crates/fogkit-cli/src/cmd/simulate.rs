@@ -3,7 +3,7 @@
 use crate::error::{CliError, CliResult};
 use crate::output::Output;
 use fogkit::io::write::push_f64;
-use fogkit::sim::{SimConfig, SimSample, Simulator};
+use fogkit::sim::{SensorFilter, SimConfig, SimSample, Simulator};
 use std::path::{Path, PathBuf};
 
 const AFTER_HELP: &str = "\
@@ -15,8 +15,21 @@ every machine. Preset `paper`: 34000 LSB/(deg/s), bias stability 0.08 deg/h (std
 10 s means), temperature drift with alternating slopes, disturbance spikes, 100 Hz,
 90 s (9000 samples, like the paper's record) unless given.
 
+Sensor models for testing the noise-term fit: --filter smooths the output before
+quantisation (every truth column is then the filtered component, still summing to
+rate); --quantum rounds the output to multiples of DEG_S*scale LSB (instead of whole
+LSB); --flicker-span 100 lets the bias instability go on beyond the record, so that
+its Allan floor stays flat to the end. Preset `mems`: output in deg/s (scale 1),
+ARW 2 deg/sqrt(h), B 25 deg/h, RRW 50 deg/h/sqrt(h), bias 720 deg/h, lowpass:40,
+quantum 0.05 deg/s, flicker span 100, 100 Hz, 10000 s (10^6 samples); short-tau
+Allan slope -0.45 over 0.01-0.1 s. Preset `fog`: 34000 LSB/(deg/s), ARW 0.005
+deg/sqrt(h), B 0.05 deg/h, RRW 0.02 deg/h/sqrt(h), bias 11.98 deg/h, lowpass:10,
+whole LSB, flicker span 100, 100 Hz, 10800 s.
+
 Examples:
   fogkit simulate --preset paper --seed 1 -o rec.csv --truth truth.csv
+  fogkit simulate --preset mems -o mems.csv
+  fogkit simulate --preset fog --duration 3600 --filter ma:5 -o fog.csv
   fogkit simulate --duration 10800 --sample-rate 100 --arw 0.005 --bias-instability 0.05 \\
       --rrw 0.02 --scale 34000 --seed 3 -o static.csv
   fogkit simulate --preset paper --positions 0,90,180,270 --dwell 60 --turn 5 -o 4pos.csv";
@@ -93,12 +106,27 @@ pub struct Args {
     /// Time to turn between positions, seconds.
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub turn: Option<f64>,
-    /// Do not quantise the output to whole LSB.
+    /// Do not quantise the output (neither whole LSB nor a --quantum).
     #[arg(long, conflicts_with = "quantize")]
     pub no_quantize: bool,
-    /// Quantise the output to whole LSB (the paper preset does).
+    /// Quantise the output to whole LSB (the paper and fog presets do);
+    /// replaces a preset's --quantum.
     #[arg(long)]
     pub quantize: bool,
+    /// Output step, deg/s: round the output to multiples of DEG_S*scale LSB
+    /// (the mems preset: 0.05). Replaces whole-LSB quantisation.
+    #[arg(long, value_name = "DEG_S", allow_negative_numbers = true)]
+    pub quantum: Option<f64>,
+    /// The sensor's internal filter before quantisation: `none`, `ma:HZ` (a
+    /// moving average of L = round(0.443*fs/HZ) samples) or `lowpass:HZ` (a
+    /// first-order low-pass); HZ the -3 dB bandwidth, below fs/2.
+    #[arg(long, value_name = "none|ma:HZ|lowpass:HZ")]
+    pub filter: Option<String>,
+    /// Bias instability beyond the record: the slowest Gauss-Markov process
+    /// of the comb has a correlation time of at least FACTOR x the duration
+    /// (default 1; the mems and fog presets: 100), in [1, 1e6].
+    #[arg(long, value_name = "FACTOR", allow_negative_numbers = true)]
+    pub flicker_span: Option<f64>,
     /// No progress bar.
     #[arg(short, long)]
     pub quiet: bool,
@@ -109,6 +137,10 @@ pub struct Args {
 pub enum Preset {
     /// The paper's gyro and record (PAPER.md §5).
     Paper,
+    /// A MEMS-like gyro in deg/s: filtered, 0.05 deg/s steps, 10^4 s.
+    Mems,
+    /// A FOG-like gyro: the paper's scale, mild filter, whole LSB, 3 h.
+    Fog,
 }
 
 /// Output formats of `simulate`.
@@ -125,6 +157,8 @@ impl Args {
     pub fn config(&self) -> CliResult<SimConfig> {
         let mut c = match self.preset {
             Some(Preset::Paper) => SimConfig::paper(),
+            Some(Preset::Mems) => SimConfig::mems(),
+            Some(Preset::Fog) => SimConfig::fog(),
             None => SimConfig::default(),
         };
         c.seed = self.seed;
@@ -137,15 +171,36 @@ impl Args {
         set!(lat => lat_deg, heading => heading_deg, scale => scale_lsb_per_deg_s, bias => bias_deg_h,
              arw => arw_deg_sqrt_h, bias_instability => bias_instability_deg_h, rrw => rrw_deg_h_sqrt_h,
              drift => drift_deg_h_per_h, drift_period => drift_period_s, spikes_per_min => spikes_per_min,
-             spike_amplitude => spike_amplitude_lsb, dwell => dwell_s, turn => turn_s);
+             spike_amplitude => spike_amplitude_lsb, dwell => dwell_s, turn => turn_s,
+             flicker_span => flicker_span);
         if let Some(p) = &self.positions {
             c.positions_deg = p.clone();
         }
+        if let Some(f) = &self.filter {
+            c.filter = f
+                .parse::<SensorFilter>()
+                .map_err(|e| CliError::input(format!("invalid --filter: {e}")))?;
+        }
+        if self.quantum.is_some() && (self.quantize || self.no_quantize) {
+            let other = if self.quantize {
+                "--quantize"
+            } else {
+                "--no-quantize"
+            };
+            return Err(CliError::input(format!(
+                "--quantum cannot be used with {other}"
+            )));
+        }
+        if self.quantum.is_some() {
+            c.quantum_deg_s = self.quantum;
+        }
         if self.no_quantize {
             c.quantize = false;
+            c.quantum_deg_s = None;
         }
         if self.quantize {
             c.quantize = true;
+            c.quantum_deg_s = None;
         }
         match self.duration {
             Some(d) => c.duration_s = d,
@@ -167,7 +222,7 @@ impl Args {
 
 /// The simulator names configuration fields; a user knows the flags.
 fn flag_names(msg: &str) -> String {
-    const FLAGS: [(&str, &str); 17] = [
+    const FLAGS: [(&str, &str); 20] = [
         ("duration_s", "--duration"),
         ("sample_rate_hz", "--sample-rate"),
         ("lat_deg", "--lat"),
@@ -185,6 +240,9 @@ fn flag_names(msg: &str) -> String {
         ("dwell_s", "--dwell"),
         ("turn_s", "--turn"),
         ("seed", "--seed"),
+        ("quantum_deg_s", "--quantum"),
+        ("filter", "--filter"),
+        ("flicker_span", "--flicker-span"),
     ];
     let mut m = msg.to_string();
     for (field, flag) in FLAGS {

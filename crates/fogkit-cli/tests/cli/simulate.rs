@@ -512,3 +512,278 @@ fn simulate_then_compensate_round_trip() {
         "compensation reduces the variance"
     );
 }
+
+// ---------------------------------------------------------------- sensor models
+
+/// Every row: rate = true_rate + bias + trend + noise + spike.
+fn assert_truth_sums(o: &Csv, t: &Csv, what: &str) {
+    let rate = o.col("rate");
+    let parts: Vec<Vec<f64>> = ["true_rate", "bias", "trend", "noise", "spike"]
+        .iter()
+        .map(|c| t.col(c))
+        .collect();
+    for (i, r) in rate.iter().enumerate() {
+        let s: f64 = parts.iter().map(|p| p[i]).sum();
+        assert!((r - s).abs() <= 1e-9, "{what} row {i}: rate {r} vs sum {s}");
+    }
+}
+
+#[test]
+fn simulate_preset_mems_is_deg_s_in_steps_of_0_05() {
+    let d = tmp();
+    let (o, t) = sim(d.path(), &["--preset", "mems", "--duration", "20"]);
+    assert_eq!(o.header, ["t", "rate"], "no drift, no positions");
+    assert_eq!(o.len(), 2000);
+    assert_close(o.col("t")[1], 0.01, 1e-12, "100 Hz");
+    let rate = o.col("rate");
+    for r in &rate {
+        // written as the shortest decimal of k/20: 0.15, not 0.15000000000000002
+        assert_eq!(
+            (r * 20.0).round() / 20.0,
+            *r,
+            "a multiple of 0.05 deg/s: {r}"
+        );
+    }
+    assert!(
+        o.text("rate").iter().all(|s| s.len() <= 6),
+        "short decimals"
+    );
+    assert_truth_sums(&o, &t, "mems");
+    // deg/s: the 0.2 deg/s turn-on bias, about 0.3 deg/s of noise
+    assert_close(t.col("bias")[0], 0.2, 0.05, "bias in deg/s");
+    let sd = var(&rate).sqrt();
+    assert!((sd - 0.307).abs() < 0.03, "noise sd {sd} deg/s");
+    // the whole preset is 10^6 samples
+    let r = ok(
+        d.path(),
+        &[
+            "simulate",
+            "--preset",
+            "mems",
+            "--output-format",
+            "f64le",
+            "-o",
+            "m.f64",
+        ],
+    );
+    assert_eq!(r.code, Some(0));
+    assert_eq!(
+        fs::metadata(d.path().join("m.f64")).unwrap().len(),
+        8_000_000
+    );
+}
+
+#[test]
+fn simulate_preset_fog_is_whole_lsb_with_a_filter() {
+    let d = tmp();
+    let (o, t) = sim(d.path(), &["--preset", "fog", "--duration", "20"]);
+    assert_eq!(o.header, ["t", "rate"]);
+    assert_eq!(o.len(), 2000);
+    assert!(o.col("rate").iter().all(|r| r.fract() == 0.0), "whole LSB");
+    assert_truth_sums(&o, &t, "fog");
+    // the paper's scale and bias: the mean near 122.7 + 113.1 LSB
+    let m = mean(&o.col("rate"));
+    assert!((m - 235.9).abs() < 10.0, "mean {m}");
+    // the 10 Hz low-pass colours the noise: neighbours are correlated
+    let n = t.col("noise");
+    let nm = mean(&n);
+    let c1: f64 =
+        n.windows(2).map(|w| (w[0] - nm) * (w[1] - nm)).sum::<f64>() / (n.len() - 1) as f64;
+    let rho = c1 / var(&n);
+    let p = (-0.2 * std::f64::consts::PI).exp();
+    assert!(
+        (rho - p).abs() < 0.05,
+        "lag-1 correlation {rho} vs the pole {p}"
+    );
+}
+
+#[test]
+fn simulate_filter_flag_smooths_every_component() {
+    let d = tmp();
+    let base = [
+        "--duration",
+        "40",
+        "--sample-rate",
+        "100",
+        "--arw",
+        "0.004",
+        "--seed",
+        "5",
+        "--spikes-per-min",
+        "30",
+        "--spike-amplitude",
+        "300",
+    ];
+    let (o0, t0) = sim(d.path(), &base);
+    let raw_sd = var(&t0.col("noise")).sqrt();
+    // ma:4.43 at 100 Hz: L = 10 samples, white noise sd / sqrt(10)
+    let (o, t) = sim(d.path(), &[&base[..], &["--filter", "ma:4.43"]].concat());
+    assert_truth_sums(&o, &t, "ma");
+    let sd = var(&t.col("noise")).sqrt();
+    assert!(
+        (sd / raw_sd - 10f64.powf(-0.5)).abs() < 0.03,
+        "ma: {sd} vs {raw_sd}"
+    );
+    // a spike of 1 sample becomes 10 samples of a tenth
+    let sp = t.col("spike");
+    assert!(
+        sp.iter().filter(|v| **v != 0.0).count()
+            > t0.col("spike").iter().filter(|v| **v != 0.0).count()
+    );
+    // lowpass:5: sd · sqrt((1 − p)/(1 + p)), p = exp(−2π·5/100)
+    let (o, t) = sim(d.path(), &[&base[..], &["--filter", "lowpass:5"]].concat());
+    assert_truth_sums(&o, &t, "lowpass");
+    let p = (-0.1 * std::f64::consts::PI).exp();
+    let want = ((1.0 - p) / (1.0 + p)).sqrt();
+    let sd = var(&t.col("noise")).sqrt();
+    assert!(
+        (sd / raw_sd - want).abs() < 0.03,
+        "lowpass: {} vs {want}",
+        sd / raw_sd
+    );
+    // the constant true rate passes unchanged
+    for (a, b) in t.col("true_rate").iter().zip(t0.col("true_rate")) {
+        assert_close(*a, b, 1e-9, "true rate through the filter");
+    }
+    // none is the same record as no flag
+    let (on, _) = sim(d.path(), &[&base[..], &["--filter", "none"]].concat());
+    assert_eq!(on.col("rate"), o0.col("rate"));
+}
+
+#[test]
+fn simulate_quantum_flag_sets_the_output_step() {
+    let d = tmp();
+    let base = ["--duration", "10", "--arw", "0.004", "--seed", "2"];
+    // 0.0005 deg/s × 34000 LSB/(deg/s) = 17 LSB
+    let (o, t) = sim(d.path(), &[&base[..], &["--quantum", "0.0005"]].concat());
+    assert_truth_sums(&o, &t, "quantum");
+    let rate = o.col("rate");
+    assert!(
+        rate.iter().all(|r| (r / 17.0).fract() == 0.0),
+        "multiples of 17 LSB"
+    );
+    let levels: std::collections::BTreeSet<i64> = rate.iter().map(|r| *r as i64).collect();
+    assert!(levels.len() >= 5, "{levels:?}");
+    // the preset's quantum goes with --no-quantize; --quantize makes it whole deg/s
+    let (o, _) = sim(
+        d.path(),
+        &["--preset", "mems", "--duration", "5", "--no-quantize"],
+    );
+    assert!(o
+        .col("rate")
+        .iter()
+        .any(|r| ((r * 20.0).round() / 20.0 - r).abs() > 1e-6));
+    let (o, _) = sim(
+        d.path(),
+        &["--preset", "mems", "--duration", "5", "--quantize"],
+    );
+    assert!(o.col("rate").iter().all(|r| r.fract() == 0.0));
+    // another quantum replaces the preset's
+    let (o, _) = sim(
+        d.path(),
+        &["--preset", "mems", "--duration", "5", "--quantum", "0.25"],
+    );
+    assert!(o.col("rate").iter().all(|r| (r * 4.0).fract() == 0.0));
+}
+
+#[test]
+fn simulate_flicker_span_flag_adds_slow_processes() {
+    let d = tmp();
+    let base = [
+        "--duration",
+        "100",
+        "--sample-rate",
+        "10",
+        "--bias-instability",
+        "0.5",
+        "--seed",
+        "6",
+    ];
+    let (_, t1) = sim(d.path(), &base);
+    let (_, t1b) = sim(d.path(), &[&base[..], &["--flicker-span", "1"]].concat());
+    let (_, t100) = sim(d.path(), &[&base[..], &["--flicker-span", "100"]].concat());
+    assert_eq!(t1.col("bias"), t1b.col("bias"), "1 is the default");
+    assert_ne!(t1.col("bias"), t100.col("bias"), "more, slower processes");
+    // the difference is slow: the added processes barely move in 100 s
+    let diff: Vec<f64> = t100
+        .col("bias")
+        .iter()
+        .zip(t1.col("bias"))
+        .map(|(a, b)| a - b)
+        .collect();
+    let step = diff
+        .windows(2)
+        .map(|w| (w[1] - w[0]).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        step < 0.05 * var(&diff).sqrt(),
+        "step {step}"
+    );
+}
+
+#[test]
+fn simulate_bad_sensor_model_values_name_the_flag() {
+    let d = tmp();
+    let o = ["-o", "out.csv", "--truth", "truth.csv"];
+    for (args, flag) in [
+        (vec!["--duration", "1", "--filter", "bogus"], "--filter"),
+        (vec!["--duration", "1", "--filter", "ma:"], "--filter"),
+        (vec!["--duration", "1", "--filter", "ma:0"], "--filter"),
+        (
+            vec!["--duration", "1", "--filter", "lowpass:50"],
+            "--filter",
+        ),
+        (
+            vec!["--duration", "1", "--filter", "lowpass:-1"],
+            "--filter",
+        ),
+        (
+            vec!["--duration", "1", "--sample-rate", "10", "--filter", "ma:6"],
+            "--filter",
+        ),
+        (vec!["--duration", "1", "--quantum", "0"], "--quantum"),
+        (vec!["--duration", "1", "--quantum=-0.05"], "--quantum"),
+        (vec!["--duration", "1", "--quantum", "inf"], "--quantum"),
+        (
+            vec!["--duration", "1", "--quantum", "0.05", "--quantize"],
+            "--quantum",
+        ),
+        (
+            vec!["--duration", "1", "--quantum", "0.05", "--no-quantize"],
+            "--quantum",
+        ),
+        (
+            vec!["--duration", "1", "--flicker-span", "0.5"],
+            "--flicker-span",
+        ),
+        (
+            vec!["--duration", "1", "--flicker-span=-1"],
+            "--flicker-span",
+        ),
+        (
+            vec!["--preset", "mems", "--flicker-span", "1e9"],
+            "--flicker-span",
+        ),
+    ] {
+        let mut v = vec!["simulate"];
+        v.extend(&args);
+        v.extend(o);
+        bad(d.path(), &v, &[flag]);
+    }
+}
+
+#[test]
+fn simulate_help_lists_the_sensor_model_flags_with_units() {
+    let d = tmp();
+    let text = ok(d.path(), &["simulate", "--help"]).stdout_str();
+    for needle in [
+        "--filter <none|ma:HZ|lowpass:HZ>",
+        "--quantum <DEG_S>",
+        "--flicker-span <FACTOR>",
+        "mems",
+        "fog",
+        "-3 dB",
+    ] {
+        assert!(text.contains(needle), "--help should mention {needle:?}");
+    }
+}

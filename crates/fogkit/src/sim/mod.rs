@@ -59,8 +59,10 @@
 //! * **Quantisation** (`quantize`, `quantum_deg_s`): with `quantize`,
 //!   rate = round(sum), half away from zero (values in (−0.5, 0.5) give
 //!   +0); with a quantum q (°/s) the step is Δ = q·D LSB and
-//!   rate = round(sum/Δ)·Δ, a whole multiple of Δ (the quantum wins over
-//!   `quantize`). The sum is taken in the order
+//!   rate = k·Δ, k = round(sum/Δ), a whole multiple of Δ (the quantum
+//!   wins over `quantize`); when 1/Δ is a whole number r, rate is computed
+//!   as k/r, the double nearest to the exact multiple (0.15 rather than
+//!   3·0.05 = 0.15000000000000002). The sum is taken in the order
 //!   `true_rate + bias + trend + noise + spike` (after the filter). The
 //!   rounding error (rate − sum, within ±Δ/2; about white, variance
 //!   Δ²/12) is put into the `noise` truth, so the truth columns still sum
@@ -621,9 +623,15 @@ impl Simulator {
                 rate[j] = q;
             }
         } else if let Some(step) = self.step_lsb {
+            // With a whole reciprocal r = 1/Δ (Δ = 0.05: r = 20), k/r is the
+            // double nearest to the decimal multiple (0.15, where k·Δ gives
+            // 0.15000000000000002).
+            let r = 1.0 / step;
+            let whole = r == libm::round(r) && r <= 9_007_199_254_740_992.0;
             for j in 0..n {
                 let s = true_rate[j] + bias[j] + trend[j] + noise[j] + spike[j];
-                let q = round_half_away(s / step) * step;
+                let k = round_half_away(s / step);
+                let q = if whole { k / r } else { k * step };
                 noise[j] += q - s;
                 rate[j] = q;
             }
