@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 const AFTER_HELP: &str = "\
 The model is the paper's eq. 1 in LSB: rate = D*w_ie*cos(L)*cos(heading + pos) + bias
-+ trend + noise + spike, quantised to whole LSB with --preset paper or --quantize
++ trend + noise + spike, quantised to whole LSB with --preset paper|fog or --quantize
 (the rounding error is put into `noise`). TRUTH.csv has every component
 (t,true_rate,bias,trend,noise,spike, in LSB). The same seed gives the same file on
 every machine. Preset `paper`: 34000 LSB/(deg/s), bias stability 0.08 deg/h (std of

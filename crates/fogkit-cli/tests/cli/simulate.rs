@@ -715,10 +715,7 @@ fn simulate_flicker_span_flag_adds_slow_processes() {
         .windows(2)
         .map(|w| (w[1] - w[0]).abs())
         .fold(0.0, f64::max);
-    assert!(
-        step < 0.05 * var(&diff).sqrt(),
-        "step {step}"
-    );
+    assert!(step < 0.05 * var(&diff).sqrt(), "step {step}");
 }
 
 #[test]

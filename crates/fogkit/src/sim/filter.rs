@@ -300,9 +300,9 @@ mod tests {
         x[0] = 0.0;
         let y = run(f, fs, &x);
         assert_eq!(y[0], 0.0);
-        for n in 1..200 {
+        for (n, v) in y.iter().enumerate().skip(1) {
             let want = 1.0 - p.powi(n as i32);
-            assert!((y[n] - want).abs() < 1e-14, "n {n}: {} vs {want}", y[n]);
+            assert!((v - want).abs() < 1e-14, "n {n}: {v} vs {want}");
         }
         // The RC response at t = n/fs: 1 − e^(−2π·f_c·t).
         let t = 20.0 / fs;
