@@ -1198,6 +1198,13 @@ fn invalid_sensor_model_values_are_rejected() {
         ),
         (
             SimConfig {
+                filter: SensorFilter::MovingAverage { bandwidth_hz: 1e-5 },
+                ..d()
+            },
+            "filter",
+        ),
+        (
+            SimConfig {
                 flicker_span: 0.5,
                 ..d()
             },

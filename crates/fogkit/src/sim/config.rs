@@ -1,6 +1,6 @@
 //! The simulator's configuration: [`SimConfig`], its presets and checks.
 
-use super::filter::SensorFilter;
+use super::filter::{moving_average_len, SensorFilter};
 use super::SimError;
 
 /// Everything that defines a simulated record. All rates are physical
@@ -8,9 +8,11 @@ use super::SimError;
 /// scale factor; the output is in LSB.
 ///
 /// [`SimConfig::default`] is a clean gyro: the true Earth-rate signal
-/// only (every error term off, no quantisation), with the paper's
-/// geometry (34000 LSB/(°/s), 30.25° N, heading 0, 100 Hz, 90 s).
-/// [`SimConfig::paper`] is the paper's record.
+/// only (every error term off, no quantisation, no filter), with the
+/// paper's geometry (34000 LSB/(°/s), 30.25° N, heading 0, 100 Hz, 90 s).
+/// [`SimConfig::paper`] is the paper's record; [`SimConfig::mems`] and
+/// [`SimConfig::fog`] are realistic sensors (filtered, quantised, flicker
+/// beyond the record) for testing the noise-term fit.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimConfig {
     /// Record length, s. The number of samples is round(duration·rate)
@@ -73,7 +75,9 @@ pub struct SimConfig {
     pub quantum_deg_s: Option<f64>,
     /// The sensor's internal filter, applied to the output before
     /// quantisation ([`super::filter`]); each truth column is then the
-    /// filtered component.
+    /// filtered component. The bandwidth must be positive and below
+    /// Nyquist (`sample_rate_hz / 2`); a moving average at most 2^20
+    /// samples long.
     pub filter: SensorFilter,
     /// Span of the bias-instability comb: its slowest Gauss–Markov process
     /// has the first half-decade correlation time ≥ `flicker_span` ×
@@ -420,6 +424,14 @@ impl SimConfig {
                 "a positive bandwidth below the Nyquist frequency, Hz",
                 f.is_finite() && f > 0.0 && f < self.sample_rate_hz / 2.0,
             )?;
+            if let SensorFilter::MovingAverage { bandwidth_hz } = self.filter {
+                check(
+                    "filter",
+                    f,
+                    "a bandwidth giving a moving average of at most 2^20 samples, Hz",
+                    moving_average_len(bandwidth_hz, self.sample_rate_hz) <= MAX_MA_LEN,
+                )?;
+            }
         }
         check(
             "flicker_span",
@@ -435,6 +447,9 @@ impl SimConfig {
         self.scale_lsb_per_deg_s / 3600.0
     }
 }
+
+/// Longest moving average accepted: 2^20 samples (five windows of 8 MiB).
+const MAX_MA_LEN: usize = 1 << 20;
 
 /// Largest record accepted: 2^53 samples (sample indices stay exact in f64).
 const MAX_SAMPLES: f64 = 9_007_199_254_740_992.0;
