@@ -42,7 +42,13 @@
 //! multiply-add per sample (vectorised) and a normal deviate per knot,
 //! and what the interpolation removes (variations faster than
 //! T/16) is a few per cent of that process's own, already minor,
-//! contribution at those short times.
+//! contribution at those short times. The processes beyond the record
+//! (those a `flicker_span` > 1 adds) keep instead the knot interval of the
+//! slowest in-record process, so that their variations within the record
+//! are followed as closely: with T/16 knots, the Allan variance they add
+//! at τ ≈ record/3 would be a third short (measured: 0.053 instead of
+//! 0.080·(0.664·B)² for a 1000 s record at 1 Hz; with the capped interval
+//! 0.080 ± 0.011, as the closed form).
 
 use super::rng::Xoshiro256StarStar;
 
