@@ -23,18 +23,32 @@
 //! ```
 //!
 //! The comb spans T from T_min, the first half decade ≥ 2 sample periods,
-//! to T_max, the first ≥ the record length. Its Allan deviation is then
+//! to T_max, the first ≥ the record length times `flicker_span`
+//! ([`super::SimConfig::flicker_span`], default 1; the simulator passes
+//! `duration_s · flicker_span` as the `duration_s` of the functions
+//! below). Its Allan deviation is then
 //! within 1.5 % of 0.664·B for τ from 30·T_min to T_max/30 and within 7 %
 //! from 6·T_min to T_max/4 (below, it falls off like the missing faster
-//! processes: −11 % at 3·T_min). T_min is 2 to 6.3 sample periods.
+//! processes: −11 % at 3·T_min). T_min is 2 to 6.3 sample periods. With
+//! span 1 the floor therefore sags over the record's last decade (1.7 to
+//! 4.5 % low at τ = record/3); a span of 100 moves the edge two decades
+//! beyond the record for 4 more processes, and the floor is flat (within
+//! 0.5 %) to τ = record/2.
 //!
 //! Each process is simulated exactly at knots every m samples
 //! (x_{j+1} = a·x_j + s·sqrt(1 − a²)·w_j, a = e^(−m·Ts/T), started from
 //! its stationary distribution) and interpolated linearly between knots,
-//! with m = max(1, ⌊T/(16·Ts)⌋): the slow processes cost almost nothing per
-//! sample, and what the interpolation removes (variations faster than
+//! with m = max(1, ⌊T/(16·Ts)⌋): the slow processes cost one
+//! multiply-add per sample (vectorised) and a normal deviate per knot,
+//! and what the interpolation removes (variations faster than
 //! T/16) is a few per cent of that process's own, already minor,
-//! contribution at those short times.
+//! contribution at those short times. The processes beyond the record
+//! (those a `flicker_span` > 1 adds) keep instead the knot interval of the
+//! slowest in-record process, so that their variations within the record
+//! are followed as closely: with T/16 knots, the Allan variance they add
+//! at τ ≈ record/3 would be a third short (measured: 0.053 instead of
+//! 0.080·(0.664·B)² for a 1000 s record at 1 Hz; with the capped interval
+//! 0.080 ± 0.011, as the closed form).
 
 use super::rng::Xoshiro256StarStar;
 
@@ -135,10 +149,19 @@ struct GmProcess {
     c: f64,
 }
 
+/// The knot interval m = max(1, ⌊T_k/(16·Ts)⌋) of process k, in samples.
+fn knot_interval(k: i32, ts: f64) -> u64 {
+    libm::floor(correlation_time_s(k) / (KNOTS_PER_T * ts)).max(1.0) as u64
+}
+
 impl GmProcess {
     fn new(seed: u64, k: i32, ts: f64, sigma: f64) -> Self {
+        GmProcess::with_interval(seed, k, ts, sigma, knot_interval(k, ts))
+    }
+
+    /// Process k with knots every `m` samples.
+    fn with_interval(seed: u64, k: i32, ts: f64, sigma: f64, m: u64) -> Self {
         let t = correlation_time_s(k);
-        let m = libm::floor(t / (KNOTS_PER_T * ts)).max(1.0) as u64;
         let a = libm::exp(-(m as f64) * ts / t);
         let c = sigma * libm::sqrt(1.0 - a * a);
         let mut rng = Xoshiro256StarStar::for_stream(seed, gm_tag(k));
@@ -203,11 +226,31 @@ pub(crate) struct FlickerComb {
 
 impl FlickerComb {
     /// The comb for coefficient `b` (output units) at sample period `ts`
-    /// over `duration_s`, drawing from sub-streams of `seed`.
-    pub(crate) fn new(seed: u64, b: f64, ts: f64, duration_s: f64) -> Self {
+    /// for a record of `duration_s` and a comb of `span` × that
+    /// ([`comb_indices`] of `duration_s · span`), drawing from sub-streams
+    /// of `seed`.
+    ///
+    /// The processes beyond the span-1 comb (T longer than its slowest,
+    /// T_1) keep the knot interval of T_1 instead of T/16: their
+    /// variations within the record, at τ up to the record length, are
+    /// then followed as closely as those of the slowest in-record process
+    /// (with T/16 knots, a process of T = 100 × record would have knots
+    /// only every 6 records' lengths and its Allan variance at τ ≈
+    /// record/3 would be mostly lost to the interpolation). They cost a
+    /// normal deviate per knot (≤ 16 per record length) and one
+    /// multiply-add per sample.
+    pub(crate) fn new(seed: u64, b: f64, ts: f64, duration_s: f64, span: f64) -> Self {
         let sigma = b * gm_sigma_per_b();
-        let procs = comb_indices(ts, duration_s)
-            .map(|k| GmProcess::new(seed, k, ts, sigma))
+        let in_record = comb_indices(ts, duration_s);
+        let (last, m_last) = (*in_record.end(), knot_interval(*in_record.end(), ts));
+        let procs = comb_indices(ts, duration_s * span)
+            .map(|k| {
+                if k <= last {
+                    GmProcess::new(seed, k, ts, sigma)
+                } else {
+                    GmProcess::with_interval(seed, k, ts, sigma, m_last)
+                }
+            })
             .collect();
         FlickerComb {
             procs,
