@@ -62,11 +62,18 @@
 //! (ν = edf_i·s_i²: its relative variance is that of the point divided by
 //! s_i²), or from the fit's covariance with the term's dominant points
 //! counted as one, whichever is smaller. Where the model departs from the
-//! curve by more than the points' statistics (the mean of
-//! ln²(y/m)·edf/2 over the term's dominant points exceeds 1), ν is divided
-//! by that misfit: the bounds widen as far as the model misses. The
+//! curve by more than the points' statistics, the information is deflated
+//! by the misfit z² = ln²(y/m)·edf/2 (when above 1): each point's
+//! edf·s² by its own, the covariance figure by the median over the term's
+//! dominant points. The bounds widen as far as the model misses, and a
+//! term is read from where the model describes the curve best. The
 //! coefficient c_k is bounded by c_k·ν/χ²_{0.975}(ν) … c_k·ν/χ²_{0.025}(ν);
-//! the reported values are their square roots.
+//! the reported values are their square roots. Last, each term's bounds
+//! are widened by how much it moves when the fit starts later, by up to
+//! [`START_SENSITIVITY_DECADES`] (the largest change of ln value, added in
+//! quadrature to the log half-widths): what is left of an internal filter
+//! or of smoothing just above the start biases the terms by about that, and
+//! the statistics of the points do not show it.
 
 use super::chi2::chi2_quantile;
 
@@ -535,6 +542,10 @@ const MISS_Z: f64 = 2.5758293035489;
 /// samples make it flat).
 pub const MAX_TRIM_DECADES: f64 = 2.0;
 
+/// The bounds of each term are widened by how much it changes when the
+/// fit starts later by up to this many decades.
+pub const START_SENSITIVITY_DECADES: f64 = 0.5;
+
 /// Fewest points a fit is made on.
 pub const MIN_FIT_POINTS: usize = 4;
 
@@ -720,7 +731,7 @@ pub fn fit_noise_terms(curve: &[CurvePoint]) -> Result<NoiseTerms, FitError> {
             + (s..n)
                 .map(|i| {
                     let r = (curve[i].dev * curve[i].dev / prep.model(i, &coef)).ln();
-                    (r * r / (2.0 / curve[i].edf + tol2)).min(zc2)
+                    (r * r * curve[i].edf / 2.0).min(zc2)
                 })
                 .sum::<f64>();
         if best.as_ref().is_none_or(|b| cost < b.2) {
@@ -731,7 +742,35 @@ pub fn fit_noise_terms(curve: &[CurvePoint]) -> Result<NoiseTerms, FitError> {
     let missed = (start..n).filter(|&i| prep.missed(i, &coef)).count();
     let fitted = &curve[start..];
     let raw = &prep.raw[start..];
-    let terms = assess(fitted, raw, &coef, |i| prep.missed(start + i, &coef));
+    let mut terms = assess(fitted, raw, &coef, |i| prep.missed(start + i, &coef));
+    // how much each term depends on where the fit starts: refit from the
+    // later starts within half a decade and widen the bounds by the largest
+    // change (in quadrature on the log scale) — what is left of a filter
+    // or of smoothing just above the start biases the terms by about that
+    let start_limit = curve[start].tau_s * 10f64.powf(START_SENSITIVITY_DECADES);
+    let alternatives: Vec<[f64; 5]> = (start + 1..n)
+        .take_while(|&s| curve[s].tau_s <= start_limit && n - s >= MIN_FIT_POINTS.max(n / 3))
+        .map(|s| prep.fit_range(s..n))
+        .collect();
+    for (k, t) in terms.iter_mut().enumerate() {
+        if let Term::Supported { value, lo, hi, .. } = t {
+            let sys = alternatives
+                .iter()
+                .filter(|c| c[k] > 0.0)
+                .map(|c| 0.5 * (c[k] / coef[k]).ln().abs())
+                .fold(0.0, f64::max);
+            if sys > 0.0 {
+                let widen = |b: f64| {
+                    let d = (b / *value).ln();
+                    (*value) * (d.signum() * (d * d + sys * sys).sqrt()).exp()
+                };
+                *lo = widen(*lo);
+                if hi.is_finite() {
+                    *hi = widen(*hi);
+                }
+            }
+        }
+    }
 
     // goodness over the fitted points
     let p_fit = coef.iter().filter(|c| **c > 0.0).count();
@@ -859,33 +898,32 @@ fn assess(
                 ),
             };
         }
-        // the point with the most information about this term
-        let best = dominant
-            .iter()
-            .copied()
-            .max_by(|&i, &j| {
-                (curve[i].edf * shares[i] * shares[i])
-                    .total_cmp(&(curve[j].edf * shares[j] * shares[j]))
-            })
-            .expect("non-empty");
-        let nu_point = curve[best].edf * shares[best] * shares[best];
-        // the fit's own variance of c_k, which carries the trade-off with
-        // overlapping terms; its dominant points counted as one (they are
-        // correlated)
-        let nu_fit = cov[k].map_or(f64::INFINITY, |v| {
-            2.0 * coef[k] * coef[k] / (v * dominant.len() as f64)
-        });
-        // where the model departs from the curve by more than the points'
-        // statistics, the term is known less well than they say
-        let misfit = dominant
+        // each point's misfit in units of its own variance: where the model
+        // departs from the curve by more than the point's statistics, the
+        // point tells less about the term than its EDF says
+        let misfit: Vec<f64> = dominant
             .iter()
             .map(|&i| {
                 let r = (curve[i].dev * curve[i].dev / model_at(i)).ln();
-                r * r * curve[i].edf / 2.0
+                (r * r * curve[i].edf / 2.0).max(1.0)
             })
-            .sum::<f64>()
-            / dominant.len() as f64;
-        let nu = nu_point.min(nu_fit) / misfit.max(1.0);
+            .collect();
+        // the point with the most information about this term
+        let nu_point = dominant
+            .iter()
+            .zip(&misfit)
+            .map(|(&i, z2)| curve[i].edf * shares[i] * shares[i] / z2)
+            .fold(0.0, f64::max);
+        // the fit's own variance of c_k, which carries the trade-off with
+        // overlapping terms; its dominant points counted as one (they are
+        // correlated), and deflated by their median misfit
+        let mut sorted = misfit.clone();
+        sorted.sort_by(f64::total_cmp);
+        let median_misfit = sorted[sorted.len() / 2];
+        let nu_fit = cov[k].map_or(f64::INFINITY, |v| {
+            2.0 * coef[k] * coef[k] / (v * dominant.len() as f64) / median_misfit
+        });
+        let nu = nu_point.min(nu_fit);
         if nu < MIN_TERM_DOF {
             return Term::Unsupported {
                 reason: format!(
@@ -918,10 +956,11 @@ fn method() -> String {
          a point is described when the model lies in its {MISS_LEVEL} chi-square interval widened by the tolerance; \
          a term is reported where it is at least half of the model at {MIN_DOMINANT_POINTS} or more taus over a factor {MIN_DOMINANT_SPAN} in tau, \
          the model describes at least {} % of those points, and it has at least {MIN_TERM_DOF} degrees of freedom of its own; \
-         95 % bounds from chi-square with the term's own degrees of freedom: the smaller of edf*share^2 at its most informative point and \
-         2c^2/(var(c)*D) from the fit's covariance with its D dominant points counted as one (overlapping estimates are correlated), \
-         divided by the mean squared misfit in units of the points' own variance where that exceeds 1; \
-         terms that are nowhere a quarter of the model are dropped and the rest refitted",
+         95 % bounds from chi-square with the term's own degrees of freedom: the smaller of edf*share^2/max(1, z^2) at its most informative point \
+         (z^2 = ln^2(curve/model)*edf/2, the misfit in units of the point's own variance) and \
+         2c^2/(var(c)*D)/median(max(1, z^2)) from the fit's covariance with its D dominant points counted as one (overlapping estimates are correlated); \
+         terms that are nowhere a quarter of the model are dropped and the rest refitted; \
+         last, the bounds are widened (in quadrature, log scale) by the largest change of each term when the fit starts up to {START_SENSITIVITY_DECADES} decade later",
         100.0 * (1.0 - MAX_MISSED_SHARE)
     )
 }
