@@ -161,19 +161,29 @@ pub fn fit_points(curve: &[BoundedPoint], n_phase: usize) -> Vec<fit::CurvePoint
 #[derive(Debug, Clone, PartialEq)]
 pub struct RecordFit {
     /// The overlapping Allan deviation on the fit's grid
-    /// ([`fit::FIT_GRID`] factors per decade), with bounds at the 0.683
-    /// level.
-    pub curve: Vec<BoundedPoint>,
-    /// The points the fit read ([`fit_points`]).
+    /// ([`fit::FIT_GRID`] factors per decade) with the EDF of each point
+    /// under the fitted model's noise type there: what the fit read.
     pub points: Vec<fit::CurvePoint>,
     /// The terms.
     pub terms: fit::NoiseTerms,
 }
 
+/// Passes of the fit, each with the EDFs from the previous pass's model.
+const FIT_PASSES: usize = 3;
+
 /// Fit the IEEE-952 noise terms of a record given as `phase` (integrated
 /// rate, sampled every `tau0_s`): the overlapping Allan deviation on the
 /// fit's own dense grid ([`fit::FIT_GRID`] factors per decade) whatever
 /// grid is printed, so the terms do not depend on the output grid.
+///
+/// Each point's EDF (Greenhall & Riley) is that of the noise type of the
+/// fitted model's dominant term there ([`fit::NoiseTerms::dominant_alpha`]):
+/// white rate noise in a first pass, then the previous pass's model, three
+/// passes in all. The type identified from the data is not used here: it is
+/// unreliable where few averages remain (the last taus), where a
+/// white-phase type gives an EDF many times too high and a point the model
+/// describes would count as missed; and the model's type is what the fit
+/// claims the curve is.
 ///
 /// # Examples
 /// ```
@@ -204,50 +214,46 @@ pub fn fit_record(phase: &[f64], tau0_s: f64) -> Result<RecordFit, AllanError> {
         DataKind::Angle,
         tau0_s,
     )?;
-    let curve = allan_curve(DevKind::Oadev, phase, tau0_s, &ms, 0.683)?;
-    let mut points = fit_points(&curve, phase.len());
+    let devs: Vec<DevPoint> = deviation_phase(DevKind::Oadev, phase, tau0_s, &ms)?
+        .into_iter()
+        .filter(|p| p.dev > 0.0 && p.dev.is_finite())
+        .collect();
+    let n_phase = phase.len();
+    let points_for = |terms: Option<&fit::NoiseTerms>| -> Vec<fit::CurvePoint> {
+        devs.par_iter()
+            .map(|p| {
+                let alpha = terms.and_then(|t| t.dominant_alpha(p.tau)).unwrap_or(0);
+                fit::CurvePoint {
+                    tau_s: p.tau,
+                    dev: p.dev,
+                    edf: edf::edf(DevKind::Oadev, alpha, p.m, n_phase).unwrap_or(0.0),
+                }
+            })
+            .filter(|p| p.edf > 0.0 && p.edf.is_finite())
+            .collect()
+    };
+    let mut points = points_for(None);
     let mut terms = match fit::fit_noise_terms(&points) {
         Ok(t) => t,
         // no point with a positive deviation (a constant record)
         Err(e) => {
             let terms =
                 fit::NoiseTerms::unsupported(format!("{e}: the deviation is zero at every tau"));
-            return Ok(RecordFit {
-                curve,
-                points,
-                terms,
-            });
+            return Ok(RecordFit { points, terms });
         }
     };
-    // Second pass: each point's EDF from the noise type of the fitted
-    // model's dominant term there. The type identified from the data is
-    // unreliable where few averages remain (the last taus): a white-phase
-    // type there gives an EDF many times too high, and the model would be
-    // judged to miss a point it describes.
-    if terms.goodness.is_some() {
-        let by_tau: Vec<(f64, usize)> = curve.iter().map(|p| (p.point.tau, p.point.m)).collect();
-        let refined: Vec<fit::CurvePoint> = points
-            .iter()
-            .map(|p| {
-                let m = by_tau.iter().find(|(t, _)| *t == p.tau_s).map(|(_, m)| *m);
-                let e = match (m, terms.dominant_alpha(p.tau_s)) {
-                    (Some(m), Some(a)) => {
-                        edf::edf(DevKind::Oadev, a, m, phase.len()).unwrap_or(p.edf)
-                    }
-                    _ => p.edf,
-                };
-                fit::CurvePoint { edf: e, ..*p }
-            })
-            .filter(|p| p.edf > 0.0 && p.edf.is_finite())
-            .collect();
-        if let Ok(t) = fit::fit_noise_terms(&refined) {
-            terms = t;
-            points = refined;
+    for _ in 1..FIT_PASSES {
+        if terms.goodness.is_none() {
+            break;
+        }
+        let next = points_for(Some(&terms));
+        match fit::fit_noise_terms(&next) {
+            Ok(t) => {
+                terms = t;
+                points = next;
+            }
+            Err(_) => break,
         }
     }
-    Ok(RecordFit {
-        curve,
-        points,
-        terms,
-    })
+    Ok(RecordFit { points, terms })
 }
