@@ -255,5 +255,11 @@ pub fn fit_record(phase: &[f64], tau0_s: f64) -> Result<RecordFit, AllanError> {
             Err(_) => break,
         }
     }
+    terms.fit_method = format!(
+        "{}; curve: the overlapping Allan deviation at log:{} (the fit's own grid, whatever grid is printed), \
+         each point's EDF from the noise type of the fitted model's dominant term there ({FIT_PASSES} passes, white rate noise first)",
+        terms.fit_method,
+        fit::FIT_GRID
+    );
     Ok(RecordFit { points, terms })
 }
