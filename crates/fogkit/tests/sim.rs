@@ -874,9 +874,12 @@ fn filter_streams_like_a_reference_filter_on_the_unfiltered_record() {
             ..base.clone()
         });
         let got_cols = columns(&got);
+        // the spikes (column 4) are the output's, after the filter
         let want_cols: Vec<Vec<f64>> = raw_cols
             .iter()
-            .map(|c| match filter {
+            .enumerate()
+            .map(|(k, c)| match filter {
+                _ if k == 4 => c.clone(),
                 SensorFilter::MovingAverage { bandwidth_hz } => {
                     reference_ma(c, moving_average_len(bandwidth_hz, fs))
                 }

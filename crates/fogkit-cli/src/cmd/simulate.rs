@@ -15,9 +15,9 @@ every machine. Preset `paper`: 34000 LSB/(deg/s), bias stability 0.08 deg/h (std
 10 s means), temperature drift with alternating slopes, disturbance spikes, 100 Hz,
 90 s (9000 samples, like the paper's record) unless given.
 
-Sensor models for testing the noise-term fit: --filter smooths the output before
-quantisation (every truth column is then the filtered component, still summing to
-rate); --quantum rounds the output to multiples of DEG_S*scale LSB (instead of whole
+Sensor models for testing the noise-term fit: --filter smooths the sensor's signal
+before quantisation (every truth column but `spike` is then the filtered component,
+still summing to rate; the disturbance spikes are the output's, 1-3 samples wide); --quantum rounds the output to multiples of DEG_S*scale LSB (instead of whole
 LSB); --flicker-span 100 lets the bias instability go on beyond the record, so that
 its Allan floor stays flat to the end. Preset `mems`: output in deg/s (scale 1),
 ARW 2 deg/sqrt(h), B 25 deg/h, RRW 50 deg/h/sqrt(h), bias 720 deg/h, lowpass:40,

@@ -598,7 +598,7 @@ fn simulate_preset_fog_is_whole_lsb_with_a_filter() {
 }
 
 #[test]
-fn simulate_filter_flag_smooths_every_component() {
+fn simulate_filter_flag_smooths_every_component_but_the_spikes() {
     let d = tmp();
     let base = [
         "--duration",
@@ -624,12 +624,9 @@ fn simulate_filter_flag_smooths_every_component() {
         (sd / raw_sd - 10f64.powf(-0.5)).abs() < 0.03,
         "ma: {sd} vs {raw_sd}"
     );
-    // a spike of 1 sample becomes 10 samples of a tenth
-    let sp = t.col("spike");
-    assert!(
-        sp.iter().filter(|v| **v != 0.0).count()
-            > t0.col("spike").iter().filter(|v| **v != 0.0).count()
-    );
+    // the output's disturbance spikes come after the filter: unchanged
+    assert_eq!(t.col("spike"), t0.col("spike"));
+    assert!(t0.col("spike").iter().any(|v| *v != 0.0));
     // lowpass:5: sd · sqrt((1 − p)/(1 + p)), p = exp(−2π·5/100)
     let (o, t) = sim(d.path(), &[&base[..], &["--filter", "lowpass:5"]].concat());
     assert_truth_sums(&o, &t, "lowpass");

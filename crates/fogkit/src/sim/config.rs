@@ -73,9 +73,10 @@ pub struct SimConfig {
     /// The rounding error goes into `noise`, as for `quantize`. Positive,
     /// with a step quantum·D of at least 1e-12 LSB.
     pub quantum_deg_s: Option<f64>,
-    /// The sensor's internal filter, applied to the output before
-    /// quantisation ([`super::filter`]); each truth column is then the
-    /// filtered component. The bandwidth must be positive and below
+    /// The sensor's internal filter, applied to the sensor's signal before
+    /// quantisation ([`super::filter`]); the truth columns but `spike` are
+    /// then the filtered components (the disturbance spikes are the
+    /// recorded output's, added after the filter). The bandwidth must be positive and below
     /// Nyquist (`sample_rate_hz / 2`); a moving average at most 2^20
     /// samples long.
     pub filter: SensorFilter,

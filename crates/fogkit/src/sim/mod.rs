@@ -49,13 +49,17 @@
 //!   samples (equally likely). Overlapping spikes add.
 //! * **Sensor filter** F (`filter`): none, a moving average or a
 //!   first-order low-pass of a given −3 dB bandwidth ([`filter`]), applied
-//!   to the output before quantisation. It is linear, so it is applied to
-//!   each component separately with the same filter (its own state per
-//!   component, carried across blocks): the truth columns `true_rate`,
-//!   `bias`, `trend`, `noise`, `spike` are the *filtered* components and
-//!   still sum to the filtered output (`spike` is then spread over the
-//!   filter's memory, `noise` is coloured at short τ). DC gain 1: the
-//!   long-τ noise terms are unchanged.
+//!   to the sensor's signal before quantisation. It is linear, so it is
+//!   applied to each component separately with the same filter (its own
+//!   state per component, carried across blocks): the truth columns
+//!   `true_rate`, `bias`, `trend`, `noise` are the *filtered* components
+//!   (`noise` is coloured at short τ) and, with `spike`, still sum to the
+//!   output. DC gain 1: the long-τ noise terms are unchanged. The spikes
+//!   are *not* filtered: they are the paper's disturbance spikes of the
+//!   recorded output (1–3 samples wide, eq. 7's outliers), added after the
+//!   sensor's filter — a disturbance that went through the filter would
+//!   be spread over its memory (≈ f_s/(2π f_c) samples), no longer the
+//!   spike the model describes.
 //! * **Quantisation** (`quantize`, `quantum_deg_s`): with `quantize`,
 //!   rate = round(sum), half away from zero (values in (−0.5, 0.5) give
 //!   +0); with a quantum q (°/s) the step is Δ = q·D LSB and
@@ -235,9 +239,9 @@ pub struct Simulator {
     /// Output step, LSB: 1 with `quantize`, quantum·D with a quantum.
     step_lsb: Option<f64>,
 
-    /// The sensor filter, one state per component (true rate, bias,
-    /// trend, noise, spike).
-    filters: Option<Box<[FilterState; 5]>>,
+    /// The sensor filter, one state per filtered component (true rate,
+    /// bias, trend, noise; the output's spikes come after it).
+    filters: Option<Box<[FilterState; 4]>>,
 
     // Random streams and process states.
     arw_rng: Xoshiro256StarStar,
@@ -602,15 +606,15 @@ impl Simulator {
             }
         }
 
-        // The sensor filter, on each component (it is linear: the sum of
-        // the filtered components is the filtered sum).
+        // The sensor filter, on each component of the sensor's signal (it
+        // is linear: the sum of the filtered components is the filtered
+        // sum); the output's disturbance spikes come after it.
         if let Some(f) = &mut self.filters {
-            let [f0, f1, f2, f3, f4] = &mut **f;
+            let [f0, f1, f2, f3] = &mut **f;
             f0.apply(true_rate);
             f1.apply(bias);
             f2.apply(trend);
             f3.apply(noise);
-            f4.apply(spike);
         }
 
         // Output.
