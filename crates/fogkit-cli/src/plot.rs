@@ -319,6 +319,7 @@ pub fn allan_plot(
     unit: &str,
     to_deg_h: Option<f64>,
     level: f64,
+    warnings: &[String],
 ) -> CliResult {
     init_font();
     let e = |err: String| {
@@ -327,7 +328,7 @@ pub fn allan_plot(
             target.path.display()
         ))
     };
-    let values = term_values(fit, unit, to_deg_h, terms_drawn_on(kind));
+    let values = term_values(fit, unit, to_deg_h, terms_drawn_on(kind), warnings);
     // the values box sits below the chart, so it never covers the curve
     let size = (1000, 750 + values_box_height(&values));
     let r = if target.svg {
@@ -402,10 +403,28 @@ struct ValueRow {
 struct Values {
     heading: String,
     rows: Vec<ValueRow>,
+    /// Lines under the rows: how well the model fits, then the warnings
+    /// (shortened; FIT.json and standard error have them whole).
+    notes: Vec<String>,
 }
 
 fn values_box_height(v: &Values) -> u32 {
-    36 + 22 * v.rows.len() as u32
+    36 + 22 * (v.rows.len() + v.notes.len()) as u32
+}
+
+/// A warning cut to its first clause (before the first ':' or ';'), at
+/// most `max` characters, for the plot.
+fn short_warning(w: &str, max: usize) -> String {
+    let cut = w.find([':', ';']).unwrap_or(w.len());
+    let mut s: String = w[..cut].trim_end().to_string();
+    if s.chars().count() > max {
+        s = s.chars().take(max - 1).collect::<String>();
+        if let Some(sp) = s.rfind(' ') {
+            s.truncate(sp);
+        }
+        s.push('…');
+    }
+    s
 }
 
 /// The fitted values, in gyro units when the unit is known (`to_deg_h`),
@@ -417,6 +436,7 @@ fn term_values(
     unit: &str,
     to_deg_h: Option<f64>,
     drawn: bool,
+    warnings: &[String],
 ) -> Values {
     use fogkit::allan::fit::{bias_instability_factor, Term, TermKind};
     let terms = fit.and_then(|f| f.terms.as_ref());
@@ -502,7 +522,30 @@ fn term_values(
             supported: true,
         });
     }
-    Values { heading, rows }
+    let mut notes = Vec::new();
+    if let Some(g) = terms.and_then(|t| t.goodness.as_ref()) {
+        notes.push(format!(
+            "fit: tau {} to {} s ({} points, {} left out at the start), reduced chi² {}, worst model/curve {} at tau = {} s, {} missed",
+            sig3(g.tau_min_s),
+            sig3(g.tau_max_s),
+            g.points,
+            g.excluded_short,
+            sig3(g.reduced_chi2),
+            sig3(g.worst_ratio),
+            sig3(g.worst_ratio_tau_s),
+            g.missed
+        ));
+    }
+    notes.extend(
+        warnings
+            .iter()
+            .map(|w| format!("warning: {}", short_warning(w, 110))),
+    );
+    Values {
+        heading,
+        rows,
+        notes,
+    }
 }
 
 fn draw_allan<DB: DrawingBackend>(
@@ -776,6 +819,22 @@ where
                     .map_err(err)?;
             }
         }
+    }
+    for (i, note) in values.notes.iter().enumerate() {
+        let y = 34 + 22 * (values.rows.len() + i) as i32;
+        // warnings in the palette's vermillion, the fit line in black
+        let color = if note.starts_with("warning") {
+            RGBColor(213, 94, 0)
+        } else {
+            BLACK
+        };
+        panel
+            .draw(&Text::new(
+                note.clone(),
+                (left + 14, y),
+                text.clone().color(&color),
+            ))
+            .map_err(err)?;
     }
     Ok(())
 }

@@ -278,6 +278,7 @@ pub fn run(args: Args) -> CliResult {
             &unit.to_string(),
             to_deg_h,
             args.ci,
+            &warnings,
         )?;
     }
     if let Some(p) = plot_out {

@@ -2053,3 +2053,42 @@ fn bad_taus_all_beyond_the_limit_without_force() {
         ],
     );
 }
+
+/// The plot carries the fit's goodness and the warnings (shortened), so a
+/// figure put in a report says what FIT.json says.
+#[test]
+fn plot_shows_the_fit_goodness_and_the_warnings() {
+    let d = tmp();
+    simulate(
+        d.path(),
+        "rec.csv",
+        None,
+        &["--preset", "paper", "--seed", "3"],
+    );
+    ok(
+        d.path(),
+        &[
+            "allan", "rec.csv", "--scale", "34000", "--plot", "p.svg", "--json", "p.json", "-o",
+            "p.csv",
+        ],
+    );
+    let texts = svg_texts(&std::fs::read_to_string(d.path().join("p.svg")).expect("svg"));
+    let j = json(&d.path().join("p.json"));
+    let g = &j["fit_goodness"];
+    let fit_line = texts
+        .iter()
+        .find(|t| t.starts_with("fit: tau"))
+        .unwrap_or_else(|| panic!("no fit line in {texts:?}"));
+    assert!(
+        fit_line.contains(&format!("{} points", g["points"])),
+        "{fit_line} vs {g}"
+    );
+    assert!(
+        texts.iter().any(|t| t == "warning: the record looks spiky"),
+        "{texts:?}"
+    );
+    assert_eq!(
+        texts.iter().filter(|t| t.starts_with("warning: ")).count(),
+        j["warnings"].as_array().expect("list").len()
+    );
+}
