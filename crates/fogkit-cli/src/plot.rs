@@ -319,7 +319,6 @@ pub fn allan_plot(
     unit: &str,
     to_deg_h: Option<f64>,
     level: f64,
-    warnings: &[String],
 ) -> CliResult {
     init_font();
     let e = |err: String| {
@@ -328,7 +327,7 @@ pub fn allan_plot(
             target.path.display()
         ))
     };
-    let values = term_values(fit, unit, to_deg_h, terms_drawn_on(kind), warnings);
+    let values = term_values(fit, unit, to_deg_h, terms_drawn_on(kind));
     // the values box sits below the chart, so it never covers the curve
     let size = (1000, 750 + values_box_height(&values));
     let r = if target.svg {
@@ -436,7 +435,6 @@ fn term_values(
     unit: &str,
     to_deg_h: Option<f64>,
     drawn: bool,
-    warnings: &[String],
 ) -> Values {
     use fogkit::allan::fit::{bias_instability_factor, Term, TermKind};
     let terms = fit.and_then(|f| f.terms.as_ref());
@@ -536,11 +534,13 @@ fn term_values(
             g.missed
         ));
     }
-    notes.extend(
-        warnings
-            .iter()
-            .map(|w| format!("warning: {}", short_warning(w, 110))),
-    );
+    if let Some(f) = fit {
+        notes.extend(
+            f.warnings
+                .iter()
+                .map(|w| format!("warning: {}", short_warning(w, 110))),
+        );
+    }
     Values {
         heading,
         rows,

@@ -234,13 +234,16 @@ pub fn run(args: Args) -> CliResult {
     }
     out.write_all(&buf)?;
 
-    let terms = fitted.map(|f| crate::cmd::fit::fit(f, to_deg_h));
+    let mut terms = fitted.map(|f| crate::cmd::fit::fit(f, to_deg_h));
     let mut warnings: Vec<String> = checks.map(|c| c.warnings()).unwrap_or_default();
     if let Some(t) = terms.as_ref().and_then(|t| t.terms.as_ref()) {
         warnings.extend(t.warnings.iter().cloned());
     }
     for w in &warnings {
         eprintln!("warning: {}: {w}", opened.name());
+    }
+    if let Some(t) = terms.as_mut() {
+        t.warnings = warnings.clone();
     }
     if let Some(j) = json_out.as_mut() {
         let mut v = match &terms {
@@ -278,7 +281,6 @@ pub fn run(args: Args) -> CliResult {
             &unit.to_string(),
             to_deg_h,
             args.ci,
-            &warnings,
         )?;
     }
     if let Some(p) = plot_out {

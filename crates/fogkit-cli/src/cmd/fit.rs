@@ -10,6 +10,9 @@ pub struct FitOut {
     pub json: Value,
     /// The fit, in input units; None when it could not be made.
     pub terms: Option<NoiseTerms>,
+    /// Every warning about the record and the fit (FIT.json `warnings`),
+    /// set by the command.
+    pub warnings: Vec<String>,
 }
 
 /// FIT.json's noise-term part of a fit (or of why none could be made);
@@ -84,6 +87,7 @@ pub fn fit(fitted: Result<NoiseTerms, String>, to_deg_h: Option<f64>) -> FitOut 
     FitOut {
         json: Value::Object(obj),
         terms: fitted.ok(),
+        warnings: Vec::new(),
     }
 }
 
