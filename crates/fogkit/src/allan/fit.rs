@@ -31,14 +31,15 @@
 //! chi-square interval widened by the tolerance ([`MISS_LEVEL`]). The fit
 //! starts at the point s that minimises a trimmed least-squares cost: each
 //! of the s points left out counts z_c² (z_c = 2.576, the miss level), each
-//! fitted point its squared standardised log residual
-//! ln²(y/m)/(2/edf + tol²) capped at z_c² (the earliest s on a tie),
-//! searched over the first [`MAX_TRIM_DECADES`] decades. The start moves up
-//! only where the short end itself is what the model cannot follow (leaving
-//! it in bends the model over many points), never to dodge a misfit
-//! elsewhere, which stays in the range whatever the start: an internal averaging filter or smoothing flattens the start of
-//! the curve, and no sum of the terms describes that; fitted anyway, it
-//! would be read as bias instability. What was left out is reported
+//! fitted point its squared log residual in units of its own statistics,
+//! ln²(y/m)·edf/2, capped at z_c² (the earliest s on a tie), searched over
+//! the first [`MAX_TRIM_DECADES`] decades. The start moves up only where
+//! the short end itself is what the model cannot follow (left in, it bends
+//! the model away from many precise points), never to dodge a misfit
+//! elsewhere, which stays in the range whatever the start. An internal
+//! averaging filter or smoothing flattens the start of the curve, and no
+//! sum of the terms describes that; fitted anyway, it would be read as
+//! bias instability. What was left out is reported
 //! ([`Goodness::excluded_short`] and a warning).
 //!
 //! **Goodness.** [`Goodness`]: the reduced χ² of the log residuals with
@@ -715,10 +716,10 @@ pub fn fit_noise_terms(curve: &[CurvePoint]) -> Result<NoiseTerms, FitError> {
         .last()
         .unwrap_or(0);
     // cost of a start s: each point left out counts as a miss, z_c², and
-    // each fitted point its squared standardised log residual, capped at
-    // z_c² (a trimmed least-squares criterion over starts only); the start
-    // moves up only where the short end itself is what the model cannot
-    // follow, never to dodge a misfit elsewhere
+    // each fitted point its squared log residual in units of its own
+    // statistics (edf/2), capped at z_c² (a trimmed least-squares criterion
+    // over starts only); the start moves up only where the short end itself
+    // is what the model cannot follow, never to dodge a misfit elsewhere
     let zc2 = MISS_Z * MISS_Z;
     let tol2 = MODEL_TOLERANCE * MODEL_TOLERANCE;
     let mut best: Option<(usize, [f64; 5], f64)> = None;
