@@ -37,6 +37,10 @@ pub struct InputArgs {
     /// Non-finite values (NaN, inf, empty cells): an error by default; or skip or interpolate them.
     #[arg(long, value_name = "skip|interpolate")]
     pub missing: Option<Missing>,
+    /// Read the content from this file instead, still named `input` (the
+    /// demo's recording before it is renamed into place).
+    #[arg(skip)]
+    pub read_from: Option<PathBuf>,
 }
 
 impl InputArgs {
@@ -111,7 +115,7 @@ impl Opened {
             Box::new(std::io::stdin().lock())
         } else {
             Box::new(
-                std::fs::File::open(&args.input)
+                std::fs::File::open(args.read_from.as_ref().unwrap_or(&args.input))
                     .map_err(|e| CliError::input(format!("{path}: cannot open: {e}")))?,
             )
         };
@@ -124,7 +128,9 @@ impl Opened {
         let total = if path == "-" {
             None
         } else {
-            std::fs::metadata(&args.input).ok().map(|m| m.len())
+            std::fs::metadata(args.read_from.as_ref().unwrap_or(&args.input))
+                .ok()
+                .map(|m| m.len())
         };
         // a bar only for inputs that take more than about a second to read
         let big = total.is_some_and(|t| t > 64 << 20);

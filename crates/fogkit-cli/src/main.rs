@@ -3,6 +3,7 @@
 //! library's configurations, and run; errors become one-line messages with
 //! the exit codes of CLI.md.
 
+mod cleanup;
 mod cmd;
 mod error;
 mod input;
@@ -40,10 +41,31 @@ fn main() -> ExitCode {
         Ok(c) => c,
         Err(e) => {
             // help and version exit 0; usage errors keep clap's layout and exit 2
-            let _ = e.print();
-            return ExitCode::from(if e.use_stderr() { 2 } else { 0 });
+            let code = if e.use_stderr() { 2 } else { 0 };
+            // help and version go to standard output: a failure there (a
+            // full disk) is an error, a closed pipe is not
+            let printed = e
+                .print()
+                .and_then(|()| std::io::Write::flush(&mut std::io::stdout()));
+            if let Err(err) = printed {
+                if !e.use_stderr() && err.kind() != std::io::ErrorKind::BrokenPipe {
+                    eprintln!(
+                        "error: standard output: cannot write: {}",
+                        output::io_message(&err)
+                    );
+                    return ExitCode::from(2);
+                }
+            }
+            return ExitCode::from(code);
         }
     };
+    cleanup::install(match &cli.command {
+        Command::Compensate(_) => "compensate",
+        Command::Simulate(_) => "simulate",
+        Command::Demo(_) => "demo",
+        Command::Allan(_) => "allan",
+        Command::Stats(_) => "stats",
+    });
     let r = match cli.command {
         Command::Compensate(a) => cmd::compensate::run(a),
         Command::Simulate(a) => cmd::simulate::run(a),

@@ -1,6 +1,7 @@
 //! Figures (PNG and SVG) with plotters and a bundled font (no system fonts).
 
 use crate::error::{CliError, CliResult};
+use crate::output::{Output, Pending};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -142,25 +143,19 @@ pub struct Figure {
 }
 
 impl Figure {
-    /// Write `<base>.png` and `<base>.svg`.
-    pub fn write(&self, base: &Path) -> CliResult {
+    /// Draw `<base>.png` and `<base>.svg` into temporary files, to be
+    /// renamed into place with the run's other outputs.
+    pub fn write(&self, base: &Path) -> CliResult<Pending> {
         init_font();
         let png = base.with_extension("png");
         let svg = base.with_extension("svg");
-        let e = |p: &Path, err: String| {
-            CliError::input(format!("{}: cannot write figure: {err}", p.display()))
-        };
-        {
-            let root = BitMapBackend::new(&png, (1200, 700)).into_drawing_area();
-            self.draw(&root).map_err(|err| e(&png, err))?;
-            root.present().map_err(|err| e(&png, err.to_string()))?;
-        }
-        {
-            let root = SVGBackend::new(&svg, (1200, 700)).into_drawing_area();
-            self.draw(&root).map_err(|err| e(&svg, err))?;
-            root.present().map_err(|err| e(&svg, err.to_string()))?;
-        }
-        Ok(())
+        let size = (1200, 700);
+        let mut pending = Pending::default();
+        let bytes = png_bytes(size, |root| self.draw(root)).map_err(|err| fig_err(&png, err))?;
+        pending.add(write_figure(&png, &bytes)?);
+        let bytes = svg_bytes(size, |root| self.draw(root)).map_err(|err| fig_err(&svg, err))?;
+        pending.add(write_figure(&svg, &bytes)?);
+        Ok(pending)
     }
 
     fn bounds(&self) -> (f64, f64, f64, f64) {
@@ -246,11 +241,58 @@ impl Figure {
     }
 }
 
-/// A figure file written atomically: drawn into a temporary file of the
-/// same extension beside the target, renamed on success.
+fn fig_err(p: &Path, err: String) -> CliError {
+    CliError::input(format!("{}: cannot write figure: {err}", p.display()))
+}
+
+/// Write a figure's bytes to a temporary file beside `path`.
+fn write_figure(path: &Path, bytes: &[u8]) -> CliResult<Pending> {
+    let mut out = Output::create_as(path, "figure")?;
+    out.write_all(bytes)?;
+    out.finish()
+}
+
+/// Draw into an RGB buffer of `size` with `draw` and encode it as PNG.
+fn png_bytes(
+    size: (u32, u32),
+    draw: impl FnOnce(&DrawingArea<BitMapBackend<'_>, Shift>) -> Result<(), String>,
+) -> Result<Vec<u8>, String> {
+    let mut rgb = vec![0u8; size.0 as usize * size.1 as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
+        draw(&root)?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    let mut out = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut out, size.0, size.1);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        let mut w = enc.write_header().map_err(|e| e.to_string())?;
+        w.write_image_data(&rgb).map_err(|e| e.to_string())?;
+    }
+    Ok(out)
+}
+
+/// Draw an SVG of `size` with `draw` and return its text.
+fn svg_bytes(
+    size: (u32, u32),
+    draw: impl FnOnce(&DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), String>,
+) -> Result<Vec<u8>, String> {
+    let mut text = String::new();
+    {
+        let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
+        draw(&root)?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    Ok(text.into_bytes())
+}
+
+/// A figure file written atomically: drawn in memory, written to a
+/// temporary file beside the target, renamed with the run's other outputs.
 pub struct PlotTarget {
     path: std::path::PathBuf,
-    tmp: tempfile::TempPath,
+    out: Option<Output>,
     svg: bool,
 }
 
@@ -271,39 +313,19 @@ impl PlotTarget {
                 )))
             }
         };
-        let dir = match path.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-            _ => std::path::PathBuf::from("."),
-        };
-        let tmp = tempfile::Builder::new()
-            .prefix(".fogkit-plot.")
-            .suffix(if svg { ".svg" } else { ".png" })
-            .permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666))
-            .tempfile_in(&dir)
-            .map_err(|e| {
-                let e = e
-                    .raw_os_error()
-                    .map_or(e, std::io::Error::from_raw_os_error);
-                CliError::input(format!("{}: cannot write figure: {e}", path.display()))
-            })?
-            .into_temp_path();
         Ok(PlotTarget {
             path: path.to_path_buf(),
-            tmp,
+            out: Some(Output::create_as(path, "figure")?),
             svg,
         })
     }
 
-    /// Move the drawn figure into place.
-    pub fn commit(self) -> CliResult {
-        let path = self.path;
-        self.tmp.persist(&path).map_err(|e| {
-            CliError::input(format!(
-                "{}: cannot write figure: {}",
-                path.display(),
-                e.error
-            ))
-        })
+    /// The drawn figure, ready to be renamed into place.
+    pub fn finish(self) -> CliResult<Pending> {
+        match self.out {
+            Some(o) => o.finish(),
+            None => Ok(Pending::default()),
+        }
     }
 }
 
@@ -312,7 +334,7 @@ impl PlotTarget {
 /// values below the plot. `unit` is the input's rate unit (the deviation's,
 /// for angle data too), `to_deg_h` its factor to °/h when known.
 pub fn allan_plot(
-    target: &PlotTarget,
+    target: &mut PlotTarget,
     kind: fogkit::allan::DevKind,
     rows: &[crate::cmd::allan::CurveRow],
     fit: Option<&crate::cmd::fit::FitOut>,
@@ -330,16 +352,20 @@ pub fn allan_plot(
     let values = term_values(fit, unit, to_deg_h, terms_drawn_on(kind));
     // the values box sits below the chart, so it never covers the curve
     let size = (1000, 750 + values_box_height(&values));
-    let r = if target.svg {
-        let root = SVGBackend::new(&target.tmp, size).into_drawing_area();
-        draw_allan(&root, kind, rows, fit, &values, unit, (to_deg_h, level))
-            .and_then(|()| root.present().map_err(|x| x.to_string()))
+    let bytes = if target.svg {
+        svg_bytes(size, |root| {
+            draw_allan(root, kind, rows, fit, &values, unit, (to_deg_h, level))
+        })
     } else {
-        let root = BitMapBackend::new(&target.tmp, size).into_drawing_area();
-        draw_allan(&root, kind, rows, fit, &values, unit, (to_deg_h, level))
-            .and_then(|()| root.present().map_err(|x| x.to_string()))
-    };
-    r.map_err(e)
+        png_bytes(size, |root| {
+            draw_allan(root, kind, rows, fit, &values, unit, (to_deg_h, level))
+        })
+    }
+    .map_err(e)?;
+    match target.out.as_mut() {
+        Some(o) => o.write_all(&bytes),
+        None => Ok(()),
+    }
 }
 
 /// Whether the IEEE-952 terms, fitted to the overlapping Allan variance

@@ -155,6 +155,11 @@ pub fn run(args: Args) -> CliResult {
         .as_deref()
         .map(crate::plot::PlotTarget::new)
         .transpose()?;
+    if json_out.is_some() || plot_out.is_some() {
+        // a reader closing standard output early must not cost the side
+        // outputs: the rest of the curve is discarded, they are finished
+        out.keep_going_if_closed();
+    }
 
     let (data, _times) = opened.read_all()?;
     let notes = opened.finish();
@@ -283,13 +288,16 @@ pub fn run(args: Args) -> CliResult {
             args.ci,
         )?;
     }
+    // every output is finished before any is renamed into place
+    let mut pending = crate::output::Pending::default();
     if let Some(p) = plot_out {
-        p.commit()?;
+        pending.add(p.finish()?);
     }
     if let Some(j) = json_out {
-        j.commit()?;
+        pending.finish(j)?;
     }
-    out.commit()
+    pending.finish(out)?;
+    pending.commit()
 }
 
 /// Bias (mean) and GJB-style bias stability (std of 10 s and 100 s means),

@@ -2,7 +2,7 @@
 
 use crate::error::{CliError, CliResult};
 use crate::input::{InputArgs, Opened};
-use crate::output::{self, Output};
+use crate::output::{self, Output, Pending};
 use crate::plot::{Envelope, Figure, Line};
 use fogkit::despike::HampelConfig;
 use fogkit::detrend::{DetrendMethod, Segment};
@@ -168,11 +168,13 @@ impl Args {
 pub struct Outcome {
     /// The report JSON.
     pub report: serde_json::Value,
+    /// The finished outputs, not yet in place.
+    pub pending: Pending,
 }
 
 /// Run `fogkit compensate`.
 pub fn run(args: Args) -> CliResult {
-    compensate(&args).map(|_| ())
+    compensate(&args)?.pending.commit()
 }
 
 /// Run the pipeline as `args` say; used by `demo` too.
@@ -188,6 +190,11 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
         .as_deref()
         .map(output::OutDir::check)
         .transpose()?;
+    if report_out.is_some() || plot_dir.is_some() {
+        // a reader closing standard output early must not cost the side
+        // outputs: the rest of the stream is discarded, they are finished
+        out.keep_going_if_closed();
+    }
     let has_time = opened.has_time();
     let csv = args.output_format == OutputFormat::Csv;
     let mut buf: Vec<u8> = Vec::with_capacity(1 << 20);
@@ -268,24 +275,21 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
         "stages": pipeline.labels(),
         "input_report": summary,
     });
+    // every output is finished before any is renamed into place
+    let mut pending = Pending::default();
     if let (Some(dir), Some(p)) = (&plot_dir, plots.as_ref()) {
-        p.write(
-            dir.create()?,
-            &segments,
-            &cfg,
-            fs,
-            has_time,
-            &opened.unit_label(),
-        )?;
+        let (path, made) = dir.create()?;
+        pending.add_dirs(made);
+        pending.add(p.write(path, &segments, &cfg, fs, has_time, &opened.unit_label())?);
     }
     if let Some(mut r) = report_out.take() {
         let mut s = serde_json::to_string_pretty(&report).expect("report serialises");
         s.push('\n');
         r.write_all(s.as_bytes())?;
-        r.commit()?;
+        pending.finish(r)?;
     }
-    out.commit()?;
-    Ok(Outcome { report })
+    pending.finish(out)?;
+    Ok(Outcome { report, pending })
 }
 
 fn stats_json(s: &Summary) -> serde_json::Value {
@@ -377,7 +381,7 @@ impl Plots {
         fs: Option<f64>,
         has_time: bool,
         unit: &str,
-    ) -> CliResult {
+    ) -> CliResult<Pending> {
         let x_label = if has_time || fs.is_some() {
             "time (s)".to_string()
         } else {
@@ -441,15 +445,16 @@ impl Plots {
                 ],
             ),
         ];
+        let mut pending = Pending::default();
         for (name, title, lines) in figs {
-            Figure {
+            let fig = Figure {
                 title,
                 x_label: x_label.clone(),
                 y_label: y_label.clone(),
                 lines,
-            }
-            .write(&dir.join(name))?;
+            };
+            pending.add(fig.write(&dir.join(name))?);
         }
-        Ok(())
+        Ok(pending)
     }
 }

@@ -37,14 +37,29 @@ macro_rules! say {
 /// Run `fogkit demo`.
 pub fn run(args: Args) -> CliResult {
     let dir = &args.out;
-    output::create_dir(dir)?;
+    // nothing is in place until everything is: the recording, the outputs
+    // and the figures are renamed together at the end (and the directory
+    // is removed again if the run fails)
+    let mut pending = output::Pending::default();
+    pending.add_dirs(output::create_dir(dir)?);
     let sim = SimConfig {
         seed: args.seed,
         ..SimConfig::paper()
     };
     let rec = dir.join("recording.csv");
     let truth = dir.join("truth.csv");
-    simulate::simulate(&sim, &rec, Some(truth.as_path()), SimFormat::Csv, true)?;
+    pending.add(simulate::simulate(
+        &sim,
+        &rec,
+        Some(truth.as_path()),
+        SimFormat::Csv,
+        true,
+    )?);
+    let staged = |p: &Path, pending: &output::Pending| {
+        pending
+            .temp_of(p)
+            .map_or_else(|| p.to_path_buf(), Path::to_path_buf)
+    };
     let cargs = compensate::Args {
         input: InputArgs {
             input: rec.clone(),
@@ -57,6 +72,7 @@ pub fn run(args: Args) -> CliResult {
             },
             scale: Some(sim.scale_lsb_per_deg_s),
             missing: None,
+            read_from: Some(staged(&rec, &pending)),
         },
         output: dir.join("compensated.csv"),
         report: Some(dir.join("report.json")),
@@ -73,7 +89,7 @@ pub fn run(args: Args) -> CliResult {
         passes: 1,
         quiet: true,
     };
-    let outcome = compensate::compensate(&cargs)?;
+    let mut outcome = compensate::compensate(&cargs)?;
     let mut out = String::new();
     let r = &outcome.report;
     let n = r["samples"].as_u64().unwrap_or(0);
@@ -124,7 +140,8 @@ pub fn run(args: Args) -> CliResult {
         slopes.join(", ")
     );
     // the classic slope and the trend error against the simulator's truth
-    if let Ok(cmp) = trend_errors(&truth, &dir.join("compensated.csv")) {
+    let comp = dir.join("compensated.csv");
+    if let Ok(cmp) = trend_errors(&staged(&truth, &pending), &staged(&comp, &outcome.pending)) {
         say!(
             out,
             "Classic average-point slope K (LSB/sample): {:.6}",
@@ -159,8 +176,11 @@ pub fn run(args: Args) -> CliResult {
         say!(out, "  {}", dir.join(f).display());
     }
     say!(out, "  (and each figure as .svg)");
-    crate::output::print_stdout(&out);
-    Ok(())
+    // a standard output that cannot be written fails the run before
+    // anything is in place; a closed pipe does not
+    crate::output::print_stdout(&out)?;
+    pending.add(std::mem::take(&mut outcome.pending));
+    pending.commit()
 }
 
 struct TrendErrors {

@@ -1,7 +1,7 @@
 //! `fogkit simulate`: synthetic FOG recordings with ground truth.
 
 use crate::error::{CliError, CliResult};
-use crate::output::Output;
+use crate::output::{Output, Pending};
 use fogkit::io::write::push_f64;
 use fogkit::sim::{SensorFilter, SimConfig, SimSample, Simulator};
 use std::path::{Path, PathBuf};
@@ -270,20 +270,27 @@ pub fn run(args: Args) -> CliResult {
         args.truth.as_deref(),
         args.output_format,
         args.quiet,
-    )
+    )?
+    .commit()
 }
 
-/// Write a simulated record (and its truth) to files.
+/// Write a simulated record (and its truth) to temporary files, ready to
+/// be renamed into place.
 pub fn simulate(
     cfg: &SimConfig,
     output: &Path,
     truth: Option<&Path>,
     fmt: SimFormat,
     quiet: bool,
-) -> CliResult {
+) -> CliResult<Pending> {
     let mut sim = Simulator::new(cfg).map_err(CliError::input)?;
     let mut out = Output::create(output)?;
     let mut tout = truth.map(Output::create).transpose()?;
+    if tout.is_some() {
+        // a reader closing standard output early must not cost the truth
+        // file: the rest of the record is discarded, the truth is finished
+        out.keep_going_if_closed();
+    }
     let has_temp = sim.has_temp();
     let has_pos = sim.has_pos();
     let total = cfg.len();
@@ -354,8 +361,10 @@ pub fn simulate(
         pb.inc(n as u64);
     }
     pb.finish_and_clear();
+    let mut pending = Pending::default();
     if let Some(t) = tout {
-        t.commit()?;
+        pending.finish(t)?;
     }
-    out.commit()
+    pending.finish(out)?;
+    Ok(pending)
 }

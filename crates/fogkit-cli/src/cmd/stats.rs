@@ -109,7 +109,7 @@ pub fn run(args: Args) -> CliResult {
     } else {
         table(&v, k.is_some())
     };
-    crate::output::print_stdout(&text);
+    crate::output::print_stdout(&text)?;
     Ok(())
 }
 
