@@ -199,13 +199,8 @@ impl Output {
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_default();
-        let suffix = match real.extension().and_then(|e| e.to_str()) {
-            // figures keep their extension (some viewers go by it)
-            Some(e) if what == "figure" && e.len() <= 4 => format!(".tmp.{e}"),
-            _ => ".tmp".to_string(),
-        };
         let (file, temp) =
-            cleanup::temp_in(&parent_dir(&real), &name, &suffix, &shown).map_err(|e| fail(&e))?;
+            cleanup::temp_in(&parent_dir(&real), &name, ".tmp", &shown).map_err(|e| fail(&e))?;
         if let Some(p) = keep_mode {
             // the replaced file's mode, not the umask's
             file.set_permissions(p).map_err(|e| fail(&e))?;

@@ -15,6 +15,7 @@ mod cli {
     mod compensate;
     mod demo;
     mod help;
+    mod outputs;
     mod simulate;
     mod stats;
 }
