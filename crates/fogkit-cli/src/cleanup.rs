@@ -273,6 +273,10 @@ fn interrupted(sig: i32) -> ! {
             unwritten.join(", ")
         )
     };
+    if std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+        // clear a progress bar's line first
+        eprint!("\r\x1b[2K");
+    }
     eprintln!("{msg}");
     std::process::exit(128 + sig)
 }

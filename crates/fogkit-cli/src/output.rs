@@ -11,7 +11,7 @@
 //! `/proc/self/fd/N`, or a symlink to one) is written through that
 //! descriptor in place, whatever it is open on: `-o /dev/stdout >> log`
 //! appends to `log` exactly as `-o -` does. An existing file keeps its
-//! permissions; a read-only one is refused.
+//! permissions (and, where allowed, its owner); a read-only one is refused.
 //!
 //! Standard output closed by its reader (`| head`): a command with no other
 //! output stops quietly with success; a command with side outputs
@@ -193,7 +193,7 @@ impl Output {
                     "{shown}: cannot write {what}: the file is read-only (make it writable, e.g. chmod u+w, or remove it, to replace it)"
                 )));
             }
-            keep_mode = Some(m.permissions());
+            keep_mode = Some(m);
         }
         let name = real
             .file_name()
@@ -201,9 +201,13 @@ impl Output {
             .unwrap_or_default();
         let (file, temp) =
             cleanup::temp_in(&parent_dir(&real), &name, ".tmp", &shown).map_err(|e| fail(&e))?;
-        if let Some(p) = keep_mode {
-            // the replaced file's mode, not the umask's
-            file.set_permissions(p).map_err(|e| fail(&e))?;
+        if let Some(m) = keep_mode {
+            // the replaced file's owner where allowed (root), then its
+            // mode, not the umask's (a chown may clear set-id bits)
+            use std::os::unix::fs::MetadataExt;
+            let _ = std::os::unix::fs::fchown(&file, Some(m.uid()), Some(m.gid()));
+            file.set_permissions(m.permissions())
+                .map_err(|e| fail(&e))?;
         }
         Ok(Output {
             target: Target::File {

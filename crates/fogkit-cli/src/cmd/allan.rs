@@ -35,6 +35,10 @@ model/curve ratio and its tau, fitted range, points missed); `warnings` says whe
 the record looks spiky or smoothed, when the shortest taus were left out of the
 fit, and when the model misses the curve (also printed on standard error).
 
+Outputs: all are written to temporary files and renamed together at the end; a failed or
+  interrupted run leaves none. If the reader closes standard output (| head), the rest of
+  the curve is discarded and --json and --plot are still finished (exit 0 only if they are).
+
 Examples:
   fogkit allan static.csv --scale 34000 --json fit.json --plot adev.png -o adev.csv
   fogkit allan rec.f64 --format f64le --sample-rate 1000 --unit deg/s --taus log:10

@@ -31,6 +31,10 @@ Stages, in this fixed order (spikes first: a spike biases the group means of the
   smooth   sg5: the paper's five-point quadratic, eqs. 7-11 with their end rows;
            sg:W:P: Savitzky-Golay window W (odd), order P < W; --passes N repeats it.
 
+Outputs: all are written to temporary files and renamed together at the end; a failed or
+  interrupted run leaves none. If the reader closes standard output (| head), the rest of
+  it is discarded and --report and --plot are still finished (exit 0 only if they are).
+
 Examples:
   fogkit compensate rec.csv -o out.csv --report report.json --plot figs
   fogkit compensate rec.f64 --format f64le --sample-rate 1000 --output-format f64le -o out.f64

@@ -26,6 +26,10 @@ Allan slope -0.45 over 0.01-0.1 s. Preset `fog`: 34000 LSB/(deg/s), ARW 0.005
 deg/sqrt(h), B 0.05 deg/h, RRW 0.02 deg/h/sqrt(h), bias 11.98 deg/h, lowpass:10,
 whole LSB, flicker span 100, 100 Hz, 10800 s.
 
+Outputs: -o and --truth are renamed into place together at the end; a failed or
+  interrupted run leaves neither. If the reader closes standard output (| head), the rest of
+  the record is discarded and --truth is still finished (exit 0 only if it is).
+
 Examples:
   fogkit simulate --preset paper --seed 1 -o rec.csv --truth truth.csv
   fogkit simulate --preset mems -o mems.csv

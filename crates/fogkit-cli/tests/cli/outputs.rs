@@ -185,15 +185,7 @@ fn side_outputs_are_finished_when_the_reader_closes_stdout() {
     // allan: --taus all gives a curve longer than a pipe buffer
     static_rec(d.path());
     let args = [
-        "allan",
-        "s.csv",
-        "--scale",
-        "34000",
-        "--taus",
-        "all",
-        "--json",
-        "fit.json",
-        "--plot",
+        "allan", "s.csv", "--scale", "34000", "--taus", "all", "--json", "fit.json", "--plot",
         "a.png",
     ];
     let (code, err) = closed_pipe(d.path(), &args);
