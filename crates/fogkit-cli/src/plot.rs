@@ -320,6 +320,13 @@ impl PlotTarget {
         })
     }
 
+    /// See [`Output::keep_going_if_closed`].
+    pub fn keep_going_if_closed(&mut self) {
+        if let Some(o) = self.out.as_mut() {
+            o.keep_going_if_closed();
+        }
+    }
+
     /// The drawn figure, ready to be renamed into place.
     pub fn finish(self) -> CliResult<Pending> {
         match self.out {

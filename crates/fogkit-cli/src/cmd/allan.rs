@@ -163,6 +163,12 @@ pub fn run(args: Args) -> CliResult {
         // a reader closing standard output early must not cost the side
         // outputs: the rest of the curve is discarded, they are finished
         out.keep_going_if_closed();
+        if let Some(j) = json_out.as_mut() {
+            j.keep_going_if_closed();
+        }
+        if let Some(p) = plot_out.as_mut() {
+            p.keep_going_if_closed();
+        }
     }
 
     let (data, _times) = opened.read_all()?;

@@ -198,6 +198,9 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
         // a reader closing standard output early must not cost the side
         // outputs: the rest of the stream is discarded, they are finished
         out.keep_going_if_closed();
+        if let Some(r) = report_out.as_mut() {
+            r.keep_going_if_closed();
+        }
     }
     let has_time = opened.has_time();
     let csv = args.output_format == OutputFormat::Csv;

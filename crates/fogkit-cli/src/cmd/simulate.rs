@@ -290,10 +290,11 @@ pub fn simulate(
     let mut sim = Simulator::new(cfg).map_err(CliError::input)?;
     let mut out = Output::create(output)?;
     let mut tout = truth.map(Output::create).transpose()?;
-    if tout.is_some() {
-        // a reader closing standard output early must not cost the truth
-        // file: the rest of the record is discarded, the truth is finished
+    if let Some(t) = tout.as_mut() {
+        // a reader closing standard output early must not cost the other
+        // file: the rest of that stream is discarded, the other is finished
         out.keep_going_if_closed();
+        t.keep_going_if_closed();
     }
     let has_temp = sim.has_temp();
     let has_pos = sim.has_pos();

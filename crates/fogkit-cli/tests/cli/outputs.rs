@@ -226,6 +226,30 @@ fn side_outputs_are_finished_when_the_reader_closes_stdout() {
         fs::read(d.path().join("t.csv")).unwrap() == fs::read(d.path().join("t2.csv")).unwrap(),
         "the whole truth was written"
     );
+    // the other way round: the truth on standard output, the record a file
+    let (code, err) = closed_pipe(
+        d.path(),
+        &[
+            "simulate",
+            "--preset",
+            "paper",
+            "--duration",
+            "3000",
+            "-o",
+            "rec.csv",
+            "--truth",
+            "-",
+        ],
+    );
+    assert_eq!(
+        (code, err.as_str()),
+        (Some(0), ""),
+        "simulate --truth - | head -1"
+    );
+    assert!(
+        fs::read(d.path().join("rec.csv")).unwrap() == fs::read(d.path().join("full.csv")).unwrap(),
+        "the whole record was written"
+    );
     assert!(temps(d.path()).is_empty(), "{:?}", temps(d.path()));
 }
 
