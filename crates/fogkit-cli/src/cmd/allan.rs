@@ -35,6 +35,10 @@ model/curve ratio and its tau, fitted range, points missed); `warnings` says whe
 the record looks spiky or smoothed, when the shortest taus were left out of the
 fit, and when the model misses the curve (also printed on standard error).
 
+Outputs: all are written to temporary files and renamed together at the end; a failed or
+  interrupted run leaves none. If the reader closes standard output (| head), the rest of
+  the curve is discarded and --json and --plot are still finished (exit 0 only if they are).
+
 Examples:
   fogkit allan static.csv --scale 34000 --json fit.json --plot adev.png -o adev.csv
   fogkit allan rec.f64 --format f64le --sample-rate 1000 --unit deg/s --taus log:10
@@ -155,6 +159,17 @@ pub fn run(args: Args) -> CliResult {
         .as_deref()
         .map(crate::plot::PlotTarget::new)
         .transpose()?;
+    if json_out.is_some() || plot_out.is_some() {
+        // a reader closing standard output early must not cost the side
+        // outputs: the rest of the curve is discarded, they are finished
+        out.keep_going_if_closed();
+        if let Some(j) = json_out.as_mut() {
+            j.keep_going_if_closed();
+        }
+        if let Some(p) = plot_out.as_mut() {
+            p.keep_going_if_closed();
+        }
+    }
 
     let (data, _times) = opened.read_all()?;
     let notes = opened.finish();
@@ -283,13 +298,16 @@ pub fn run(args: Args) -> CliResult {
             args.ci,
         )?;
     }
+    // every output is finished before any is renamed into place
+    let mut pending = crate::output::Pending::default();
     if let Some(p) = plot_out {
-        p.commit()?;
+        pending.add(p.finish()?);
     }
     if let Some(j) = json_out {
-        j.commit()?;
+        pending.finish(j)?;
     }
-    out.commit()
+    pending.finish(out)?;
+    pending.commit()
 }
 
 /// Bias (mean) and GJB-style bias stability (std of 10 s and 100 s means),

@@ -1,7 +1,7 @@
 //! `fogkit simulate`: synthetic FOG recordings with ground truth.
 
 use crate::error::{CliError, CliResult};
-use crate::output::Output;
+use crate::output::{Output, Pending};
 use fogkit::io::write::push_f64;
 use fogkit::sim::{SensorFilter, SimConfig, SimSample, Simulator};
 use std::path::{Path, PathBuf};
@@ -25,6 +25,10 @@ quantum 0.05 deg/s, flicker span 100, 100 Hz, 10000 s (10^6 samples); short-tau
 Allan slope -0.45 over 0.01-0.1 s. Preset `fog`: 34000 LSB/(deg/s), ARW 0.005
 deg/sqrt(h), B 0.05 deg/h, RRW 0.02 deg/h/sqrt(h), bias 11.98 deg/h, lowpass:10,
 whole LSB, flicker span 100, 100 Hz, 10800 s.
+
+Outputs: -o and --truth are renamed into place together at the end; a failed or
+  interrupted run leaves neither. If the reader closes standard output (| head), the rest of
+  the record is discarded and --truth is still finished (exit 0 only if it is).
 
 Examples:
   fogkit simulate --preset paper --seed 1 -o rec.csv --truth truth.csv
@@ -270,20 +274,28 @@ pub fn run(args: Args) -> CliResult {
         args.truth.as_deref(),
         args.output_format,
         args.quiet,
-    )
+    )?
+    .commit()
 }
 
-/// Write a simulated record (and its truth) to files.
+/// Write a simulated record (and its truth) to temporary files, ready to
+/// be renamed into place.
 pub fn simulate(
     cfg: &SimConfig,
     output: &Path,
     truth: Option<&Path>,
     fmt: SimFormat,
     quiet: bool,
-) -> CliResult {
+) -> CliResult<Pending> {
     let mut sim = Simulator::new(cfg).map_err(CliError::input)?;
     let mut out = Output::create(output)?;
     let mut tout = truth.map(Output::create).transpose()?;
+    if let Some(t) = tout.as_mut() {
+        // a reader closing standard output early must not cost the other
+        // file: the rest of that stream is discarded, the other is finished
+        out.keep_going_if_closed();
+        t.keep_going_if_closed();
+    }
     let has_temp = sim.has_temp();
     let has_pos = sim.has_pos();
     let total = cfg.len();
@@ -354,8 +366,10 @@ pub fn simulate(
         pb.inc(n as u64);
     }
     pb.finish_and_clear();
+    let mut pending = Pending::default();
     if let Some(t) = tout {
-        t.commit()?;
+        pending.finish(t)?;
     }
-    out.commit()
+    pending.finish(out)?;
+    Ok(pending)
 }
