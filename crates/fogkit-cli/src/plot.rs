@@ -115,6 +115,177 @@ impl Envelope {
     }
 }
 
+/// How one axis shows its data: the plotted coordinate is the data value
+/// times `10^-exp` (times the caller's unit factor), over `lo..hi` in plotted
+/// coordinates. Built from the data's extents so that nothing overflows:
+/// `lo` and `hi` are finite, `lo < hi`, the width is at least 10⁻¹² of the
+/// magnitude (plotters' tick search ends; it loops forever on an infinite,
+/// NaN or too narrow range), and the magnitudes stay moderate (below 10¹⁵
+/// on a linear axis, within 10^±100 on a log axis) by moving a power of ten
+/// into `exp` — shown in the axis label (linear) or the tick labels (log).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AxisRange {
+    /// Lower end, plotted coordinates.
+    pub lo: f64,
+    /// Upper end, plotted coordinates.
+    pub hi: f64,
+    /// The power of ten taken out of the data (0 for ordinary magnitudes).
+    pub exp: i32,
+    /// data × m.0 × m.1 = plotted (two factors, each finite, so that a
+    /// subnormal or huge value maps without overflow).
+    m: (f64, f64),
+}
+
+/// Magnitudes a linear axis shows as they are: 10^±15.
+const LINEAR_PLAIN_DECADES: f64 = 15.0;
+/// Log axes: data within 10^±100 are shown as they are.
+const LOG_PLAIN_DECADES: f64 = 100.0;
+/// Log axes show at most this many decades (the bottom is cut).
+const LOG_MAX_DECADES: f64 = 200.0;
+/// A linear range narrower than this fraction of its magnitude is treated
+/// as a single value.
+const MIN_REL_WIDTH: f64 = 1e-12;
+
+/// `10^a` as two finite factors (a in about ±640).
+fn split_pow10(a: f64) -> (f64, f64) {
+    let h = (a / 2.0).trunc();
+    (10f64.powf(h), 10f64.powf(a - h))
+}
+
+impl AxisRange {
+    /// A linear axis over data extents `lo ..= hi` (the finite data's
+    /// minimum and maximum; `lo > hi` or non-finite: no data), widened by
+    /// `pad` of the width on each side. A single value `c` (or a range too
+    /// narrow to tick) gets `c ± max(1, 5 % of |c|)` with `pad > 0`, and
+    /// `lo .. lo + max(1, 10⁻⁶·|lo|)` with `pad == 0` (a time axis).
+    pub fn linear(lo: f64, hi: f64, pad: f64) -> AxisRange {
+        if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+            return AxisRange {
+                lo: 0.0,
+                hi: 1.0,
+                exp: 0,
+                m: (1.0, 1.0),
+            };
+        }
+        let mag = lo.abs().max(hi.abs());
+        let e = if mag > 0.0 { mag.log10() } else { 0.0 };
+        let exp = if e.abs() < LINEAR_PLAIN_DECADES {
+            0
+        } else {
+            e.floor() as i32
+        };
+        let m = split_pow10(-f64::from(exp));
+        let (a, b) = (lo * m.0 * m.1, hi * m.0 * m.1);
+        let mag = a.abs().max(b.abs());
+        // halve before subtracting: the width itself cannot overflow
+        let half = 0.5 * b - 0.5 * a;
+        let (lo, hi) = if half <= 0.5 * MIN_REL_WIDTH * mag || half == 0.0 {
+            let c = 0.5 * a + 0.5 * b;
+            if pad > 0.0 {
+                let h = 1f64.max(0.05 * c.abs());
+                (c - h, c + h)
+            } else {
+                (a, a + 1f64.max(1e-6 * a.abs()))
+            }
+        } else {
+            (a - 2.0 * pad * half, b + 2.0 * pad * half)
+        };
+        AxisRange { lo, hi, exp, m }
+    }
+
+    /// A log axis over positive data extents `lo ..= hi` shown times `k`
+    /// (a unit factor, positive and finite), widened by the factor `pad`
+    /// (at least 1.5) at each end. At most 200 decades are shown (the
+    /// bottom is cut); no positive data: 0.1 to 10.
+    pub fn log(lo: f64, hi: f64, k: f64, pad: f64) -> AxisRange {
+        let pad = if pad.is_finite() { pad.max(1.5) } else { 1.5 };
+        let k = if k.is_finite() && k > 0.0 { k } else { 1.0 };
+        if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo <= hi) {
+            return AxisRange {
+                lo: 0.1,
+                hi: 10.0,
+                exp: 0,
+                m: (k, 1.0),
+            };
+        }
+        let lk = k.log10();
+        let l1 = hi.log10() + lk;
+        let l0 = (lo.log10() + lk).max(l1 - LOG_MAX_DECADES);
+        let exp = if l0 > -LOG_PLAIN_DECADES && l1 < LOG_PLAIN_DECADES {
+            0
+        } else {
+            (0.5 * (l0 + l1)).round() as i32
+        };
+        let m = if exp == 0 {
+            (k, 1.0)
+        } else {
+            split_pow10(lk - f64::from(exp))
+        };
+        let e = f64::from(exp);
+        let lp = pad.log10();
+        AxisRange {
+            lo: 10f64.powf(l0 - e - lp),
+            hi: 10f64.powf(l1 - e + lp),
+            exp,
+            m,
+        }
+    }
+
+    /// The plotted coordinate of data value `v` (non-finite when `v` is far
+    /// outside the range).
+    pub fn to_plot(&self, v: f64) -> f64 {
+        v * self.m.0 * self.m.1
+    }
+
+    /// The data value at plotted coordinate `p`.
+    pub fn to_data(&self, p: f64) -> f64 {
+        p / self.m.1 / self.m.0
+    }
+
+    /// Whether plotted coordinate `p` is strictly inside the range.
+    pub fn contains(&self, p: f64) -> bool {
+        p > self.lo && p < self.hi
+    }
+
+    /// `" × 1eE"` for a linear axis that took a power of ten out, else "".
+    pub fn label_suffix(&self) -> String {
+        if self.exp == 0 {
+            String::new()
+        } else {
+            format!(" × 1e{}", self.exp)
+        }
+    }
+
+    /// A tick label of a log axis: plotted coordinate `p` in exponent form
+    /// with `digits` decimals, in data units (the exponent includes `exp`).
+    pub fn sci_label(&self, p: f64, digits: usize) -> String {
+        let s = format!("{p:.digits$e}");
+        match s.split_once('e') {
+            Some((mant, e)) if self.exp != 0 => {
+                let e: i64 = e.parse().unwrap_or(0);
+                format!("{mant}e{}", e + i64::from(self.exp))
+            }
+            _ => s,
+        }
+    }
+}
+
+/// A line's points mapped to plotted coordinates, cut into pieces at
+/// points that are not finite there.
+fn plotted_pieces(points: &[(f64, f64)], xr: &AxisRange, yr: &AxisRange) -> Vec<Vec<(f64, f64)>> {
+    let mut pieces = vec![Vec::new()];
+    for &(x, y) in points {
+        let p = (xr.to_plot(x), yr.to_plot(y));
+        if p.0.is_finite() && p.1.is_finite() {
+            pieces.last_mut().expect("a piece").push(p);
+        } else if !pieces.last().expect("a piece").is_empty() {
+            pieces.push(Vec::new());
+        }
+    }
+    pieces.retain(|p| !p.is_empty());
+    pieces
+}
+
 /// One line of a figure.
 pub struct Line {
     /// Legend label (empty: no legend entry).
@@ -163,7 +334,8 @@ impl Figure {
         Ok(())
     }
 
-    fn bounds(&self) -> (f64, f64, f64, f64) {
+    /// The axes: the finite points' extents, y padded by 5 %.
+    fn bounds(&self) -> (AxisRange, AxisRange) {
         let (mut x0, mut x1, mut y0, mut y1) = (
             f64::INFINITY,
             f64::NEG_INFINITY,
@@ -181,17 +353,15 @@ impl Figure {
             }
         }
         if !x0.is_finite() {
-            return (0.0, 1.0, 0.0, 1.0);
+            return (
+                AxisRange::linear(0.0, 1.0, 0.0),
+                AxisRange::linear(0.0, 1.0, 0.0),
+            );
         }
-        if x1 <= x0 {
-            x1 = x0 + 1.0;
-        }
-        let pad = if y1 > y0 {
-            0.05 * (y1 - y0)
-        } else {
-            1.0_f64.max(y0.abs() * 0.05)
-        };
-        (x0, x1, y0 - pad, y1 + pad)
+        (
+            AxisRange::linear(x0, x1, 0.0),
+            AxisRange::linear(y0, y1, 0.05),
+        )
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>
@@ -199,18 +369,18 @@ impl Figure {
         DB::ErrorType: 'static,
     {
         root.fill(&WHITE).map_err(|e| e.to_string())?;
-        let (x0, x1, y0, y1) = self.bounds();
+        let (xr, yr) = self.bounds();
         let mut chart = ChartBuilder::on(root)
             .caption(&self.title, ("sans-serif", 26))
             .margin(15)
             .x_label_area_size(50)
             .y_label_area_size(80)
-            .build_cartesian_2d(x0..x1, y0..y1)
+            .build_cartesian_2d(xr.lo..xr.hi, yr.lo..yr.hi)
             .map_err(|e| e.to_string())?;
         chart
             .configure_mesh()
-            .x_desc(&self.x_label)
-            .y_desc(&self.y_label)
+            .x_desc(format!("{}{}", self.x_label, xr.label_suffix()))
+            .y_desc(format!("{}{}", self.y_label, yr.label_suffix()))
             .label_style(("sans-serif", 16))
             .axis_desc_style(("sans-serif", 18))
             .light_line_style(RGBColor(235, 235, 235))
@@ -220,9 +390,16 @@ impl Figure {
         let mut seen: Vec<&str> = Vec::new();
         for l in &self.lines {
             let style = l.color.stroke_width(l.width);
-            let s = chart
-                .draw_series(LineSeries::new(l.points.iter().copied(), style))
-                .map_err(|e| e.to_string())?;
+            let pieces = plotted_pieces(&l.points, &xr, &yr);
+            let mut s = None;
+            for p in pieces {
+                s = Some(
+                    chart
+                        .draw_series(LineSeries::new(p, style))
+                        .map_err(|e| e.to_string())?,
+                );
+            }
+            let Some(s) = s else { continue };
             if !l.label.is_empty() && !seen.contains(&l.label.as_str()) {
                 seen.push(&l.label);
                 let c = l.color;
@@ -548,6 +725,12 @@ fn term_values(
     }
 }
 
+/// Whether a curve point can be drawn on log axes: a positive finite
+/// deviation at a positive finite tau.
+pub fn plottable(r: &crate::cmd::allan::CurveRow) -> bool {
+    r.point.dev > 0.0 && r.point.dev.is_finite() && r.point.tau > 0.0 && r.point.tau.is_finite()
+}
+
 fn draw_allan<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     kind: fogkit::allan::DevKind,
@@ -563,10 +746,7 @@ where
     use fogkit::allan::fit::TermKind;
     let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
     root.fill(&WHITE).map_err(err)?;
-    let pts: Vec<&crate::cmd::allan::CurveRow> = rows
-        .iter()
-        .filter(|r| r.point.dev > 0.0 && r.point.dev.is_finite())
-        .collect();
+    let pts: Vec<&crate::cmd::allan::CurveRow> = rows.iter().filter(|r| plottable(r)).collect();
     if pts.is_empty() {
         return Err("no positive deviation to plot".into());
     }
@@ -578,17 +758,26 @@ where
     } else {
         unit.to_string()
     };
+    // extents in data units (finite bounds only); the axes take the unit
+    // factor and any power of ten out without overflow
     let (mut x0, mut x1) = (f64::INFINITY, 0.0f64);
     let (mut y0, mut y1) = (f64::INFINITY, 0.0f64);
     for r in &pts {
         x0 = x0.min(r.point.tau);
         x1 = x1.max(r.point.tau);
-        let lo = if r.lo > 0.0 { r.lo } else { r.point.dev };
-        y0 = y0.min(lo * k);
-        y1 = y1.max(r.hi.max(r.point.dev) * k);
+        let lo = if r.lo > 0.0 && r.lo.is_finite() {
+            r.lo
+        } else {
+            r.point.dev
+        };
+        let hi = if r.hi.is_finite() { r.hi } else { 0.0 };
+        y0 = y0.min(lo.min(r.point.dev));
+        y1 = y1.max(hi.max(r.point.dev));
     }
-    let (x0, x1) = (x0 / 1.5, x1 * 1.5);
-    let (y0, y1) = (y0 / 2.0, y1 * 2.0);
+    let xr = AxisRange::log(x0, x1, 1.0, 1.5);
+    let yr = AxisRange::log(y0, y1, k, 2.0);
+    let (x0, x1) = (xr.lo, xr.hi);
+    let (y0, y1) = (yr.lo, yr.hi);
     let ylabel = match kind {
         fogkit::allan::DevKind::Tdev => format!("time deviation ({yunit}·s)"),
         _ => format!("{} ({yunit})", kind.name()),
@@ -657,52 +846,63 @@ where
         .y_desc(ylabel)
         .label_style(("sans-serif", 15))
         .axis_desc_style(("sans-serif", 18))
-        .x_label_formatter(&|v| format!("{v:.0e}"))
-        .y_label_formatter(&|v| format!("{v:.1e}"))
+        .x_label_formatter(&|v| xr.sci_label(*v, 0))
+        .y_label_formatter(&|v| yr.sci_label(*v, 1))
         .draw()
         .map_err(err)?;
     let blue = CURVE_COLOR;
     chart
         .draw_series(LineSeries::new(
-            pts.iter().map(|r| (r.point.tau, r.point.dev * k)),
+            pts.iter()
+                .map(|r| (xr.to_plot(r.point.tau), yr.to_plot(r.point.dev))),
             blue.stroke_width(2),
         ))
         .map_err(err)?
         .label(kind.name())
         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], blue.stroke_width(3)));
     chart
-        .draw_series(
-            pts.iter()
-                .map(|r| Circle::new((r.point.tau, r.point.dev * k), 3, blue.filled())),
-        )
-        .map_err(err)?;
-    chart
-        .draw_series(pts.iter().filter(|r| r.lo > 0.0).map(|r| {
-            PathElement::new(
-                vec![(r.point.tau, r.lo * k), (r.point.tau, r.hi * k)],
-                blue.mix(0.6).stroke_width(1),
+        .draw_series(pts.iter().map(|r| {
+            Circle::new(
+                (xr.to_plot(r.point.tau), yr.to_plot(r.point.dev)),
+                3,
+                blue.filled(),
             )
         }))
+        .map_err(err)?;
+    chart
+        .draw_series(
+            pts.iter()
+                .filter(|r| r.lo > 0.0 && r.lo.is_finite() && r.hi.is_finite())
+                .map(|r| {
+                    let t = xr.to_plot(r.point.tau);
+                    PathElement::new(
+                        vec![(t, yr.to_plot(r.lo)), (t, yr.to_plot(r.hi))],
+                        blue.mix(0.6).stroke_width(1),
+                    )
+                }),
+        )
         .map_err(err)?
         .label(format!("{pct} % confidence bounds"))
         .legend(move |(x, y)| {
             PathElement::new(vec![(x + 10, y - 6), (x + 10, y + 6)], blue.stroke_width(1))
         });
-    let in_view = |t: f64, v: f64| t > x0 && t < x1 && v > y0 && v < y1;
+    // whether data point (tau, value) is inside the plot
+    let in_view = |t: f64, v: f64| xr.contains(xr.to_plot(t)) && yr.contains(yr.to_plot(v));
     if let (Some(f), true) = (fit, drawn) {
-        let taus: Vec<f64> = (0..=60)
+        let xs: Vec<f64> = (0..=60)
             .map(|i| x0 * (x1 / x0).powf(i as f64 / 60.0))
             .collect();
+        let taus: Vec<f64> = xs.iter().map(|&x| xr.to_data(x)).collect();
         for (name, line) in f.term_lines(&taus) {
             let term = TermKind::ALL
                 .into_iter()
                 .find(|t| name.starts_with(t.name()));
             let (c, width) = term.map_or((MODEL_COLOR, 1), |t| (term_color(t), 2));
-            let pts: Vec<(f64, f64)> = taus
+            let pts: Vec<(f64, f64)> = xs
                 .iter()
                 .zip(&line)
-                .map(|(&t, &v)| (t, v * k))
-                .filter(|&(_, v)| v > y0 && v < y1)
+                .map(|(&x, &v)| (x, yr.to_plot(v)))
+                .filter(|&(_, v)| yr.contains(v))
                 .collect();
             if pts.len() < 2 {
                 continue;
@@ -724,7 +924,6 @@ where
         for r in &values.rows {
             let c = term_color(r.kind);
             if let Some((t, v, text)) = r.mark {
-                let v = v * k;
                 // the letter on the side away from the line: above right of
                 // the falling ARW line, above left of the rising RRW line
                 let offset = if r.kind == TermKind::Rrw {
@@ -735,7 +934,7 @@ where
                 if in_view(t, v) {
                     chart
                         .draw_series(std::iter::once(
-                            EmptyElement::at((t, v))
+                            EmptyElement::at((xr.to_plot(t), yr.to_plot(v)))
                                 + Circle::new((0, 0), 6, c.filled())
                                 + Circle::new((0, 0), 6, BLACK.stroke_width(1))
                                 + Text::new(text, offset, font.clone().color(&BLACK)),
@@ -749,9 +948,9 @@ where
             .as_ref()
             .and_then(|t| t.term(TermKind::BiasInstability).value())
         {
-            let floor = fogkit::allan::fit::bias_instability_factor() * b * k;
+            let floor = yr.to_plot(fogkit::allan::fit::bias_instability_factor() * b);
             let t = x0 * 1.15;
-            if in_view(t, floor) {
+            if xr.contains(t) && yr.contains(floor) {
                 chart
                     .draw_series(std::iter::once(
                         EmptyElement::at((t, floor))
@@ -810,7 +1009,7 @@ where
             .map_err(err)?;
         for (i, (x, s)) in xs.iter().zip(&r.cols).enumerate() {
             let mut s = s.clone();
-            if i == 3 && drawn && r.mark.is_some_and(|(t, v, _)| !in_view(t, v * k)) {
+            if i == 3 && drawn && r.mark.is_some_and(|(t, v, _)| !in_view(t, v)) {
                 s.push_str(" (off the plot)");
             }
             if !s.is_empty() {
@@ -842,6 +1041,168 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Run `f` on a thread; fail instead of hanging when it does not end.
+    fn ends<T: Send + 'static>(what: String, f: impl FnOnce() -> T + Send + 'static) -> T {
+        let (tx, rx) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            let _ = tx.send(f());
+        });
+        rx.recv_timeout(std::time::Duration::from_secs(10))
+            .unwrap_or_else(|_| panic!("{what}: did not end (or panicked)"))
+    }
+
+    /// plotters' tick search on the range ends with a few ticks.
+    fn ticks_end(r: AxisRange, log: bool) -> usize {
+        use plotters::coord::combinators::LogCoord;
+        use plotters::coord::ranged1d::Ranged;
+        use plotters::coord::types::RangedCoordf64;
+        ends(format!("ticks of {r:?}"), move || {
+            if log {
+                let c: LogCoord<f64> = (r.lo..r.hi).log_scale().into();
+                c.key_points(12usize).len()
+            } else {
+                let c: RangedCoordf64 = (r.lo..r.hi).into();
+                c.key_points(12usize).len()
+            }
+        })
+    }
+
+    #[track_caller]
+    fn check_range(r: AxisRange, data: &[f64], log: bool) {
+        assert!(r.lo.is_finite() && r.hi.is_finite() && r.lo < r.hi, "{r:?}");
+        if log {
+            assert!(r.lo > 0.0, "{r:?}");
+            assert!(r.hi / r.lo >= 2.0 && r.hi / r.lo < 1e210, "{r:?}");
+        } else {
+            let mag = r.lo.abs().max(r.hi.abs());
+            assert!(mag < 1e16 && r.hi - r.lo >= 1e-12 * mag, "{r:?}");
+        }
+        for &v in data {
+            let p = r.to_plot(v);
+            assert!(
+                p.is_finite() && p >= r.lo && p <= r.hi,
+                "{v} -> {p} not in {r:?}"
+            );
+        }
+        let n = ticks_end(r, log);
+        assert!(n <= 40, "{r:?}: {n} ticks");
+    }
+
+    const TINY: f64 = 5e-324;
+
+    #[test]
+    fn linear_range_is_safe_for_any_extents() {
+        let cases: &[(f64, f64)] = &[
+            (-1e308, 1e308),
+            (-f64::MAX, f64::MAX),
+            (1.79e308, 1.79e308),
+            (f64::MAX, f64::MAX),
+            (-f64::MAX, -f64::MAX),
+            (0.0, 0.0),
+            (TINY, TINY),
+            (-TINY, TINY),
+            (1e-310, 3e-310),
+            (1e-300, 1e-300),
+            (5.0, 5.0),
+            (1e6, 1e6 + 1e-9),
+            (8000.0, 8000.0 + 1e-9),
+            (1e14, 1e14 + 1.0),
+            (1e15, 1e15),
+            (-3.0, 7.0),
+            (0.0, 9000.0),
+            (1.0, f64::MAX),
+            (-1e-20, 1e300),
+        ];
+        for &(lo, hi) in cases {
+            for pad in [0.0, 0.05] {
+                let r = AxisRange::linear(lo, hi, pad);
+                check_range(r, &[lo, hi], false);
+            }
+        }
+    }
+
+    #[test]
+    fn linear_range_keeps_ordinary_data_as_they_were() {
+        // no power of ten taken out, 5 % padding; a single value ± 1 or 5 %
+        assert_eq!(
+            AxisRange::linear(-3.0, 7.0, 0.05),
+            AxisRange {
+                lo: -3.5,
+                hi: 7.5,
+                exp: 0,
+                m: (1.0, 1.0)
+            }
+        );
+        let r = AxisRange::linear(5.0, 5.0, 0.05);
+        assert_eq!((r.lo, r.hi, r.exp), (4.0, 6.0, 0));
+        let r = AxisRange::linear(8000.0, 8000.0, 0.05);
+        assert_eq!((r.lo, r.hi), (7600.0, 8400.0));
+        let r = AxisRange::linear(10.0, 10.0, 0.0);
+        assert_eq!((r.lo, r.hi), (10.0, 11.0));
+        assert_eq!(r.label_suffix(), "");
+        // nothing to show
+        let r = AxisRange::linear(f64::INFINITY, f64::NEG_INFINITY, 0.05);
+        assert_eq!((r.lo, r.hi), (0.0, 1.0));
+    }
+
+    #[test]
+    fn linear_range_takes_out_a_power_of_ten_when_huge_or_tiny() {
+        let r = AxisRange::linear(-1e308, 1e308, 0.05);
+        assert_eq!(r.exp, 308);
+        assert_eq!(r.label_suffix(), " × 1e308");
+        assert!((r.to_plot(1e308) - 1.0).abs() < 1e-12);
+        assert!((r.to_data(1.0) - 1e308).abs() < 1e296);
+        let r = AxisRange::linear(1e-310, 3e-310, 0.05);
+        assert_eq!(r.exp, -310);
+        assert!((r.to_plot(3e-310) - 3.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn log_range_is_safe_for_any_extents() {
+        let cases: &[(f64, f64, f64)] = &[
+            (1e-2, 25.0, 1.0),
+            (1e307, 1.7e308, 1.0),
+            (f64::MAX, f64::MAX, 1.0),
+            (TINY, TINY, 1.0),
+            (TINY, f64::MAX, 1.0),
+            (1e-310, 1e-305, 1.0),
+            (3.0, 3.0, 1.0),
+            (100.0, 1e4, 3.6e306),
+            (1e300, 1e308, 3.6e306),
+            (1e-300, 1e-290, 1e-300),
+            (1e-5, 1e5, 1e300),
+        ];
+        for &(lo, hi, k) in cases {
+            for pad in [1.5, 2.0] {
+                let r = AxisRange::log(lo, hi, k, pad);
+                // the bottom is cut beyond 200 decades
+                let shown: Vec<f64> = [lo, hi]
+                    .into_iter()
+                    .filter(|&v| v.log10() + k.log10() >= hi.log10() + k.log10() - 200.0)
+                    .collect();
+                check_range(r, &shown, true);
+                assert!(!r.sci_label(r.lo, 1).contains("inf"));
+            }
+        }
+        // no positive data
+        let r = AxisRange::log(0.0, 0.0, 1.0, 2.0);
+        check_range(r, &[], true);
+    }
+
+    #[test]
+    fn log_range_labels_in_data_units() {
+        let r = AxisRange::log(1e-2, 25.0, 1.0, 1.5);
+        assert_eq!(r.exp, 0);
+        assert_eq!(r.sci_label(0.1, 0), format!("{:.0e}", 0.1));
+        assert_eq!(r.sci_label(0.5, 1), format!("{:.1e}", 0.5));
+        let r = AxisRange::log(100.0, 1e4, 3.6e306, 2.0);
+        assert_ne!(r.exp, 0);
+        let p = r.to_plot(100.0);
+        assert!(p.is_finite());
+        // 100 × 3.6e306 = 3.6e308, beyond f64: the label still says so
+        assert_eq!(r.sci_label(p, 1), "3.6e308");
+    }
 
     #[test]
     fn envelope_keeps_extremes_and_bounds_size() {

@@ -835,6 +835,61 @@ fn plot_png_and_svg() {
     );
 }
 
+/// Issue 7, item 1: `--scale 1e-303` puts the deviation in °/h near
+/// 1e307, where the doubled upper end of the axis overflowed and plotters'
+/// tick search never ended. The plot is drawn, its tick labels in °/h.
+#[test]
+fn plot_of_a_curve_near_the_largest_f64_ends() {
+    let d = tmp();
+    simulate(
+        d.path(),
+        "static.csv",
+        None,
+        &[
+            "--duration",
+            "60",
+            "--sample-rate",
+            "100",
+            "--arw",
+            "0.005",
+            "--bias-instability",
+            "0.05",
+            "--scale",
+            "34000",
+            "--seed",
+            "3",
+        ],
+    );
+    for plot in ["a.svg", "a.png"] {
+        ok_within(
+            d.path(),
+            &[
+                "allan",
+                "static.csv",
+                "--scale",
+                "1e-303",
+                "-o",
+                "c.csv",
+                "--plot",
+                plot,
+            ],
+            60,
+        );
+    }
+    let png = fs::read(d.path().join("a.png")).expect("a.png");
+    assert!(png.starts_with(b"\x89PNG\r\n\x1a\n"));
+    let texts = svg_texts(&fs::read_to_string(d.path().join("a.svg")).expect("a.svg"));
+    assert!(
+        texts.iter().any(|t| t == "1.0e307" || t == "1.0e308"),
+        "y ticks in deg/h near 1e307: {texts:?}"
+    );
+    assert!(
+        texts.iter().any(|t| t == "1e0"),
+        "x ticks unchanged: {texts:?}"
+    );
+    assert!(!texts.iter().any(|t| t.contains("inf") || t.contains("NaN")));
+}
+
 /// The SVG's texts of `fogkit allan REC ARGS --plot p.svg`.
 fn plot_texts(d: &Path, rec: &str, args: &[&str]) -> Vec<String> {
     let mut v = vec!["allan", rec, "--plot", "p.svg", "-o", "pc.csv"];

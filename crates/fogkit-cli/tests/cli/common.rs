@@ -372,3 +372,30 @@ pub fn report(dir: &Path, name: &str) -> serde_json::Value {
 pub fn f(v: &serde_json::Value) -> f64 {
     v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
 }
+
+/// Run `fogkit ARGS` in `dir`, killed after `secs` seconds: a hang fails
+/// the test instead of stalling the suite.
+pub fn run_within(dir: &Path, args: &[&str], secs: u64) -> Run {
+    let out = fogkit(dir)
+        .args(args)
+        .timeout(std::time::Duration::from_secs(secs))
+        .output()
+        .unwrap_or_else(|e| panic!("fogkit {args:?}: did not finish in {secs} s (hang?): {e}"));
+    Run {
+        code: out.status.code(),
+        stdout: out.stdout,
+        stderr: String::from_utf8(out.stderr).expect("UTF-8 stderr"),
+    }
+}
+
+/// [`run_within`] and require success.
+pub fn ok_within(dir: &Path, args: &[&str], secs: u64) -> Run {
+    let r = run_within(dir, args, secs);
+    assert_eq!(
+        r.code,
+        Some(0),
+        "fogkit {args:?} failed (a timeout shows as no exit code): stderr: {}",
+        r.stderr
+    );
+    r
+}

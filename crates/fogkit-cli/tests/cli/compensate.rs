@@ -1071,6 +1071,45 @@ fn plot_writes_the_four_figures_as_png_and_svg() {
     assert_eq!(listing(&figs).len(), 8, "{:?}", listing(&figs));
 }
 
+/// Issue 7, item 1: values whose range overflows f64 (1e308 and −1e308, or
+/// three values of 1.79e308) once hung in plotters' tick search; the
+/// figures are drawn with the power of ten in the axis label.
+#[test]
+fn plot_of_values_whose_range_overflows_ends() {
+    let d = tmp();
+    write(d.path(), "huge.csv", "rate\n1e308\n-1e308\n1e308\n-1e308\n");
+    write(d.path(), "max.csv", "rate\n1.79e308\n1.79e308\n1.79e308\n");
+    write(
+        d.path(),
+        "tiny.csv",
+        "rate\n1e-310\n3e-310\n2e-310\n5e-324\n",
+    );
+    for (rec, exp) in [
+        ("huge.csv", "1e308"),
+        ("max.csv", "1e308"),
+        ("tiny.csv", "1e-310"),
+    ] {
+        let figs = format!("figs-{rec}");
+        ok_within(
+            d.path(),
+            &["compensate", rec, "-o", "o.csv", "--plot", &figs],
+            60,
+        );
+        for name in ["fig1_raw", "fig2_trend", "fig3_compensated", "fig4_overlay"] {
+            let png = fs::read(d.path().join(&figs).join(format!("{name}.png"))).expect("PNG");
+            assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{rec}: {name}.png");
+            let svg =
+                fs::read_to_string(d.path().join(&figs).join(format!("{name}.svg"))).expect("SVG");
+            assert!(svg.trim_end().ends_with("</svg>"), "{rec}: {name}.svg");
+        }
+        let svg = fs::read_to_string(d.path().join(&figs).join("fig1_raw.svg")).unwrap();
+        assert!(
+            svg.contains(&format!("rate (LSB) × {exp}")),
+            "{rec}: the y label carries the power of ten"
+        );
+    }
+}
+
 // ------------------------------------------------------------ odds and ends
 
 #[test]
