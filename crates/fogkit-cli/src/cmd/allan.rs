@@ -70,6 +70,9 @@ pub struct Args {
     #[arg(long, value_name = "FIT.json")]
     pub json: Option<PathBuf>,
     /// Write the log-log curve with bounds and fitted terms (.png or .svg).
+    /// When no deviation is positive (constant input: the curve is zero),
+    /// no figure is written (nor an empty file) and a note on standard
+    /// error says so; the curve and --json are written as usual.
     #[arg(long, value_name = "FILE.png|FILE.svg")]
     pub plot: Option<PathBuf>,
     /// Run `--taus all` on a record longer than 50 000 samples anyway
@@ -270,6 +273,23 @@ pub fn run(args: Args) -> CliResult {
         let mut s = serde_json::to_string_pretty(&v).expect("serialises");
         s.push('\n');
         j.write_all(s.as_bytes())?;
+    }
+    if plot_out.is_some() && !rows.iter().any(crate::plot::plottable) {
+        // valid input (e.g. constant): nothing to draw on log axes
+        let what = if rows.iter().all(|r| r.point.dev == 0.0) {
+            "the deviation is zero at every tau (constant input)"
+        } else {
+            "no tau has a positive finite deviation"
+        };
+        eprintln!(
+            "note: {}: --plot {}: no figure written: {what}, nothing to draw on log axes",
+            opened.name(),
+            args.plot
+                .as_deref()
+                .unwrap_or(std::path::Path::new(""))
+                .display()
+        );
+        plot_out = None;
     }
     if let Some(p) = plot_out.as_mut() {
         // the deviation is in the rate unit for angle data too (angle/τ)

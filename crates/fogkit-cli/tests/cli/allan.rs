@@ -890,6 +890,67 @@ fn plot_of_a_curve_near_the_largest_f64_ends() {
     assert!(!texts.iter().any(|t| t.contains("inf") || t.contains("NaN")));
 }
 
+/// Issue 7, item 12: constant input is valid (the curve is zero); with
+/// `--plot` the run succeeds, writes the curve and FIT.json, writes no
+/// figure (nor an empty file, nor a temporary one) and says so in one note.
+#[test]
+fn plot_of_constant_data_is_skipped_with_a_note() {
+    let d = tmp();
+    write_rate_csv(d.path(), "const.csv", &[5.0; 64]);
+    for plot in ["p.png", "p.svg"] {
+        let r = ok_within(
+            d.path(),
+            &[
+                "allan",
+                "const.csv",
+                "--sample-rate",
+                "1",
+                "--scale",
+                "34000",
+                "-o",
+                "c.csv",
+                "--json",
+                "f.json",
+                "--plot",
+                plot,
+            ],
+            60,
+        );
+        let notes: Vec<&str> = r
+            .stderr
+            .lines()
+            .filter(|l| l.starts_with("note:"))
+            .collect();
+        assert_eq!(
+            notes,
+            [format!(
+                "note: const.csv: --plot {plot}: no figure written: the deviation is zero at every tau (constant input), nothing to draw on log axes"
+            )],
+            "stderr: {}",
+            r.stderr
+        );
+        assert!(!r.stderr.contains("error"), "stderr: {}", r.stderr);
+        let c = Csv::read(&d.path().join("c.csv"));
+        assert!(c.len() >= 3);
+        assert!(c.col("dev").iter().all(|&v| v == 0.0));
+        let j = json(&d.path().join("f.json"));
+        assert!(j["arw_deg_sqrt_h"].is_null());
+        assert!(j["warnings"].is_array());
+        assert_eq!(
+            listing(d.path()),
+            ["c.csv", "const.csv", "f.json"]
+                .into_iter()
+                .map(String::from)
+                .collect(),
+            "no figure, no temporary file"
+        );
+        fs::remove_file(d.path().join("c.csv")).unwrap();
+        fs::remove_file(d.path().join("f.json")).unwrap();
+    }
+    let help = ok(d.path(), &["allan", "--help"]).stdout_str();
+    assert!(help.contains("no figure is written"), "{help}");
+}
+
 /// The SVG's texts of `fogkit allan REC ARGS --plot p.svg`.
 fn plot_texts(d: &Path, rec: &str, args: &[&str]) -> Vec<String> {
     let mut v = vec!["allan", rec, "--plot", "p.svg", "-o", "pc.csv"];
