@@ -52,7 +52,11 @@ impl InputArgs {
         let time_column = match self.time_column.as_deref() {
             None => TimeColumn::Auto,
             Some("none") => TimeColumn::Off,
-            Some(s) => TimeColumn::Column(s.parse::<ColumnSel>().map_err(CliError::input)?),
+            Some(s) => TimeColumn::Column(s.parse::<ColumnSel>().map_err(|e| {
+                CliError::input(format!(
+                    "--time-column: expected a column name, a 1-based index or none: {e}"
+                ))
+            })?),
         };
         Ok(ReadOptions {
             format: self.format,

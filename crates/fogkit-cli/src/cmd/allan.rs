@@ -111,15 +111,14 @@ fn curve(
     ms: &[usize],
     level: f64,
     quiet: bool,
-) -> CliResult<Vec<CurveRow>> {
+) -> Result<Vec<CurveRow>, fogkit::allan::AllanError> {
     // work in sample passes: one per tau
     let big = ms.len() as f64 * phase.len() as f64 > 2e9;
     if !big {
-        return allan_curve(kind, phase, tau0, ms, level).map_err(CliError::input);
+        return allan_curve(kind, phase, tau0, ms, level);
     }
     let pb = crate::progress::items_bar(2 * ms.len() as u64, "taus", quiet);
-    let rows = allan_curve_with_progress(kind, phase, tau0, ms, level, &|k| pb.inc(k as u64))
-        .map_err(CliError::input);
+    let rows = allan_curve_with_progress(kind, phase, tau0, ms, level, &|k| pb.inc(k as u64));
     pb.finish_and_clear();
     rows
 }
@@ -212,7 +211,24 @@ pub fn run(args: Args) -> CliResult {
         DataKind::Angle => data,
     };
     debug_assert_eq!(phase.len(), phase_len(n, data_kind));
-    let rows = curve(args.dev, &phase, tau0, &ms, args.ci, args.quiet)?;
+    if let Some(i) = phase.iter().position(|v| !v.is_finite()) {
+        // finite rates whose integral (sum of rate × period) overflows
+        use fogkit::io::write::fmt_f64;
+        let from = if args.input.sample_rate.is_some() {
+            format!("--sample-rate {}", fmt_f64(fs))
+        } else {
+            format!("{} Hz from the time column", fmt_f64(fs))
+        };
+        return Err(CliError::input(format!(
+            "{}: the integrated angle overflows f64 at sample {} ({}): the sum of rate × sample period ({} s, {from}) exceeds about 1.8e308; expected a larger sample rate or smaller values",
+            opened.name(),
+            i.saturating_sub(1),
+            phase[i],
+            fmt_f64(tau0)
+        )));
+    }
+    let rows = curve(args.dev, &phase, tau0, &ms, args.ci, args.quiet)
+        .map_err(|e| CliError::input(format!("{}: {e}", opened.name())))?;
     let pb = crate::progress::spinner("computing", args.quiet || n < 20_000_000);
     // the noise terms are read from the overlapping Allan deviation on the
     // fit's own dense grid, whatever grid is printed

@@ -205,7 +205,7 @@ impl Args {
         match self.duration {
             Some(d) => c.duration_s = d,
             None if c.schedule_duration_s().is_some() => {
-                c.duration_s = c.schedule_duration_s().unwrap_or(c.duration_s)
+                c.duration_s = schedule_duration(&c)?;
             }
             None if self.preset.is_none() => {
                 return Err(CliError::input(
@@ -220,7 +220,39 @@ impl Args {
     }
 }
 
+/// The duration of the turntable schedule (no `--duration` given), with
+/// the flag at fault named when it is not a positive finite time: a bad
+/// `--dwell` or `--turn` is reported as such, not as an invalid duration.
+fn schedule_duration(c: &SimConfig) -> CliResult<f64> {
+    use fogkit::io::write::fmt_f64;
+    let n = c.positions_deg.len();
+    if !(c.dwell_s.is_finite() && c.dwell_s > 0.0) {
+        return Err(CliError::input(format!(
+            "invalid --dwell: expected a positive finite number, got {}",
+            c.dwell_s
+        )));
+    }
+    if !(c.turn_s.is_finite() && c.turn_s >= 0.0) {
+        return Err(CliError::input(format!(
+            "invalid --turn: expected a non-negative finite number, got {}",
+            c.turn_s
+        )));
+    }
+    let d = c.schedule_duration_s().unwrap_or(c.duration_s);
+    if !d.is_finite() {
+        return Err(CliError::input(format!(
+            "invalid --dwell/--turn: the schedule ({n} positions × --dwell {} s + {} turns × --turn {} s) lasts longer than f64 can hold: expected a finite total duration (or give --duration)",
+            fmt_f64(c.dwell_s),
+            n.saturating_sub(1),
+            fmt_f64(c.turn_s)
+        )));
+    }
+    Ok(d)
+}
+
 /// The simulator names configuration fields; a user knows the flags.
+/// Every field named in `msg` is replaced, each only where it is a whole
+/// word (`dwell_s` never inside another name).
 fn flag_names(msg: &str) -> String {
     const FLAGS: [(&str, &str); 20] = [
         ("duration_s", "--duration"),
@@ -244,21 +276,23 @@ fn flag_names(msg: &str) -> String {
         ("filter", "--filter"),
         ("flicker_span", "--flicker-span"),
     ];
-    let mut m = msg.to_string();
-    for (field, flag) in FLAGS {
-        if let Some(i) = m.find(field) {
-            let end = i + field.len();
-            let boundary = m[end..]
-                .chars()
-                .next()
-                .is_none_or(|c| !c.is_alphanumeric() && c != '_');
-            if boundary {
-                m.replace_range(i..end, flag);
-                break;
-            }
+    let word = |c: char| c.is_alphanumeric() || c == '_';
+    let mut out = String::with_capacity(msg.len() + 16);
+    let mut rest = msg;
+    // scan word by word: a word that is a field name becomes its flag
+    while let Some(start) = rest.find(word) {
+        out.push_str(&rest[..start]);
+        let tail = &rest[start..];
+        let len = tail.find(|c: char| !word(c)).unwrap_or(tail.len());
+        let w = &tail[..len];
+        match FLAGS.iter().find(|(field, _)| *field == w) {
+            Some((_, flag)) => out.push_str(flag),
+            None => out.push_str(w),
         }
+        rest = &tail[len..];
     }
-    m
+    out.push_str(rest);
+    out
 }
 
 /// Run `fogkit simulate`.
@@ -358,4 +392,23 @@ pub fn simulate(
         t.commit()?;
     }
     out.commit()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::flag_names;
+
+    #[test]
+    fn flag_names_replaces_whole_field_names_only() {
+        assert_eq!(
+            flag_names("invalid dwell_s: expected a positive finite number, got -1"),
+            "invalid --dwell: expected a positive finite number, got -1"
+        );
+        // every field of the message, each a whole word only
+        assert_eq!(
+            flag_names("dwell_s exceeds duration_s; turn_s and my_dwell_s, dwell_s2"),
+            "--dwell exceeds --duration; --turn and my_dwell_s, dwell_s2"
+        );
+        assert_eq!(flag_names("no fields here"), "no fields here");
+    }
 }

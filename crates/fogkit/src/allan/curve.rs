@@ -106,6 +106,13 @@ pub fn allan_curve_with_progress(
             .par_iter()
             .zip(ac.par_iter())
             .map(|(p, a)| {
+                if !p.dev.is_finite() {
+                    return Err(AllanError::Overflow {
+                        kind,
+                        tau_s: p.tau,
+                        dev: p.dev,
+                    });
+                }
                 let alpha = a.unwrap_or(first);
                 let iv = ci::interval(kind, p.dev, alpha, p.m, n_phase, level).map_err(|e| {
                     AllanError::Interval {

@@ -162,6 +162,17 @@ pub enum AllanError {
         /// What is wrong with it.
         reason: String,
     },
+    /// The deviation overflowed f64 (finite samples whose differences or
+    /// sums exceed about 1.8e308).
+    #[error("{kind} at tau {tau_s} s overflows ({dev}): the values or their differences exceed the f64 range (about 1.8e308); scale the input down")]
+    Overflow {
+        /// The deviation.
+        kind: DevKind,
+        /// The tau, s.
+        tau_s: f64,
+        /// The deviation computed (inf or NaN).
+        dev: f64,
+    },
     /// A confidence interval could not be formed.
     #[error("{kind} at tau {tau_s} s: confidence interval: {reason}")]
     Interval {

@@ -58,6 +58,14 @@ pub enum ReadError {
         /// What was expected instead, e.g. "a header or at least one sample".
         expected: &'static str,
     },
+    /// Lines end in a lone CR (classic Mac OS), so the whole input reads
+    /// as one line.
+    CrLineEndings {
+        /// File name as given.
+        file: String,
+        /// The (physical) line holding the lone CRs.
+        line: u64,
+    },
     /// A header line and no data row after it.
     HeaderOnly {
         /// File name as given.
@@ -251,6 +259,10 @@ impl fmt::Display for ReadError {
             Open { file, source } => write!(f, "{file}: cannot open: {source}"),
             Io { file, at, source } => write!(f, "{file}{at}: read error: {source}"),
             Empty { file, expected } => write!(f, "{file}: empty file: expected {expected}"),
+            CrLineEndings { file, line } => write!(
+                f,
+                "{file}:{line}: lines end in a lone CR (carriage return, classic Mac OS): expected LF or CRLF line endings; convert the file first, e.g. tr '\\r' '\\n' < IN > OUT"
+            ),
             HeaderOnly { file, line } => write!(
                 f,
                 "{file}:{line}: header only: expected at least one sample after it"
@@ -420,6 +432,7 @@ impl ReadError {
             | Io { file, .. }
             | Empty { file, .. }
             | HeaderOnly { file, .. }
+            | CrLineEndings { file, .. }
             | Ragged { file, .. }
             | BadNumber { file, .. }
             | NonFinite { file, .. }
@@ -441,6 +454,7 @@ impl ReadError {
         match self {
             Io { at, .. } | NonFinite { at, .. } => Some(*at),
             HeaderOnly { line, .. }
+            | CrLineEndings { line, .. }
             | Ragged { line, .. }
             | BadNumber { line, .. }
             | BadTime { line, .. }

@@ -355,6 +355,14 @@ impl<R: Read> TextRows<R> {
                         expected: "a header or at least one sample",
                     })
                 }
+                // a lone CR inside the first line: CR-only line endings,
+                // the whole input would read as one line
+                Some((s, e)) if self.buf[s..e].contains(&b'\r') => {
+                    return Err(ReadError::CrLineEndings {
+                        file: self.file.clone(),
+                        line: self.line_no,
+                    })
+                }
                 Some((s, e)) if skippable(&self.buf[s..e]) => continue,
                 Some(r) => break r,
             }
