@@ -628,3 +628,132 @@ fn sample_rate_disagreeing_with_the_time_column() {
     assert_eq!(rep["sample_rate_hz"], 99.5);
     assert_eq!(rep["input_report"]["gaps"], 1);
 }
+
+// ------------------------------------------- issue 7, item 13: messages
+
+/// Finite rates whose integral overflows at `--sample-rate 1e-308`: the
+/// message names the file, the sample and the cause (the sample rate and
+/// the values), not "sample 1 is not a finite number".
+#[test]
+fn integrated_angle_overflow_names_the_file_and_the_sample_rate() {
+    let d = tmp();
+    write(d.path(), "small.csv", "rate\n1\n2\n3\n4\n");
+    let e = bad(
+        d.path(),
+        &[
+            "allan",
+            "small.csv",
+            "--sample-rate",
+            "1e-308",
+            "-o",
+            "c.csv",
+        ],
+        &[
+            "error: small.csv: the integrated angle overflows",
+            "at sample 1",
+            "--sample-rate 1e-308",
+            "expected a larger sample rate or smaller values",
+        ],
+    );
+    assert!(!e.contains("not a finite number"), "{e}");
+}
+
+/// Finite values whose differences overflow: the deviation's message
+/// names the file and says the values overflow.
+#[test]
+fn deviation_overflow_names_the_file() {
+    let d = tmp();
+    write(d.path(), "huge.csv", "rate\n1e308\n-1e308\n1e308\n-1e308\n");
+    bad(
+        d.path(),
+        &["allan", "huge.csv", "--sample-rate", "1", "-o", "c.csv"],
+        &[
+            "error: huge.csv: oadev at tau 1 s overflows",
+            "exceed the f64 range",
+        ],
+    );
+}
+
+/// `--time-column 0` names the flag and what it expects.
+#[test]
+fn time_column_zero_names_the_flag() {
+    let d = tmp();
+    good(d.path());
+    for cmd in ["compensate", "allan"] {
+        bad(
+            d.path(),
+            &[cmd, "rec.csv", "--time-column", "0", "-o", "c.csv"],
+            &[
+                "error: --time-column: expected a column name, a 1-based index or none",
+                "got 0",
+            ],
+        );
+    }
+}
+
+/// A file with CR-only line endings says so, with the line, instead of
+/// "header only"; CRLF files still read.
+#[test]
+fn cr_only_line_endings_are_named() {
+    let d = tmp();
+    write(d.path(), "cr.csv", "rate\r1\r2\r3\r4\r");
+    write(d.path(), "crc.csv", "# comment\rrate\r1\r2\r");
+    write(d.path(), "nohdr.csv", "1\r2\r3\r");
+    for f in ["cr.csv", "crc.csv", "nohdr.csv"] {
+        let e = bad(
+            d.path(),
+            &comp(f, &[]),
+            &[
+                &format!("error: {f}:1: lines end in a lone CR"),
+                "expected LF or CRLF line endings",
+            ],
+        );
+        assert!(!e.contains("header only"), "{e}");
+    }
+    write(d.path(), "crlf.csv", "rate\r\n1\r\n2\r\n3\r\n");
+    ok(d.path(), &["stats", "crlf.csv"]);
+}
+
+/// `--dwell=-1` (and `--turn=-5`) without `--duration` name their own
+/// flag, not --duration; an overflowing schedule names both.
+#[test]
+fn bad_dwell_and_turn_name_their_flags() {
+    let d = tmp();
+    let sim = |extra: &[&'static str]| {
+        let mut v = vec![
+            "simulate",
+            "--sample-rate",
+            "10",
+            "--seed",
+            "1",
+            "--positions",
+            "0,180",
+            "-o",
+            "s.csv",
+        ];
+        v.extend_from_slice(extra);
+        v
+    };
+    for (args, needle) in [
+        (
+            sim(&["--dwell=-1", "--turn", "1"]),
+            "invalid --dwell: expected a positive finite number, got -1",
+        ),
+        (
+            sim(&["--dwell", "10", "--turn=-5"]),
+            "invalid --turn: expected a non-negative finite number, got -5",
+        ),
+        (
+            sim(&["--dwell=1e308", "--turn=1e308"]),
+            "invalid --dwell/--turn: the schedule",
+        ),
+        // with --duration, the simulator's own check: also --dwell
+        (sim(&["--duration", "30", "--dwell=-1"]), "invalid --dwell"),
+    ] {
+        let e = bad(d.path(), &args, &[needle]);
+        assert!(
+            !e.contains("--duration:") && !e.contains("invalid --duration"),
+            "{e}"
+        );
+    }
+}
