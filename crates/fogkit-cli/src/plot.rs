@@ -233,12 +233,12 @@ impl AxisRange {
 
     /// The plotted coordinate of data value `v` (non-finite when `v` is far
     /// outside the range).
-    pub fn to_plot(&self, v: f64) -> f64 {
+    pub fn to_plot(self, v: f64) -> f64 {
         v * self.m.0 * self.m.1
     }
 
     /// The data value at plotted coordinate `p`.
-    pub fn to_data(&self, p: f64) -> f64 {
+    pub fn to_data(self, p: f64) -> f64 {
         p / self.m.1 / self.m.0
     }
 
