@@ -74,6 +74,9 @@ pub struct Args {
     #[arg(long, value_name = "FIT.json")]
     pub json: Option<PathBuf>,
     /// Write the log-log curve with bounds and fitted terms (.png or .svg).
+    /// When no deviation is positive (constant input: the curve is zero),
+    /// no figure is written (nor an empty file) and a note on standard
+    /// error says so; the curve and --json are written as usual.
     #[arg(long, value_name = "FILE.png|FILE.svg")]
     pub plot: Option<PathBuf>,
     /// Run `--taus all` on a record longer than 50 000 samples anyway
@@ -112,15 +115,14 @@ fn curve(
     ms: &[usize],
     level: f64,
     quiet: bool,
-) -> CliResult<Vec<CurveRow>> {
+) -> Result<Vec<CurveRow>, fogkit::allan::AllanError> {
     // work in sample passes: one per tau
     let big = ms.len() as f64 * phase.len() as f64 > 2e9;
     if !big {
-        return allan_curve(kind, phase, tau0, ms, level).map_err(CliError::input);
+        return allan_curve(kind, phase, tau0, ms, level);
     }
     let pb = crate::progress::items_bar(2 * ms.len() as u64, "taus", quiet);
-    let rows = allan_curve_with_progress(kind, phase, tau0, ms, level, &|k| pb.inc(k as u64))
-        .map_err(CliError::input);
+    let rows = allan_curve_with_progress(kind, phase, tau0, ms, level, &|k| pb.inc(k as u64));
     pb.finish_and_clear();
     rows
 }
@@ -224,7 +226,24 @@ pub fn run(args: Args) -> CliResult {
         DataKind::Angle => data,
     };
     debug_assert_eq!(phase.len(), phase_len(n, data_kind));
-    let rows = curve(args.dev, &phase, tau0, &ms, args.ci, args.quiet)?;
+    if let Some(i) = phase.iter().position(|v| !v.is_finite()) {
+        // finite rates whose integral (sum of rate × period) overflows
+        use fogkit::io::write::fmt_f64;
+        let from = if args.input.sample_rate.is_some() {
+            format!("--sample-rate {}", fmt_f64(fs))
+        } else {
+            format!("{} Hz from the time column", fmt_f64(fs))
+        };
+        return Err(CliError::input(format!(
+            "{}: the integrated angle overflows f64 at sample {} ({}): the sum of rate × sample period ({} s, {from}) exceeds about 1.8e308; expected a larger sample rate or smaller values",
+            opened.name(),
+            i.saturating_sub(1),
+            phase[i],
+            fmt_f64(tau0)
+        )));
+    }
+    let rows = curve(args.dev, &phase, tau0, &ms, args.ci, args.quiet)
+        .map_err(|e| CliError::input(format!("{}: {e}", opened.name())))?;
     let pb = crate::progress::spinner("computing", args.quiet || n < 20_000_000);
     // the noise terms are read from the overlapping Allan deviation on the
     // fit's own dense grid, whatever grid is printed
@@ -285,6 +304,23 @@ pub fn run(args: Args) -> CliResult {
         let mut s = serde_json::to_string_pretty(&v).expect("serialises");
         s.push('\n');
         j.write_all(s.as_bytes())?;
+    }
+    if plot_out.is_some() && !rows.iter().any(crate::plot::plottable) {
+        // valid input (e.g. constant): nothing to draw on log axes
+        let what = if rows.iter().all(|r| r.point.dev == 0.0) {
+            "the deviation is zero at every tau (constant input)"
+        } else {
+            "no tau has a positive finite deviation"
+        };
+        eprintln!(
+            "note: {}: --plot {}: no figure written: {what}, nothing to draw on log axes",
+            opened.name(),
+            args.plot
+                .as_deref()
+                .unwrap_or(std::path::Path::new(""))
+                .display()
+        );
+        plot_out = None;
     }
     if let Some(p) = plot_out.as_mut() {
         // the deviation is in the rate unit for angle data too (angle/τ)

@@ -835,6 +835,122 @@ fn plot_png_and_svg() {
     );
 }
 
+/// Issue 7, item 1: `--scale 1e-303` puts the deviation in °/h near
+/// 1e307, where the doubled upper end of the axis overflowed and plotters'
+/// tick search never ended. The plot is drawn, its tick labels in °/h.
+#[test]
+fn plot_of_a_curve_near_the_largest_f64_ends() {
+    let d = tmp();
+    simulate(
+        d.path(),
+        "static.csv",
+        None,
+        &[
+            "--duration",
+            "60",
+            "--sample-rate",
+            "100",
+            "--arw",
+            "0.005",
+            "--bias-instability",
+            "0.05",
+            "--scale",
+            "34000",
+            "--seed",
+            "3",
+        ],
+    );
+    for plot in ["a.svg", "a.png"] {
+        ok_within(
+            d.path(),
+            &[
+                "allan",
+                "static.csv",
+                "--scale",
+                "1e-303",
+                "-o",
+                "c.csv",
+                "--plot",
+                plot,
+            ],
+            60,
+        );
+    }
+    let png = fs::read(d.path().join("a.png")).expect("a.png");
+    assert!(png.starts_with(b"\x89PNG\r\n\x1a\n"));
+    let texts = svg_texts(&fs::read_to_string(d.path().join("a.svg")).expect("a.svg"));
+    assert!(
+        texts.iter().any(|t| t == "1.0e307" || t == "1.0e308"),
+        "y ticks in deg/h near 1e307: {texts:?}"
+    );
+    assert!(
+        texts.iter().any(|t| t == "1e0"),
+        "x ticks unchanged: {texts:?}"
+    );
+    assert!(!texts.iter().any(|t| t.contains("inf") || t.contains("NaN")));
+}
+
+/// Issue 7, item 12: constant input is valid (the curve is zero); with
+/// `--plot` the run succeeds, writes the curve and FIT.json, writes no
+/// figure (nor an empty file, nor a temporary one) and says so in one note.
+#[test]
+fn plot_of_constant_data_is_skipped_with_a_note() {
+    let d = tmp();
+    write_rate_csv(d.path(), "const.csv", &[5.0; 64]);
+    for plot in ["p.png", "p.svg"] {
+        let r = ok_within(
+            d.path(),
+            &[
+                "allan",
+                "const.csv",
+                "--sample-rate",
+                "1",
+                "--scale",
+                "34000",
+                "-o",
+                "c.csv",
+                "--json",
+                "f.json",
+                "--plot",
+                plot,
+            ],
+            60,
+        );
+        let notes: Vec<&str> = r
+            .stderr
+            .lines()
+            .filter(|l| l.starts_with("note:"))
+            .collect();
+        assert_eq!(
+            notes,
+            [format!(
+                "note: const.csv: --plot {plot}: no figure written: the deviation is zero at every tau (constant input), nothing to draw on log axes"
+            )],
+            "stderr: {}",
+            r.stderr
+        );
+        assert!(!r.stderr.contains("error"), "stderr: {}", r.stderr);
+        let c = Csv::read(&d.path().join("c.csv"));
+        assert!(c.len() >= 3);
+        assert!(c.col("dev").iter().all(|&v| v == 0.0));
+        let j = json(&d.path().join("f.json"));
+        assert!(j["arw_deg_sqrt_h"].is_null());
+        assert!(j["warnings"].is_array());
+        assert_eq!(
+            listing(d.path()),
+            ["c.csv", "const.csv", "f.json"]
+                .into_iter()
+                .map(String::from)
+                .collect(),
+            "no figure, no temporary file"
+        );
+        fs::remove_file(d.path().join("c.csv")).unwrap();
+        fs::remove_file(d.path().join("f.json")).unwrap();
+    }
+    let help = ok(d.path(), &["allan", "--help"]).stdout_str();
+    assert!(help.contains("no figure is written"), "{help}");
+}
+
 /// The SVG's texts of `fogkit allan REC ARGS --plot p.svg`.
 fn plot_texts(d: &Path, rec: &str, args: &[&str]) -> Vec<String> {
     let mut v = vec!["allan", rec, "--plot", "p.svg", "-o", "pc.csv"];
