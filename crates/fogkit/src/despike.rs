@@ -131,6 +131,14 @@ pub enum HampelError {
     /// At least one pass is needed.
     #[error("despike passes must be at least 1, got 0")]
     NoPasses,
+    /// More than [`MAX_PASSES`](crate::stage::MAX_PASSES) passes.
+    #[error("despike passes must be at most {max}, got {found}")]
+    TooManyPasses {
+        /// The count asked for.
+        found: usize,
+        /// The maximum, [`MAX_PASSES`](crate::stage::MAX_PASSES).
+        max: usize,
+    },
 }
 
 /// Configuration of the Hampel despiker (see the [module docs](self) for
@@ -1383,6 +1391,22 @@ fn slide_sorted(x: &[f64], w: usize, out: &mut [f64], sorted: &mut Vec<f64>) {
 mod tests {
     use super::*;
 
+    #[test]
+    fn pass_count_is_bounded_before_anything_is_allocated() {
+        use crate::stage::MAX_PASSES;
+        let cfg = HampelConfig::default();
+        assert!(HampelPasses::new(cfg, MAX_PASSES).is_ok());
+        for n in [MAX_PASSES + 1, 1_000_000, usize::MAX] {
+            assert_eq!(
+                HampelPasses::new(cfg, n).unwrap_err(),
+                HampelError::TooManyPasses {
+                    found: n,
+                    max: MAX_PASSES
+                }
+            );
+        }
+    }
+
     fn sorted_median(v: &[f64]) -> f64 {
         let mut v = v.to_vec();
         median_of(&mut v)
@@ -1721,10 +1745,21 @@ pub struct HampelPasses {
 }
 
 impl HampelPasses {
-    /// `passes` (≥ 1) Hampel passes of one configuration.
+    /// `passes` Hampel passes of one configuration
+    /// (`1 ≤ passes ≤ `[`MAX_PASSES`](crate::stage::MAX_PASSES)).
+    ///
+    /// # Errors
+    /// [`HampelError::NoPasses`] for 0, [`HampelError::TooManyPasses`]
+    /// above the maximum, and the errors of [`Hampel::new`].
     pub fn new(cfg: HampelConfig, passes: usize) -> Result<Self, HampelError> {
         if passes == 0 {
             return Err(HampelError::NoPasses);
+        }
+        if passes > crate::stage::MAX_PASSES {
+            return Err(HampelError::TooManyPasses {
+                found: passes,
+                max: crate::stage::MAX_PASSES,
+            });
         }
         let h = Hampel::new(cfg)?;
         Ok(HampelPasses {

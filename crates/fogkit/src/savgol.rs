@@ -96,6 +96,14 @@ pub enum SavGolError {
     /// A smoother was asked for zero passes.
     #[error("number of smoothing passes must be at least 1, found 0")]
     ZeroPasses,
+    /// A smoother was asked for more than [`MAX_PASSES`](crate::stage::MAX_PASSES) passes.
+    #[error("number of smoothing passes must be at most {max}, found {found}")]
+    TooManyPasses {
+        /// The count asked for.
+        found: usize,
+        /// The maximum, [`MAX_PASSES`](crate::stage::MAX_PASSES).
+        max: usize,
+    },
     /// A design string is neither `sg5` nor `sg:W:P`.
     #[error("expected a smoother `sg5` or `sg:W:P` (W odd window, P order, e.g. sg:7:2), found `{input}`")]
     Parse {
@@ -718,20 +726,29 @@ pub struct Smoother {
 }
 
 impl Smoother {
-    /// A smoother applying `design` `passes` times (`passes ≥ 1`).
+    /// A smoother applying `design` `passes` times
+    /// (`1 ≤ passes ≤ `[`MAX_PASSES`](crate::stage::MAX_PASSES)).
     ///
     /// # Errors
-    /// [`SavGolError::ZeroPasses`] if `passes == 0`.
+    /// [`SavGolError::ZeroPasses`] if `passes == 0`,
+    /// [`SavGolError::TooManyPasses`] above the maximum.
     ///
     /// # Examples
     /// ```
     /// use fogkit::savgol::{SavGol, Smoother};
     /// assert!(Smoother::new(SavGol::sg5(), 0).is_err());
+    /// assert!(Smoother::new(SavGol::sg5(), 101).is_err());
     /// assert_eq!(Smoother::new(SavGol::sg5(), 3).unwrap().passes(), 3);
     /// ```
     pub fn new(design: SavGol, passes: usize) -> Result<Smoother, SavGolError> {
         if passes == 0 {
             return Err(SavGolError::ZeroPasses);
+        }
+        if passes > crate::stage::MAX_PASSES {
+            return Err(SavGolError::TooManyPasses {
+                found: passes,
+                max: crate::stage::MAX_PASSES,
+            });
         }
         Ok(Smoother {
             design,
@@ -813,6 +830,24 @@ impl Stage for Smoother {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn pass_count_is_bounded_before_anything_is_allocated() {
+        use crate::stage::MAX_PASSES;
+        assert_eq!(
+            Smoother::new(SavGol::sg5(), MAX_PASSES).unwrap().passes(),
+            100
+        );
+        for n in [MAX_PASSES + 1, 1_000_000_000, usize::MAX] {
+            assert_eq!(
+                Smoother::new(SavGol::sg5(), n).unwrap_err(),
+                SavGolError::TooManyPasses {
+                    found: n,
+                    max: MAX_PASSES
+                }
+            );
+        }
+    }
 
     #[test]
     fn sg5_float_rows_match_general_design() {

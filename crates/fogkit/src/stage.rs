@@ -8,6 +8,18 @@
 //!
 //! Every stage emits exactly one output per input sample, in input order.
 
+/// The most passes a repeated stage accepts ([`Smoother`](crate::savgol::Smoother)'s
+/// smoothing passes, [`HampelPasses`](crate::despike::HampelPasses)'
+/// despiking passes).
+///
+/// Each pass is a stage of its own with its buffers (a Hampel pass holds
+/// its scale block, about 12 kB by default), so memory and time grow with
+/// the count. A hundred passes is far beyond any useful count — a Hampel
+/// filter stops changing a record after a few passes, and a hundred sg5
+/// passes already leave only the lowest frequencies — while a huge count
+/// would only exhaust memory.
+pub const MAX_PASSES: usize = 100;
+
 /// A signal-processing stage with a bounded look-ahead.
 pub trait Stage {
     /// What the stage emits per input sample.

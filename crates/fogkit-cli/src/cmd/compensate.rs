@@ -67,7 +67,7 @@ pub struct Args {
     #[arg(long, value_name = "N", default_value_t = HampelConfig::default().block_len)]
     pub despike_block: usize,
     /// Hampel passes: each runs on the previous one's output and flags what
-    /// the earlier repairs uncovered.
+    /// the earlier repairs uncovered (1 to 100).
     #[arg(long, value_name = "N", default_value_t = fogkit::pipeline::DEFAULT_DESPIKE_PASSES)]
     pub despike_passes: usize,
     /// Detrending method.
@@ -79,7 +79,7 @@ pub struct Args {
     /// Smoother: `sg5`, `sg:W:P` or `none`.
     #[arg(long, value_name = "sg5|sg:W:P|none", default_value = "sg5")]
     pub smooth: String,
-    /// Number of smoothing passes.
+    /// Number of smoothing passes (1 to 100).
     #[arg(long, value_name = "N", default_value_t = 1)]
     pub passes: usize,
     /// No progress bar.
@@ -153,9 +153,17 @@ impl Args {
             smooth,
         };
         Pipeline::new(&cfg).map_err(|e| {
+            use fogkit::despike::HampelError;
+            use fogkit::savgol::SavGolError;
             let flag = match e {
+                PipelineError::Despike(
+                    HampelError::NoPasses | HampelError::TooManyPasses { .. },
+                ) => "--despike-passes",
                 PipelineError::Despike(_) => "--despike-window/--despike-threshold/--despike-block",
                 PipelineError::Detrend(_) => "--segment",
+                PipelineError::Smooth(
+                    SavGolError::ZeroPasses | SavGolError::TooManyPasses { .. },
+                ) => "--passes",
                 PipelineError::Smooth(_) => "--smooth/--passes",
             };
             CliError::input(format!("{flag}: {e}"))

@@ -230,6 +230,47 @@ fn bad_savitzky_golay_windows() {
     );
 }
 
+/// Issue 7 item 5: huge pass counts once panicked (capacity overflow) or
+/// aborted asking for tens of GB; now a one-line error naming the flag and
+/// the maximum, before anything is allocated or written.
+#[test]
+fn pass_counts_are_bounded() {
+    let d = tmp();
+    good(d.path());
+    for n in ["101", "1000000000", "18446744073709551615"] {
+        let e = bad(
+            d.path(),
+            &comp("good.csv", &["--passes", n]),
+            &["--passes", "at most 100", n],
+        );
+        assert!(!e.contains("--smooth"), "{e}");
+        bad(
+            d.path(),
+            &comp("good.csv", &["--despike-passes", n]),
+            &["--despike-passes", "at most 100", n],
+        );
+    }
+    bad(
+        d.path(),
+        &comp("good.csv", &["--despike-passes", "0"]),
+        &["--despike-passes", "at least 1"],
+    );
+    // the maximum itself runs
+    ok(
+        d.path(),
+        &[
+            "compensate",
+            "good.csv",
+            "-o",
+            "out.csv",
+            "--passes",
+            "100",
+            "--despike-passes",
+            "100",
+        ],
+    );
+}
+
 #[test]
 fn bad_hampel_settings() {
     let d = tmp();
