@@ -421,6 +421,56 @@ fn bad_values_name_the_flag() {
     }
 }
 
+/// Issue 7 item 8: finite but absurd values once wrote inf/NaN and exited
+/// 0 (or hung, for the spike rate); now each is a one-line exit-2 error
+/// naming the flag, with no output left behind.
+#[test]
+fn absurd_but_finite_values_are_refused() {
+    let d = tmp();
+    let o = ["-o", "out.csv", "--truth", "truth.csv"];
+    for (args, flag) in [
+        (vec!["--bias", "1e308"], "--bias"),
+        (vec!["--bias=-1e308"], "--bias"),
+        (vec!["--arw", "1e308"], "--arw"),
+        (vec!["--rrw", "1e300"], "--rrw"),
+        (vec!["--bias-instability", "1e300"], "--bias-instability"),
+        (vec!["--drift", "1e308"], "--drift"),
+        (
+            vec!["--drift", "20", "--drift-period", "1e308"],
+            "--drift-period",
+        ),
+        (vec!["--spikes-per-min", "1e308"], "--spikes-per-min"),
+        (vec!["--spikes-per-min", "1e9"], "--spikes-per-min"),
+        (vec!["--spike-amplitude", "1e300"], "--spike-amplitude"),
+        (vec!["--scale", "1e308"], "--scale"),
+    ] {
+        let mut v = vec!["simulate", "--duration", "60", "--sample-rate", "100"];
+        v.extend(&args);
+        v.extend(o);
+        let e = bad(d.path(), &v, &[flag, "expected"]);
+        assert!(!e.contains("inf") && !e.contains("NaN"), "{e}");
+    }
+    // one spike per sample on average is still accepted, and finite
+    ok(
+        d.path(),
+        &[
+            "simulate",
+            "--duration",
+            "1",
+            "--sample-rate",
+            "100",
+            "--spikes-per-min",
+            "6000",
+            "--spike-amplitude",
+            "500",
+            "-o",
+            "out.csv",
+        ],
+    );
+    let text = std::fs::read_to_string(d.path().join("out.csv")).unwrap();
+    assert!(!text.contains("inf") && !text.contains("NaN"));
+}
+
 #[test]
 fn negative_sample_rate_after_a_space_names_the_flag() {
     let d = tmp();

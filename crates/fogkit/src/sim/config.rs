@@ -359,6 +359,14 @@ impl SimConfig {
 
     /// Check every field; the first problem found is returned.
     ///
+    /// Besides each field's domain, every component of the output must stay
+    /// within [`MAX_TERM_LSB`] (1e299 LSB; random ones with a margin of
+    /// [`RANDOM_MARGIN`] standard deviations), so that every sample is
+    /// finite, and the spike rate is at most one arrival per sample on
+    /// average (`spikes_per_min ≤ 60·sample_rate_hz`), so that the time to
+    /// simulate grows with the record, not with the rate; angles are within
+    /// ±1e300 degrees.
+    ///
     /// # Examples
     /// ```
     /// use fogkit::sim::{SimConfig, SimError};
@@ -387,7 +395,7 @@ impl SimConfig {
             "a latitude in [-90, 90] degrees",
             (-90.0..=90.0).contains(&self.lat_deg),
         )?;
-        finite("heading_deg", self.heading_deg)?;
+        angle("heading_deg", self.heading_deg)?;
         positive("scale_lsb_per_deg_s", self.scale_lsb_per_deg_s)?;
         finite("bias_deg_h", self.bias_deg_h)?;
         non_negative("arw_deg_sqrt_h", self.arw_deg_sqrt_h)?;
@@ -401,9 +409,10 @@ impl SimConfig {
         }
         non_negative("spikes_per_min", self.spikes_per_min)?;
         non_negative("spike_amplitude_lsb", self.spike_amplitude_lsb)?;
+        self.check_magnitudes(n)?;
         if !self.positions_deg.is_empty() {
             for &p in &self.positions_deg {
-                finite("positions_deg", p)?;
+                angle("positions_deg", p)?;
             }
             positive("dwell_s", self.dwell_s)?;
             non_negative("turn_s", self.turn_s)?;
@@ -443,11 +452,127 @@ impl SimConfig {
         Ok(())
     }
 
+    /// The bounds that keep every sample finite and the spike generator
+    /// linear in the record length (see [`MAX_TERM_LSB`]); `n` is the number
+    /// of samples. Each bound is on the magnitude of one component of the
+    /// output in LSB, computed as the simulator computes it (so a product
+    /// that overflows is caught as an infinite magnitude):
+    ///
+    /// * true rate: D·ω_ie/3600 (the Earth rate at the equator);
+    /// * turn-on bias: |ω0|·D/3600;
+    /// * ARW: [`RANDOM_MARGIN`] × the per-sample σ;
+    /// * RRW: [`RANDOM_MARGIN`] × the step σ × √n (the walk's σ at the end);
+    /// * bias instability: [`RANDOM_MARGIN`] × 10 × 0.605·B·D/3600 (the
+    ///   comb has at most about 60 processes: √60 < 10);
+    /// * drift: the trend's peak |drift|·(P/2)/3600·D/3600 (reached after
+    ///   half a period), with its coefficient per °C finite, and the
+    ///   temperature |T0| + swing;
+    /// * spikes: 100 × 1.4·A (overlapping spikes add; with at most one
+    ///   arrival per sample on average a hundred overlapping is beyond
+    ///   reach), and at most one spike arrival per sample on average,
+    ///   `spikes_per_min ≤ 60·sample_rate_hz` (the generator's work is one
+    ///   step per arrival).
+    fn check_magnitudes(&self, n: f64) -> Result<(), SimError> {
+        let k = self.lsb_per_deg_h();
+        within(
+            "scale_lsb_per_deg_s",
+            self.scale_lsb_per_deg_s,
+            self.scale_lsb_per_deg_s * (crate::units::EARTH_RATE_DEG_H / 3600.0),
+            "a scale factor whose Earth rate stays within 1e299 LSB",
+        )?;
+        within(
+            "bias_deg_h",
+            self.bias_deg_h,
+            self.bias_deg_h.abs() * k,
+            "a bias within 1e299 LSB (bias times scale / 3600)",
+        )?;
+        let ts = 1.0 / self.sample_rate_hz;
+        within(
+            "arw_deg_sqrt_h",
+            self.arw_deg_sqrt_h,
+            self.arw_deg_sqrt_h * 60.0 / libm::sqrt(ts) * k * RANDOM_MARGIN,
+            "an ARW whose per-sample noise stays within 1e299 LSB",
+        )?;
+        within(
+            "rrw_deg_h_sqrt_h",
+            self.rrw_deg_h_sqrt_h,
+            self.rrw_deg_h_sqrt_h * libm::sqrt(ts) / 60.0 * k * libm::sqrt(n) * RANDOM_MARGIN,
+            "an RRW whose walk over the record stays within 1e299 LSB",
+        )?;
+        within(
+            "bias_instability_deg_h",
+            self.bias_instability_deg_h,
+            self.bias_instability_deg_h * k * 0.605 * 10.0 * RANDOM_MARGIN,
+            "a bias instability whose processes stay within 1e299 LSB",
+        )?;
+        if self.drift_deg_h_per_h != 0.0 {
+            let d = self.drift_deg_h_per_h.abs();
+            // a drift too large for any period, else the period's fault
+            let name = if d * k <= MAX_TERM_LSB {
+                "drift_period_s"
+            } else {
+                "drift_deg_h_per_h"
+            };
+            let value = if name == "drift_period_s" {
+                self.drift_period_s
+            } else {
+                self.drift_deg_h_per_h
+            };
+            let coef = d * (self.drift_period_s / 2.0) / (3600.0 * self.temp_swing_c) * k;
+            let peak = d * (self.drift_period_s / 2.0) / 3600.0 * k;
+            within(
+                name,
+                value,
+                if coef.is_finite() {
+                    peak
+                } else {
+                    f64::INFINITY
+                },
+                "a drift and period whose trend (drift times period / 2) stays within 1e299 LSB",
+            )?;
+            within(
+                "temp_swing_c",
+                self.temp_swing_c,
+                self.temp_base_c.abs() + self.temp_swing_c,
+                "a temperature (base plus swing) within 1e299 degrees C",
+            )?;
+        }
+        within(
+            "spike_amplitude_lsb",
+            self.spike_amplitude_lsb,
+            self.spike_amplitude_lsb * 1.4 * 100.0,
+            "a spike height whose overlaps stay within 1e299 LSB",
+        )?;
+        check(
+            "spikes_per_min",
+            self.spikes_per_min,
+            "at most one spike per sample on average (60 times the sample rate per minute)",
+            self.spikes_per_min <= 60.0 * self.sample_rate_hz,
+        )
+    }
+
     /// Scale factor in LSB per °/h: D/3600.
     pub(crate) fn lsb_per_deg_h(&self) -> f64 {
         self.scale_lsb_per_deg_s / 3600.0
     }
 }
+
+/// The largest magnitude any one component of the output (true rate,
+/// bias, trend, noise, spike) may reach, LSB: 1e299. The five components,
+/// the quantisation step's rounding and the sensor filter (DC gain 1, no
+/// overshoot beyond the input's range for a moving average or a
+/// first-order low-pass) then stay far below `f64::MAX` ≈ 1.8e308, so every
+/// sample is finite. [`SimConfig::validate`] checks each component's bound.
+pub const MAX_TERM_LSB: f64 = 1e299;
+
+/// How many standard deviations a random component's bound allows: 1000.
+/// The normal deviates of the generator are far within that (the largest
+/// a 64-bit ziggurat can return is below 40σ).
+pub const RANDOM_MARGIN: f64 = 1e3;
+
+/// Largest angle (heading, turntable position) accepted, degrees: 1e300,
+/// so that sums and differences of two angles stay finite.
+const MAX_ANGLE_DEG: f64 = 1e300;
 
 /// Longest moving average accepted: 2^20 samples (five windows of 8 MiB).
 const MAX_MA_LEN: usize = 1 << 20;
@@ -471,6 +596,26 @@ fn finite(name: &'static str, v: f64) -> Result<(), SimError> {
     check(name, v, "a finite number", v.is_finite())
 }
 
+/// `magnitude` (the component's size in LSB that `value` gives) is within
+/// [`MAX_TERM_LSB`]; an overflowed (infinite) magnitude fails.
+fn within(
+    name: &'static str,
+    value: f64,
+    magnitude: f64,
+    expected: &'static str,
+) -> Result<(), SimError> {
+    check(name, value, expected, magnitude <= MAX_TERM_LSB)
+}
+
+fn angle(name: &'static str, v: f64) -> Result<(), SimError> {
+    check(
+        name,
+        v,
+        "a finite angle of at most 1e300 degrees",
+        v.abs() <= MAX_ANGLE_DEG,
+    )
+}
+
 fn positive(name: &'static str, v: f64) -> Result<(), SimError> {
     check(
         name,
@@ -487,4 +632,181 @@ fn non_negative(name: &'static str, v: f64) -> Result<(), SimError> {
         "a non-negative finite number",
         v.is_finite() && v >= 0.0,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::Simulator;
+
+    fn field(c: &SimConfig) -> Option<&'static str> {
+        match c.validate() {
+            Err(SimError::Invalid { name, .. }) => Some(name),
+            Ok(()) => None,
+            Err(e) => panic!("unexpected {e}"),
+        }
+    }
+
+    fn all_finite(c: &SimConfig) -> bool {
+        let sim = Simulator::new(c).expect("valid");
+        sim.into_iter().all(|s| {
+            [s.rate, s.true_rate, s.bias, s.trend, s.noise, s.spike]
+                .iter()
+                .chain(s.temp.iter())
+                .all(|v| v.is_finite())
+        })
+    }
+
+    /// Issue 7 item 8: finite but absurd values used to give inf/NaN
+    /// samples (or a hang for the spike rate); each is now refused, naming
+    /// its field.
+    #[test]
+    fn absurd_magnitudes_are_refused_naming_the_field() {
+        let base = SimConfig {
+            duration_s: 1.0,
+            ..SimConfig::paper()
+        };
+        let cases: [(&str, SimConfig); 9] = [
+            (
+                "bias_deg_h",
+                SimConfig {
+                    bias_deg_h: 1e308,
+                    ..base.clone()
+                },
+            ),
+            (
+                "bias_deg_h",
+                SimConfig {
+                    bias_deg_h: -1e300,
+                    ..base.clone()
+                },
+            ),
+            (
+                "arw_deg_sqrt_h",
+                SimConfig {
+                    arw_deg_sqrt_h: 1e308,
+                    ..base.clone()
+                },
+            ),
+            (
+                "rrw_deg_h_sqrt_h",
+                SimConfig {
+                    rrw_deg_h_sqrt_h: 1e300,
+                    ..base.clone()
+                },
+            ),
+            (
+                "bias_instability_deg_h",
+                SimConfig {
+                    bias_instability_deg_h: 1e300,
+                    ..base.clone()
+                },
+            ),
+            (
+                "drift_deg_h_per_h",
+                SimConfig {
+                    drift_deg_h_per_h: 1e308,
+                    ..base.clone()
+                },
+            ),
+            (
+                "drift_period_s",
+                SimConfig {
+                    drift_period_s: 1e308,
+                    ..base.clone()
+                },
+            ),
+            (
+                "spikes_per_min",
+                SimConfig {
+                    spikes_per_min: 1e308,
+                    ..base.clone()
+                },
+            ),
+            (
+                "scale_lsb_per_deg_s",
+                SimConfig {
+                    scale_lsb_per_deg_s: 1e308,
+                    ..base.clone()
+                },
+            ),
+        ];
+        for (name, c) in &cases {
+            assert_eq!(field(c), Some(*name), "{c:?}");
+        }
+        let spiky = SimConfig {
+            spikes_per_min: 1e9,
+            ..base.clone()
+        };
+        assert_eq!(field(&spiky), Some("spikes_per_min"));
+        let huge_spikes = SimConfig {
+            spike_amplitude_lsb: 1e298,
+            ..base.clone()
+        };
+        assert_eq!(field(&huge_spikes), Some("spike_amplitude_lsb"));
+        let far = SimConfig {
+            heading_deg: 1e308,
+            ..base.clone()
+        };
+        assert_eq!(field(&far), Some("heading_deg"));
+        let hot = SimConfig {
+            temp_base_c: 1e308,
+            temp_swing_c: 1e308,
+            ..base.clone()
+        };
+        assert_eq!(field(&hot), Some("temp_swing_c"));
+    }
+
+    /// Just inside every bound the samples are finite: the bounds are
+    /// sufficient, not only restrictive.
+    #[test]
+    fn values_at_the_bounds_give_finite_samples() {
+        let base = SimConfig {
+            duration_s: 2.0,
+            ..SimConfig::paper()
+        };
+        let k = base.lsb_per_deg_h();
+        let edge = |x: f64| x * (1.0 - 1e-9);
+        let cases = [
+            SimConfig {
+                bias_deg_h: edge(MAX_TERM_LSB / k),
+                ..base.clone()
+            },
+            SimConfig {
+                arw_deg_sqrt_h: edge(MAX_TERM_LSB / (60.0 * 10.0 * k * RANDOM_MARGIN)),
+                ..base.clone()
+            },
+            SimConfig {
+                bias_instability_deg_h: edge(MAX_TERM_LSB / (k * 6.05 * RANDOM_MARGIN)),
+                ..base.clone()
+            },
+            SimConfig {
+                drift_deg_h_per_h: edge(MAX_TERM_LSB / k * 3600.0 / 15.0),
+                ..base.clone()
+            },
+            SimConfig {
+                spike_amplitude_lsb: edge(MAX_TERM_LSB / 140.0),
+                ..base.clone()
+            },
+            // one spike per sample on average, every component at its largest
+            SimConfig {
+                spikes_per_min: 6000.0,
+                spike_amplitude_lsb: edge(MAX_TERM_LSB / 140.0),
+                bias_deg_h: -edge(MAX_TERM_LSB / k),
+                drift_deg_h_per_h: edge(MAX_TERM_LSB / k * 3600.0 / 15.0),
+                ..base.clone()
+            },
+        ];
+        for c in &cases {
+            assert_eq!(field(c), None, "{c:?}");
+            assert!(all_finite(c), "{c:?}");
+        }
+        assert_eq!(
+            field(&SimConfig {
+                spikes_per_min: 6000.0,
+                ..base.clone()
+            }),
+            None
+        );
+    }
 }

@@ -115,7 +115,7 @@ pub mod filter;
 pub mod flicker;
 pub mod rng;
 
-pub use config::SimConfig;
+pub use config::{SimConfig, MAX_TERM_LSB, RANDOM_MARGIN};
 pub use filter::SensorFilter;
 
 use crate::units::EARTH_RATE_DEG_H;
@@ -127,7 +127,7 @@ use rng::Xoshiro256StarStar;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SimError {
     /// A field has a value outside its domain.
-    #[error("invalid {name}: expected {expected}, got {value}")]
+    #[error("invalid {name}: expected {expected}, got {}", short_num(*.value))]
     Invalid {
         /// The field name of [`SimConfig`].
         name: &'static str,
@@ -152,6 +152,17 @@ pub enum SimError {
         /// The limit.
         max: f64,
     },
+}
+
+/// A value for a message: as usual (`30`, `-0.5`), but in exponent form
+/// beyond 1e16 or below 1e-6 (`1e308`, not 309 digits).
+fn short_num(v: f64) -> String {
+    let a = v.abs();
+    if a == 0.0 || !a.is_finite() || (1e-6..1e16).contains(&a) {
+        v.to_string()
+    } else {
+        format!("{v:e}")
+    }
 }
 
 /// One simulated sample with its ground truth, all rates in LSB.
@@ -715,6 +726,19 @@ impl Iterator for Simulator {
 #[cfg(test)]
 mod tests {
     use super::round_half_away;
+
+    #[test]
+    fn huge_values_are_short_in_messages() {
+        let e = super::SimError::Invalid {
+            name: "bias_deg_h",
+            value: 1e308,
+            expected: "x",
+        };
+        assert_eq!(e.to_string(), "invalid bias_deg_h: expected x, got 1e308");
+        assert_eq!(super::short_num(100.0), "100");
+        assert_eq!(super::short_num(-0.5), "-0.5");
+        assert_eq!(super::short_num(2.5e-9), "2.5e-9");
+    }
 
     #[test]
     fn rounding_is_half_away_from_zero() {
