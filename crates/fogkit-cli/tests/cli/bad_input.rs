@@ -669,3 +669,54 @@ fn sample_rate_disagreeing_with_the_time_column() {
     assert_eq!(rep["sample_rate_hz"], 99.5);
     assert_eq!(rep["input_report"]["gaps"], 1);
 }
+
+/// Issue 7 item 9: names and values from the input are escaped in error
+/// messages (a header could clear the terminal and set its title), and the
+/// column list and long names are capped.
+#[test]
+fn input_text_in_errors_is_escaped_and_capped() {
+    let d = tmp();
+    write(d.path(), "esc.csv", b"t,a,\x1b[2J\x1b]0;X\x07x\n0,1,2\n");
+    let e = bad(
+        d.path(),
+        &["stats", "esc.csv"],
+        &["esc.csv", r"\x1b[2J\x1b]0;X\x07x"],
+    );
+    assert!(!e.chars().any(|c| c.is_control()), "{e:?}");
+    let e = bad(
+        d.path(),
+        &["stats", "esc.csv", "--column", "zz"],
+        &["esc.csv", "'zz'", r"\x1b[2J"],
+    );
+    assert!(!e.chars().any(|c| c.is_control()), "{e:?}");
+    write(d.path(), "cell.csv", "rate\n1\n\u{1b}[31m\u{202e}\n");
+    let e = bad(
+        d.path(),
+        &["stats", "cell.csv"],
+        &["cell.csv:3", r#""\x1b[31m\u{202e}""#],
+    );
+    assert!(!e.chars().any(|c| c.is_control()), "{e:?}");
+    // 100 000 columns: the first 20 and a count, not a megabyte line
+    let mut s = String::from("t");
+    for i in 0..100_000 {
+        s.push_str(&format!(",col{i}"));
+    }
+    s.push_str("\n0");
+    s.push_str(&",0".repeat(100_000));
+    s.push('\n');
+    write(d.path(), "wide.csv", s);
+    let e = bad(
+        d.path(),
+        &["stats", "wide.csv"],
+        &["wide.csv", "100001 columns", "col18, … (99981 more)"],
+    );
+    assert!(e.len() < 600, "{} bytes", e.len());
+    let long = "n".repeat(5000);
+    write(d.path(), "long.csv", format!("t,{long},b\n0,1,2\n"));
+    let e = bad(
+        d.path(),
+        &["stats", "long.csv"],
+        &["long.csv", "… (4800 more characters)"],
+    );
+    assert!(e.len() < 600, "{} bytes", e.len());
+}

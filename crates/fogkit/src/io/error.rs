@@ -84,7 +84,7 @@ pub enum ReadError {
         line: u64,
         /// The column, by header name or (headerless file) 1-based index.
         column: ColumnSel,
-        /// The cell's text (shortened when very long).
+        /// The cell's text (escaped and capped when shown).
         found: String,
     },
     /// A non-finite rate value (NaN, ±inf, empty cell) with
@@ -208,17 +208,124 @@ pub enum ReadError {
     },
 }
 
-/// Cut very long cell texts so an error stays one readable line.
-pub(crate) fn shorten(bytes: &[u8]) -> String {
-    const MAX: usize = 60;
-    let s = String::from_utf8_lossy(bytes);
-    if s.chars().count() <= MAX {
-        s.into_owned()
-    } else {
-        let mut t: String = s.chars().take(MAX).collect();
-        t.push('…');
-        t
+/// A cell's text as read (invalid UTF-8 replaced); messages escape and
+/// cap it when they print it ([`quote_input`]).
+pub(crate) fn cell_text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+/// The most characters of one name or value from the input that a message
+/// shows ([`escape_input`]); the rest is counted, not shown.
+pub const MAX_QUOTED_CHARS: usize = 200;
+
+/// The most column names a message lists ([`list_columns`]); the rest are
+/// counted.
+pub const MAX_LISTED_COLUMNS: usize = 20;
+
+/// Whether `c` is shown as an escape: control characters (C0, DEL, C1) and
+/// the non-printing Unicode characters that can reorder, hide or break a
+/// terminal line (format characters such as the bidirectional controls,
+/// zero-width characters, the byte-order mark, line and paragraph
+/// separators, tag characters).
+fn non_printing(c: char) -> bool {
+    c.is_control()
+        || matches!(c as u32,
+            0x00AD | 0x061C | 0x180E
+            | 0x200B..=0x200F
+            | 0x2028..=0x202E
+            | 0x2060..=0x206F
+            | 0xFEFF
+            | 0xFFF9..=0xFFFB
+            | 0x1D173..=0x1D17A
+            | 0xE0000..=0xE007F)
+}
+
+fn escape_into(out: &mut String, s: &str, quote: Option<char>) {
+    use fmt::Write as _;
+    let mut chars = s.chars();
+    for c in chars.by_ref().take(MAX_QUOTED_CHARS) {
+        if c == '\\' || Some(c) == quote {
+            out.push('\\');
+            out.push(c);
+        } else if non_printing(c) {
+            if (c as u32) < 0x100 {
+                let _ = write!(out, "\\x{:02x}", c as u32);
+            } else {
+                let _ = write!(out, "\\u{{{:x}}}", c as u32);
+            }
+        } else {
+            out.push(c);
+        }
     }
+    let more = chars.count();
+    if more > 0 {
+        let _ = write!(out, "… ({more} more characters)");
+    }
+}
+
+/// A name or value from the input, safe to print in a one-line message:
+/// control and non-printing characters as `\xNN` (below U+0100) or
+/// `\u{NNNN}`, a backslash as `\\`, and at most [`MAX_QUOTED_CHARS`]
+/// characters, the rest counted as `… (N more characters)`. Every message
+/// of [`ReadError`] (and [`ColumnSel`]'s `Display`) quotes input with it.
+///
+/// # Examples
+/// ```
+/// use fogkit::io::escape_input;
+/// assert_eq!(escape_input("rate"), "rate");
+/// assert_eq!(escape_input("\u{1b}[2J\u{7}x"), "\\x1b[2J\\x07x");
+/// assert_eq!(escape_input("a\u{202e}b"), "a\\u{202e}b");
+/// let long = "x".repeat(250);
+/// assert_eq!(escape_input(&long), format!("{}… (50 more characters)", "x".repeat(200)));
+/// ```
+pub fn escape_input(s: &str) -> String {
+    let mut out = String::with_capacity(s.len().min(4 * MAX_QUOTED_CHARS));
+    escape_into(&mut out, s, None);
+    out
+}
+
+/// [`escape_input`] in double quotes (a `"` inside escaped as `\"`), as
+/// messages show cell texts: `"12,5"`.
+///
+/// # Examples
+/// ```
+/// use fogkit::io::quote_input;
+/// assert_eq!(quote_input("12,5"), "\"12,5\"");
+/// assert_eq!(quote_input("a\"b\n"), "\"a\\\"b\\x0a\"");
+/// ```
+pub fn quote_input(s: &str) -> String {
+    let mut out = String::from("\"");
+    escape_into(&mut out, s, Some('"'));
+    out.push('"');
+    out
+}
+
+/// The columns of a file for a message: the first [`MAX_LISTED_COLUMNS`]
+/// names, each through [`escape_input`], joined by `, `, then
+/// `… (N more)` for the rest.
+///
+/// # Examples
+/// ```
+/// use fogkit::io::list_columns;
+/// let cols: Vec<String> = (1..=25).map(|i| format!("c{i}")).collect();
+/// let l = list_columns(&cols);
+/// assert!(l.starts_with("c1, c2, "));
+/// assert!(l.ends_with("c20, … (5 more)"));
+/// assert_eq!(list_columns(&["t".into(), "rate".into()]), "t, rate");
+/// ```
+pub fn list_columns(columns: &[String]) -> String {
+    let mut out = String::new();
+    for (i, c) in columns.iter().take(MAX_LISTED_COLUMNS).enumerate() {
+        if i > 0 {
+            out.push_str(", ");
+        }
+        escape_into(&mut out, c, None);
+    }
+    if columns.len() > MAX_LISTED_COLUMNS {
+        use fmt::Write as _;
+        let _ = write!(out, ", … ({} more)", columns.len() - MAX_LISTED_COLUMNS);
+    }
+    out
 }
 
 /// `x` with at most `digits` significant digits, for human-readable
@@ -271,7 +378,8 @@ impl fmt::Display for ReadError {
                 found,
             } => write!(
                 f,
-                "{file}:{line}: column {column}: expected a number, found {found:?}"
+                "{file}:{line}: column {column}: expected a number, found {}",
+                quote_input(found)
             ),
             NonFinite {
                 file,
@@ -289,8 +397,9 @@ impl fmt::Display for ReadError {
                 } else {
                     write!(
                         f,
-                        "{file}{at}:{col} non-finite value {found:?} \
-                         (use --missing skip|interpolate)"
+                        "{file}{at}:{col} non-finite value {} \
+                         (use --missing skip|interpolate)",
+                        quote_input(found)
                     )
                 }
             }
@@ -301,14 +410,14 @@ impl fmt::Display for ReadError {
             } => write!(
                 f,
                 "{file}: no column {column}; columns are: {}",
-                columns.join(", ")
+                list_columns(columns)
             ),
             NoRateColumn { file, columns } => write!(
                 f,
                 "{file}: no column 'rate' and {} columns to choose from \
                  (pick one with --column NAME|N); columns are: {}",
                 columns.len(),
-                columns.join(", ")
+                list_columns(columns)
             ),
             BadTime {
                 file,
@@ -326,7 +435,8 @@ impl fmt::Display for ReadError {
                     write!(
                         f,
                         "{file}:{line}: time column {column}: expected a finite timestamp, \
-                         found {found:?}"
+                         found {}",
+                        quote_input(found)
                     )
                 }
             }
@@ -338,7 +448,9 @@ impl fmt::Display for ReadError {
                 found,
             } => write!(
                 f,
-                "{file}:{line}: time column {column} is not increasing: {found} after {previous}"
+                "{file}:{line}: time column {column} is not increasing: {} after {}",
+                escape_input(found),
+                escape_input(previous)
             ),
             TrailingBytes {
                 file,
@@ -466,5 +578,63 @@ impl ReadError {
             Some(Location::Byte(n)) => Some(n),
             _ => None,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::io::{ReadOptions, RecordingReader};
+
+    fn open_err(data: &[u8]) -> String {
+        match RecordingReader::new(data, "x.csv", &ReadOptions::default()) {
+            Err(e) => e.to_string(),
+            Ok(mut r) => r.read_all().expect_err("should fail").to_string(),
+        }
+    }
+
+    /// Issue 7 item 9: a header can no longer clear the terminal or set
+    /// its title through an error message.
+    #[test]
+    fn header_names_are_escaped() {
+        let e = open_err(b"t,a,\x1b[2J\x1b]0;X\x07x\n0,1,2\n");
+        assert!(!e.chars().any(|c| c.is_control()), "{e:?}");
+        assert!(e.contains(r"\x1b[2J\x1b]0;X\x07x"), "{e}");
+        let e = open_err("t,a,b\u{202e}c\u{200b}\n0,1,2\n".as_bytes());
+        assert!(e.contains(r"b\u{202e}c\u{200b}"), "{e}");
+        // a bad cell too, and a backslash stays unambiguous
+        let e = open_err(b"rate\n1\n\x1b[31m\\\n");
+        assert!(e.ends_with(r#"found "\x1b[31m\\""#), "{e}");
+        // C1 controls and DEL
+        assert_eq!(escape_input("a\u{9b}b\u{7f}"), r"a\x9bb\x7f");
+    }
+
+    /// A 5·10⁶-column header once gave a 44 MB error line: the list is the
+    /// first 20 names and a count, each name at most 200 characters.
+    #[test]
+    fn column_lists_and_long_names_are_capped() {
+        let mut data = String::from("t");
+        for i in 0..5_000_000 {
+            data.push_str(&format!(",c{i}"));
+        }
+        data.push_str("\n0");
+        data.push_str(&",0".repeat(5_000_000));
+        data.push('\n');
+        let e = open_err(data.as_bytes());
+        assert!(
+            e.len() < 600,
+            "{} bytes: {}",
+            e.len(),
+            &e[..600.min(e.len())]
+        );
+        assert!(e.contains("5000001 columns"), "{e}");
+        assert!(e.ends_with("c18, … (4999981 more)"), "{e}");
+        let long = "n".repeat(10_000);
+        let e = open_err(format!("t,{long},b\n0,1,2\n").as_bytes());
+        assert!(e.contains("… (9800 more characters)"), "{e}");
+        assert!(e.len() < 400, "{e}");
+        // a long cell as well
+        let e = open_err(format!("rate\n1\n{}\n", "z".repeat(100_000)).as_bytes());
+        assert!(e.ends_with("… (99800 more characters)\""), "{e}");
     }
 }

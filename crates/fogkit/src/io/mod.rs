@@ -64,7 +64,10 @@ mod text;
 pub mod write;
 
 pub use binary::decode_binary;
-pub use error::{Location, ReadError};
+pub use error::{
+    escape_input, list_columns, quote_input, Location, ReadError, MAX_LISTED_COLUMNS,
+    MAX_QUOTED_CHARS,
+};
 pub use number::parse_f64;
 pub use recording::{read_all, Gap, ReadSummary, Recording, RecordingReader, MEDIAN_INTERVALS};
 pub use text::{Row, TextRows};
@@ -248,10 +251,11 @@ pub enum ColumnSel {
 }
 
 impl fmt::Display for ColumnSel {
-    /// `'rate'` for a name, `2` for an index.
+    /// `'rate'` for a name (through [`escape_input`]: a name from a file
+    /// cannot put control characters on the terminal), `2` for an index.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            ColumnSel::Name(n) => write!(f, "'{n}'"),
+            ColumnSel::Name(n) => write!(f, "'{}'", escape_input(n)),
             ColumnSel::Index(i) => write!(f, "{i}"),
         }
     }

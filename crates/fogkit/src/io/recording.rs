@@ -4,7 +4,7 @@
 use std::io::Read;
 
 use super::binary::BinarySource;
-use super::error::{shorten, sig};
+use super::error::{cell_text, sig};
 use super::source::{open_input, DynRead};
 use super::text::{Cell, TextRows};
 use super::{ColumnSel, Format, Location, Missing, ReadError, ReadOptions, TimeColumn};
@@ -1027,7 +1027,7 @@ fn fill_text<R: Read>(
                         file: row.file().to_string(),
                         line,
                         column: tlabel.clone(),
-                        found: shorten(cell),
+                        found: cell_text(cell),
                     })
                 }
             };
@@ -1037,8 +1037,8 @@ fn fill_text<R: Read>(
                         file: row.file().to_string(),
                         line,
                         column: tlabel.clone(),
-                        previous: shorten(prev_text.get()),
-                        found: shorten(cell),
+                        previous: cell_text(prev_text.get()),
+                        found: cell_text(cell),
                     });
                 }
                 tb.interval(row.file(), tlabel, line, (p, t), summary)?;
@@ -1059,7 +1059,7 @@ fn fill_text<R: Read>(
                 file: row.file().to_string(),
                 at: Location::Line(line),
                 column: Some(rate_label.clone()),
-                found: shorten(row.field(*rate).unwrap_or_default()),
+                found: cell_text(row.field(*rate).unwrap_or_default()),
             });
         }
         filler.push(v, t, values, times, summary);

@@ -3,7 +3,7 @@
 
 use std::io::{self, Read};
 
-use super::error::shorten;
+use super::error::cell_text;
 use super::number::parse_f64;
 use super::source::{open_input, read_some, DynRead, BUF_SIZE};
 use super::{ColumnSel, Format, Location, ReadError};
@@ -143,7 +143,7 @@ impl<'a> Row<'a> {
             file: self.file.to_string(),
             line: self.line,
             column: label(self.columns, self.has_header, i),
-            found: shorten(self.field(i).unwrap_or_default()),
+            found: cell_text(self.field(i).unwrap_or_default()),
         }
     }
 }
