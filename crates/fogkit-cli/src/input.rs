@@ -150,21 +150,43 @@ impl Opened {
     }
 
     /// Read the whole recording (values, and times if any).
+    ///
+    /// The buffers are allocated fallibly: a record that does not fit in
+    /// memory is an input error naming the file, the samples and the bytes
+    /// needed ([`ReadError::OutOfMemory`](fogkit::io::ReadError::OutOfMemory)),
+    /// not an abort.
     pub fn read_all(&mut self) -> CliResult<(Vec<f64>, Option<Vec<f64>>)> {
+        let has_time = self.has_time();
+        let oom = |this: &Self, samples: u64, exact: bool| {
+            this.pb.finish_and_clear();
+            CliError::input(fogkit::io::ReadError::OutOfMemory {
+                file: this.name(),
+                samples,
+                bytes: samples.saturating_mul(if has_time { 16 } else { 8 }),
+                exact,
+            })
+        };
         // binary input: the exact count is known, so the record is held once
         // (no doubling growth)
-        let mut values = match (self.reader.format(), self.total) {
-            (Format::Binary(b), Some(t)) => Vec::with_capacity((t / b.size() as u64) as usize),
-            _ => Vec::new(),
-        };
+        let mut values = Vec::new();
+        if let (Format::Binary(b), Some(t)) = (self.reader.format(), self.total) {
+            let n = t / b.size() as u64;
+            values
+                .try_reserve_exact(usize::try_from(n).unwrap_or(usize::MAX))
+                .map_err(|_| oom(self, n, true))?;
+        }
         let mut times = Vec::new();
         let mut v = Vec::with_capacity(CHUNK);
         let mut t = Vec::with_capacity(CHUNK);
         while self.read_chunk(&mut v, &mut t)? > 0 {
+            let need = (values.len() + v.len()) as u64;
+            if values.try_reserve(v.len()).is_err() || times.try_reserve(t.len()).is_err() {
+                return Err(oom(self, need, false));
+            }
             values.extend_from_slice(&v);
             times.extend_from_slice(&t);
         }
-        Ok((values, self.has_time().then_some(times)))
+        Ok((values, has_time.then_some(times)))
     }
 
     /// Whether the recording has a time column.

@@ -6,7 +6,7 @@ use crate::input::{InputArgs, Opened};
 use crate::output::Output;
 use fogkit::allan::checks::RecordChecks;
 use fogkit::allan::curve::{allan_curve, allan_curve_with_progress, fit_record};
-use fogkit::allan::dev::rate_to_phase;
+use fogkit::allan::dev::try_rate_to_phase;
 use fogkit::allan::taus::phase_len;
 use fogkit::allan::{DataKind, DevKind, TauGrid};
 use fogkit::io::write::push_f64;
@@ -121,6 +121,16 @@ fn curve(
     rows
 }
 
+/// The error for a whole-record buffer of `len` f64 that could not be
+/// allocated (beside the record itself).
+fn no_memory(file: &str, what: &str, len: usize) -> CliError {
+    let bytes = (len as u64).saturating_mul(8);
+    CliError::input(format!(
+        "{file}: not enough memory for the {what} of {len} samples: {bytes} bytes more \
+         are needed beside the record"
+    ))
+}
+
 /// Run `fogkit allan`.
 pub fn run(args: Args) -> CliResult {
     if !(args.ci > 0.0 && args.ci < 1.0) {
@@ -187,7 +197,10 @@ pub fn run(args: Args) -> CliResult {
         ),
         // the rate the angle integrates: first differences over the period
         DataKind::Angle => {
-            let rate: Vec<f64> = data.windows(2).map(|w| (w[1] - w[0]) / tau0).collect();
+            let mut rate = Vec::new();
+            rate.try_reserve_exact(n.saturating_sub(1))
+                .map_err(|_| no_memory(&opened.name(), "rate", n.saturating_sub(1)))?;
+            rate.extend(data.windows(2).map(|w| (w[1] - w[0]) / tau0));
             (
                 bias_figures(&rate, fs, to_deg_h),
                 want_fit.then(|| RecordChecks::of(&rate)),
@@ -202,7 +215,8 @@ pub fn run(args: Args) -> CliResult {
     }
     let phase = match data_kind {
         DataKind::Rate => {
-            let p = rate_to_phase(&data, tau0);
+            let p = try_rate_to_phase(&data, tau0)
+                .map_err(|_| no_memory(&opened.name(), "phase", n + 1))?;
             drop(data);
             p
         }

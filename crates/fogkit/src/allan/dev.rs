@@ -90,10 +90,38 @@ const INT_BLOCK: usize = 4096;
 /// assert_eq!(x, vec![0.0, -0.5, 0.0, 0.0]);
 /// ```
 pub fn rate_to_phase(rate: &[f64], tau0_s: f64) -> Vec<f64> {
+    let mut x = vec![0.0f64; rate.len() + 1];
+    integrate_into(rate, tau0_s, &mut x);
+    x
+}
+
+/// [`rate_to_phase`] with a fallible allocation of the `rate.len() + 1`
+/// phase points, for records that may not fit in memory: the error, not
+/// an abort, when the allocator refuses.
+///
+/// # Examples
+///
+/// ```
+/// use fogkit::allan::{rate_to_phase, try_rate_to_phase};
+/// let y = [1.0, 3.0, 2.0];
+/// assert_eq!(try_rate_to_phase(&y, 0.5).unwrap(), rate_to_phase(&y, 0.5));
+/// ```
+pub fn try_rate_to_phase(
+    rate: &[f64],
+    tau0_s: f64,
+) -> Result<Vec<f64>, std::collections::TryReserveError> {
+    let mut x = Vec::new();
+    x.try_reserve_exact(rate.len() + 1)?;
+    x.resize(rate.len() + 1, 0.0);
+    integrate_into(rate, tau0_s, &mut x);
+    Ok(x)
+}
+
+/// The body of [`rate_to_phase`]: `x` holds `rate.len() + 1` zeros.
+fn integrate_into(rate: &[f64], tau0_s: f64, x: &mut [f64]) {
     let n = rate.len();
-    let mut x = vec![0.0f64; n + 1];
     if n == 0 {
-        return x;
+        return;
     }
     // Pass 1 (one read of the input): compensated raw sum of every block.
     let sums: Vec<(f64, f64)> = rate
@@ -162,7 +190,6 @@ pub fn rate_to_phase(rate: &[f64], tau0_s: f64) -> Vec<f64> {
                 }
             }
         });
-    x
 }
 
 /// A deviation curve from rate or angle samples taken every `tau0_s`

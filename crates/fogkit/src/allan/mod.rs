@@ -86,7 +86,9 @@ pub enum DataKind {
     Angle,
 }
 
-pub use dev::{deviation, deviation_on_grid, deviation_phase, rate_to_phase, DevPoint};
+pub use dev::{
+    deviation, deviation_on_grid, deviation_phase, rate_to_phase, try_rate_to_phase, DevPoint,
+};
 pub use taus::TauGrid;
 
 /// Errors of the deviation and tau-grid functions.

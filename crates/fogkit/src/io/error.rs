@@ -198,6 +198,22 @@ pub enum ReadError {
         /// All intervals.
         intervals: u64,
     },
+    /// The whole record does not fit in memory: allocating its buffer
+    /// failed (readers that hold the record, e.g.
+    /// [`RecordingReader::read_all`](super::RecordingReader::read_all)).
+    OutOfMemory {
+        /// File name as given.
+        file: String,
+        /// Samples the buffer was to hold (for text input, those read so
+        /// far and the next chunk: the record may be longer).
+        samples: u64,
+        /// Bytes those samples need (values, and timestamps with a time
+        /// column).
+        bytes: u64,
+        /// Whether `samples` is the whole record (binary input of known
+        /// size) rather than a lower bound.
+        exact: bool,
+    },
     /// An option that cannot work with this input (e.g. a non-positive
     /// sample rate, a time column with binary input).
     BadOption {
@@ -326,6 +342,17 @@ pub fn list_columns(columns: &[String]) -> String {
         let _ = write!(out, ", … ({} more)", columns.len() - MAX_LISTED_COLUMNS);
     }
     out
+}
+
+/// A byte count for people: `2.1 GB` (decimal units), `512 bytes`.
+pub(crate) fn human_bytes(b: u64) -> String {
+    const UNITS: [(&str, f64); 4] = [("TB", 1e12), ("GB", 1e9), ("MB", 1e6), ("kB", 1e3)];
+    for (name, size) in UNITS {
+        if b as f64 >= size {
+            return format!("{} {name}", sig(b as f64 / size, 3));
+        }
+    }
+    format!("{b} bytes")
 }
 
 /// `x` with at most `digits` significant digits, for human-readable
@@ -510,6 +537,19 @@ impl fmt::Display for ReadError {
                  {intervals}; give --time-column none --sample-rate HZ",
                 sig(*nominal_s, 6)
             ),
+            OutOfMemory {
+                file,
+                samples,
+                bytes,
+                exact,
+            } => write!(
+                f,
+                "{file}: not enough memory to hold the record: {samples} samples{} need {} \
+                 ({bytes} bytes){}",
+                if *exact { "" } else { " read so far" },
+                human_bytes(*bytes),
+                if *exact { "" } else { ", and it goes on" }
+            ),
             BadOption { file, message } => write!(f, "{file}: {message}"),
         }
     }
@@ -543,6 +583,7 @@ impl ReadError {
             | NoFiniteSamples { file, .. }
             | RateMismatch { file, .. }
             | IrregularTime { file, .. }
+            | OutOfMemory { file, .. }
             | BadOption { file, .. } => file,
         }
     }

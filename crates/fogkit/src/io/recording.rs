@@ -22,6 +22,9 @@ const RAW_CHUNK: usize = 1 << 16;
 /// exact there.
 pub const MEDIAN_INTERVALS: usize = 4096;
 
+/// Samples per chunk of [`RecordingReader::read_all`].
+const READ_ALL_CHUNK: usize = 1 << 16;
+
 /// The first gap in the timestamps.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Gap {
@@ -874,30 +877,49 @@ impl<R: Read> RecordingReader<R> {
     }
 
     /// Read everything that is left.
+    ///
+    /// The record's buffers are allocated fallibly: when the allocator
+    /// refuses (a record larger than memory, or a memory limit), the error
+    /// is [`ReadError::OutOfMemory`] with the samples and bytes needed,
+    /// not an abort. Binary input of known size is allocated once, exactly.
     pub fn read_all(&mut self) -> Result<Recording, ReadError> {
+        let has_time = self.has_time();
         let mut all_v = Vec::new();
         let mut all_t = Vec::new();
         if let (Some(total), Format::Binary(b)) = (self.total_bytes(), self.format) {
-            let left = total.saturating_sub(self.bytes_read()) / b.size() as u64;
-            all_v.reserve(left as usize + self.ready_v.len());
+            let left = total.saturating_sub(self.bytes_read()) / b.size() as u64
+                + (self.ready_v.len() - self.ready_pos) as u64;
+            let n = usize::try_from(left).unwrap_or(usize::MAX);
+            all_v
+                .try_reserve_exact(n)
+                .map_err(|_| self.out_of_memory(left, true))?;
         }
-        let has_time = self.has_time();
-        all_v.extend_from_slice(&self.ready_v[self.ready_pos..]);
-        if has_time {
-            all_t.extend_from_slice(&self.ready_t[self.ready_pos..]);
+        let (mut v, mut t) = (Vec::new(), Vec::new());
+        while self.read_chunk(&mut v, &mut t, READ_ALL_CHUNK)? > 0 {
+            let need = all_v.len() + v.len();
+            if all_v.try_reserve(v.len()).is_err()
+                || (has_time && all_t.try_reserve(t.len()).is_err())
+            {
+                return Err(self.out_of_memory(need as u64, false));
+            }
+            all_v.extend_from_slice(&v);
+            all_t.extend_from_slice(&t);
         }
-        self.ready_v.clear();
-        self.ready_t.clear();
-        self.ready_pos = 0;
-        while !self.done {
-            self.fill(&mut all_v, &mut all_t, usize::MAX)?;
-        }
-        self.summary.samples += all_v.len() as u64;
         Ok(Recording {
             values: all_v,
             times: has_time.then_some(all_t),
             summary: self.summary.clone(),
         })
+    }
+
+    fn out_of_memory(&self, samples: u64, exact: bool) -> ReadError {
+        let per = if self.has_time() { 16 } else { 8 };
+        ReadError::OutOfMemory {
+            file: self.file.clone(),
+            samples,
+            bytes: samples.saturating_mul(per),
+            exact,
+        }
     }
 
     /// Read from the source until `values` holds at least `max` samples or
