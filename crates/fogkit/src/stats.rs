@@ -104,6 +104,41 @@ impl Summary {
         }
     }
 
+    /// Combine with the summary of the values that follow (Chan, Golub &
+    /// LeVeque's pairwise update), so a record can be summarised chunk by
+    /// chunk with [`Summary::of`] without holding it: the result agrees
+    /// with the summary of the whole to rounding (a few 1e-16 relative).
+    ///
+    /// # Examples
+    /// ```
+    /// use fogkit::stats::Summary;
+    /// let x = [1.0, 2.0, 3.0, 4.0, 10.0];
+    /// let mut s = Summary::of(&x[..2]);
+    /// s.merge(&Summary::of(&x[2..]));
+    /// let whole = Summary::of(&x);
+    /// assert_eq!(s.count(), 5);
+    /// assert!((s.mean() - whole.mean()).abs() < 1e-15);
+    /// assert!((s.variance() - whole.variance()).abs() < 1e-14);
+    /// assert_eq!((s.min(), s.max()), (1.0, 10.0));
+    /// ```
+    pub fn merge(&mut self, other: &Summary) {
+        if other.n == 0 {
+            return;
+        }
+        if self.n == 0 {
+            *self = *other;
+            return;
+        }
+        let (na, nb) = (self.n as f64, other.n as f64);
+        let n = na + nb;
+        let d = other.mean - self.mean;
+        self.mean += d * (nb / n);
+        self.m2 += other.m2 + d * d * (na * nb / n);
+        self.n += other.n;
+        self.min = self.min.min(other.min);
+        self.max = self.max.max(other.max);
+    }
+
     /// Number of values.
     pub fn count(&self) -> u64 {
         self.n
@@ -134,11 +169,14 @@ impl Summary {
     }
 }
 
+/// Block length of [`block_sum`].
+const BLOCK: usize = 4096;
+
 /// Σ f(x_i): plain sums over blocks of 4096 in 4 lanes, block totals
 /// added with Neumaier's compensation.
 fn block_sum(x: &[f64], f: impl Fn(f64) -> f64) -> f64 {
     let mut total = NeumaierSum::default();
-    for block in x.chunks(4096) {
+    for block in x.chunks(BLOCK) {
         let mut lanes = [0.0f64; 4];
         let mut it = block.chunks_exact(4);
         for c in &mut it {
@@ -179,6 +217,112 @@ pub fn bias_stability(x: &[f64], window: usize) -> Option<f64> {
     (s.count() >= 2).then(|| s.variance().sqrt())
 }
 
+/// [`bias_stability`] computed as the samples arrive, holding one running
+/// window sum instead of the record: push the record in chunks of any size,
+/// then read [`BiasStabilityStream::value`]. Each window's sum is formed
+/// exactly as [`bias_stability`] forms it (the same blocks, lanes and
+/// compensated block totals, in the same order), so the result is
+/// bit-identical to it for any chunking.
+///
+/// # Examples
+/// ```
+/// use fogkit::stats::{bias_stability, BiasStabilityStream};
+/// let x: Vec<f64> = (0..10_000).map(|i| ((i * 7919) % 101) as f64).collect();
+/// let mut s = BiasStabilityStream::new(300);
+/// for c in x.chunks(777) {
+///     s.push(c);
+/// }
+/// assert_eq!(s.value(), bias_stability(&x, 300));
+/// assert_eq!(s.windows(), 33);
+/// ```
+#[derive(Debug, Clone)]
+pub struct BiasStabilityStream {
+    window: usize,
+    /// Position in the window.
+    q: usize,
+    /// Position in the block, the block's length and its part summed in
+    /// lanes (a multiple of 4).
+    o: usize,
+    lb: usize,
+    exact: usize,
+    lanes: [f64; 4],
+    /// The block's sum once past its lanes.
+    s: f64,
+    total: NeumaierSum,
+    means: Summary,
+}
+
+impl BiasStabilityStream {
+    /// A stream for windows of `window` samples (0: never a value).
+    pub fn new(window: usize) -> Self {
+        let mut b = BiasStabilityStream {
+            window,
+            q: 0,
+            o: 0,
+            lb: 0,
+            exact: 0,
+            lanes: [0.0; 4],
+            s: 0.0,
+            total: NeumaierSum::default(),
+            means: Summary::default(),
+        };
+        b.start_block();
+        b
+    }
+
+    fn start_block(&mut self) {
+        self.o = 0;
+        self.lb = (self.window - self.q).min(BLOCK);
+        self.exact = self.lb - self.lb % 4;
+        self.lanes = [0.0; 4];
+    }
+
+    /// Push the next samples.
+    pub fn push(&mut self, x: &[f64]) {
+        if self.window == 0 {
+            return;
+        }
+        for &v in x {
+            let o = self.o;
+            if o < self.exact {
+                self.lanes[o % 4] += v;
+            } else {
+                if o == self.exact {
+                    let l = &self.lanes;
+                    self.s = (l[0] + l[1]) + (l[2] + l[3]);
+                }
+                self.s += v;
+            }
+            self.o += 1;
+            self.q += 1;
+            if self.o == self.lb {
+                if self.exact == self.lb {
+                    let l = &self.lanes;
+                    self.s = (l[0] + l[1]) + (l[2] + l[3]);
+                }
+                self.total.add(self.s);
+                if self.q == self.window {
+                    self.means.add(self.total.sum() / self.window as f64);
+                    self.total = NeumaierSum::default();
+                    self.q = 0;
+                }
+                self.start_block();
+            }
+        }
+    }
+
+    /// Whole windows so far.
+    pub fn windows(&self) -> u64 {
+        self.means.count()
+    }
+
+    /// The bias stability of the whole windows so far ([`bias_stability`]);
+    /// `None` with fewer than two.
+    pub fn value(&self) -> Option<f64> {
+        (self.means.count() >= 2).then(|| self.means.variance().sqrt())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -207,5 +351,59 @@ mod tests {
         // values 0..9 repeated 100×: population variance 8.25, unbiased 8.25·1000/999
         assert!((s.variance() - 8.25 * 1000.0 / 999.0).abs() < 1e-6);
         assert!((s.mean() - (1e9 + 4.5)).abs() < 1e-6);
+    }
+
+    /// The streaming bias stability is bit-identical to the whole-buffer
+    /// [`bias_stability`] for any chunking and window (across blocks of
+    /// 4096, remainders of 0–3, windows of 1 to 3 samples).
+    #[test]
+    fn streamed_bias_stability_is_bit_identical_to_the_whole_buffer() {
+        let x: Vec<f64> = (0..50_003u64)
+            .map(|i| 236.0 + ((i * 7919) % 1013) as f64 * 0.37 + 1e-3 * (i as f64).sin())
+            .collect();
+        for window in [1, 2, 3, 5, 100, 4095, 4096, 4097, 4099, 8195, 12_289, 25_001, 50_004] {
+            let want = bias_stability(&x, window);
+            for chunk in [1usize, 3, 4096, 65_536, 7777] {
+                if chunk == 1 && window > 200 {
+                    continue;
+                }
+                let mut s = BiasStabilityStream::new(window);
+                for c in x.chunks(chunk) {
+                    s.push(c);
+                }
+                assert_eq!(
+                    s.value().map(f64::to_bits),
+                    want.map(f64::to_bits),
+                    "window {window}, chunks of {chunk}"
+                );
+                assert_eq!(s.windows(), (x.len() / window) as u64);
+            }
+        }
+        assert_eq!(BiasStabilityStream::new(0).value(), None);
+    }
+
+    /// Summaries merged chunk by chunk agree with the whole-buffer one
+    /// within 1e-12 relative (mean, variance), exactly for min and max.
+    #[test]
+    fn merged_chunk_summaries_match_the_whole_record() {
+        let x: Vec<f64> = (0..300_001u64)
+            .map(|i| 1e6 + ((i * 7919) % 1013) as f64 * 0.37 + (i as f64 * 1e-4).sin())
+            .collect();
+        let whole = Summary::of(&x);
+        for chunk in [1000, 65_536, 77_777] {
+            let mut s = Summary::default();
+            for c in x.chunks(chunk) {
+                s.merge(&Summary::of(c));
+            }
+            assert_eq!(s.count(), whole.count());
+            assert!((s.mean() - whole.mean()).abs() <= 1e-12 * whole.mean().abs());
+            assert!(
+                (s.variance() - whole.variance()).abs() <= 1e-12 * whole.variance(),
+                "{} vs {}",
+                s.variance(),
+                whole.variance()
+            );
+            assert_eq!((s.min(), s.max()), (whole.min(), whole.max()));
+        }
     }
 }

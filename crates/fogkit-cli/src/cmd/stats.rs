@@ -2,7 +2,7 @@
 
 use crate::error::{CliError, CliResult};
 use crate::input::{InputArgs, Opened};
-use fogkit::stats::{bias_stability, Summary};
+use fogkit::stats::{BiasStabilityStream, Summary};
 use serde_json::{json, Value};
 
 const AFTER_HELP: &str = "\
@@ -48,28 +48,93 @@ pub fn run(args: Args) -> CliResult {
     }
     let unit = args.input.rate_unit()?;
     let k = unit.to_deg_h();
+    // one pass, no whole-record buffer: the summary chunk by chunk, and per
+    // window only its running sum and the window means' summary
     let mut opened = Opened::open(&args.input, args.quiet)?;
-    let (x, _) = opened.read_all()?;
+    let mut s = Summary::default();
+    let mut count: u64 = 0;
+    let (mut v, mut t) = (Vec::new(), Vec::new());
+    // the streams, made with the sample rate known at the first chunk
+    // (given, or the time column's so far); `None` for a window that is
+    // shorter than one sample
+    let mut streams: Option<Vec<(usize, BiasStabilityStream)>> = None;
+    let mut first = true;
+    while opened.read_chunk(&mut v, &mut t)? > 0 {
+        s.merge(&Summary::of(&v));
+        count += v.len() as u64;
+        if first {
+            streams = opened.sample_rate().map(|fs| {
+                args.window
+                    .iter()
+                    .map(|&w| {
+                        let n = window_len(w, fs);
+                        (n, BiasStabilityStream::new(n))
+                    })
+                    .collect()
+            });
+            first = false;
+        }
+        for (_, b) in streams.iter_mut().flatten() {
+            b.push(&v);
+        }
+    }
     let notes = opened.finish();
-    if x.is_empty() {
+    if count == 0 {
         return Err(CliError::input(format!("{}: no samples", opened.name())));
     }
     let fs = opened.sample_rate();
-    let s = Summary::of(&x);
     let deg_h = |v: f64| k.filter(|_| v.is_finite()).map(|k| v * k);
+    // a time column's rate is final only at the end of the input: where it
+    // changed a window's length, the windows are read again (a file), or
+    // not given (standard input)
+    let mut streams = streams.unwrap_or_default();
+    let stale: Vec<usize> = match fs {
+        Some(fs) => (0..args.window.len())
+            .filter(|&i| streams.get(i).is_none_or(|(n, _)| *n != window_len(args.window[i], fs)))
+            .collect(),
+        None => Vec::new(),
+    };
+    let mut reread = false;
+    if let (Some(fs), false) = (fs, stale.is_empty()) {
+        if args.input.path() != "-" {
+            streams = args
+                .window
+                .iter()
+                .map(|&w| {
+                    let n = window_len(w, fs);
+                    (n, BiasStabilityStream::new(n))
+                })
+                .collect();
+            let mut again = Opened::open(&args.input, true)?;
+            while again.read_chunk(&mut v, &mut t)? > 0 {
+                for &i in &stale {
+                    streams[i].1.push(&v);
+                }
+            }
+        } else {
+            reread = true;
+        }
+    }
     let mut windows = Vec::new();
-    for &w in &args.window {
+    for (i, &w) in args.window.iter().enumerate() {
         let (bs, reason) = match fs {
             None => (
                 None,
                 Some("no sample rate: give --sample-rate HZ or a time column"),
             ),
-            Some(fs) => {
-                let n = (w * fs).round() as usize;
-                if n == 0 {
+            Some(_) if reread && stale.contains(&i) => (
+                None,
+                Some(
+                    "the time column's sample rate, known only at the end of standard \
+                     input, changed the window's length: give --sample-rate HZ",
+                ),
+            ),
+            Some(_) => {
+                let (n, b) = &streams[i];
+                if *n == 0 {
                     (None, Some("window shorter than one sample"))
                 } else {
-                    match bias_stability(&x, n) {
+                    match b.value() {
                         Some(v) => (Some(v), None),
                         None => (None, Some("fewer than two whole windows in the record")),
                     }
@@ -80,13 +145,13 @@ pub fn run(args: Args) -> CliResult {
             "window_s": w,
             "bias_stability": bs,
             "bias_stability_deg_h": bs.and_then(deg_h),
-            "windows": fs.map(|fs| x.len() / ((w * fs).round() as usize).max(1)),
+            "windows": fs.map(|fs| count / (window_len(w, fs) as u64).max(1)),
             "unsupported": reason,
         }));
     }
     let v = json!({
         "input": opened.name(),
-        "samples": x.len(),
+        "samples": count,
         "unit": unit.to_string(),
         "sample_rate_hz": fs,
         "mean": s.mean(),
@@ -111,6 +176,11 @@ pub fn run(args: Args) -> CliResult {
     };
     crate::output::print_stdout(&text);
     Ok(())
+}
+
+/// Samples in a window of `w` seconds at `fs` Hz (0: shorter than one).
+fn window_len(w: f64, fs: f64) -> usize {
+    (w * fs).round() as usize
 }
 
 fn finite(v: f64) -> Value {
