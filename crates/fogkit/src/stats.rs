@@ -361,7 +361,9 @@ mod tests {
         let x: Vec<f64> = (0..50_003u64)
             .map(|i| 236.0 + ((i * 7919) % 1013) as f64 * 0.37 + 1e-3 * (i as f64).sin())
             .collect();
-        for window in [1, 2, 3, 5, 100, 4095, 4096, 4097, 4099, 8195, 12_289, 25_001, 50_004] {
+        for window in [
+            1, 2, 3, 5, 100, 4095, 4096, 4097, 4099, 8195, 12_289, 25_001, 50_004,
+        ] {
             let want = bias_stability(&x, window);
             for chunk in [1usize, 3, 4096, 65_536, 7777] {
                 if chunk == 1 && window > 200 {

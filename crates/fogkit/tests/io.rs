@@ -1294,3 +1294,43 @@ fn long_records_stream_with_bounded_chunks() {
     assert_eq!(s.samples, 200_000);
     assert_eq!(s.gaps, 0);
 }
+
+/// Issue 7 item 6: a record that cannot be held is
+/// `ReadError::OutOfMemory` with the samples and bytes needed, not an
+/// abort (a sparse 1 TiB file: no machine grants the 1 TiB buffer).
+#[cfg(target_os = "linux")]
+#[test]
+fn read_all_of_a_record_larger_than_memory_is_an_error() {
+    let path = PathBuf::from(temp_file("huge.f64", b""));
+    let f = std::fs::File::options().write(true).open(&path).unwrap();
+    if f.set_len(1 << 40).is_err() {
+        return; // the file system has no sparse files this large
+    }
+    drop(f);
+    let o = ReadOptions {
+        format: Some(Format::Binary(BinaryFormat::F64Le)),
+        sample_rate_hz: Some(100.0),
+        ..ReadOptions::default()
+    };
+    let e = read_all(path.to_str().unwrap(), &o).unwrap_err();
+    std::fs::remove_file(&path).unwrap();
+    match &e {
+        ReadError::OutOfMemory {
+            samples,
+            bytes,
+            exact,
+            ..
+        } => {
+            assert_eq!(*samples, 1 << 37);
+            assert_eq!(*bytes, 1 << 40);
+            assert!(*exact);
+        }
+        other => panic!("expected OutOfMemory, got {other}"),
+    }
+    let m = e.to_string();
+    assert!(m.contains("huge.f64"), "{m}");
+    assert!(
+        m.contains("137438953472 samples need 1.1 TB (1099511627776 bytes)"),
+        "{m}"
+    );
+}

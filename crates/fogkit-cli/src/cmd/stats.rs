@@ -90,7 +90,11 @@ pub fn run(args: Args) -> CliResult {
     let mut streams = streams.unwrap_or_default();
     let stale: Vec<usize> = match fs {
         Some(fs) => (0..args.window.len())
-            .filter(|&i| streams.get(i).is_none_or(|(n, _)| *n != window_len(args.window[i], fs)))
+            .filter(|&i| {
+                streams
+                    .get(i)
+                    .is_none_or(|(n, _)| *n != window_len(args.window[i], fs))
+            })
             .collect(),
         None => Vec::new(),
     };

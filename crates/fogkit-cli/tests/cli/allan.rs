@@ -2092,3 +2092,50 @@ fn plot_shows_the_fit_goodness_and_the_warnings() {
         j["warnings"].as_array().expect("list").len()
     );
 }
+
+/// Issue 7 item 6: a record larger than the memory limit once aborted
+/// `allan` (exit 134 and a backtrace); now the whole-record buffer is
+/// allocated fallibly: exit 2, one line naming the file, the samples and
+/// the bytes needed, no output left.
+#[cfg(target_os = "linux")]
+#[test]
+fn allan_out_of_memory_is_an_input_error() {
+    let d = tmp();
+    let f = std::fs::File::create(d.path().join("z.f64")).unwrap();
+    f.set_len(2 << 30).unwrap(); // 2 GiB, sparse
+    drop(f);
+    let out = std::process::Command::new("sh")
+        .arg("-c")
+        .arg("ulimit -v 1000000 && exec \"$0\" \"$@\"")
+        .arg(env!("CARGO_BIN_EXE_fogkit"))
+        .args([
+            "allan",
+            "z.f64",
+            "--format",
+            "f64le",
+            "--sample-rate",
+            "100",
+            "-o",
+            "c.csv",
+        ])
+        .current_dir(d.path())
+        .output()
+        .expect("sh runs");
+    let r = Run {
+        code: out.status.code(),
+        stdout: out.stdout,
+        stderr: String::from_utf8(out.stderr).expect("UTF-8 stderr"),
+    };
+    check_bad(
+        &r,
+        &["allan"],
+        &[
+            "z.f64",
+            "not enough memory",
+            "268435456 samples",
+            "2147483648 bytes",
+        ],
+    );
+    assert!(!d.path().join("c.csv").exists());
+    assert_eq!(listing(d.path()).len(), 1, "{:?}", listing(d.path()));
+}

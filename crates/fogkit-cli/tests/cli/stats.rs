@@ -353,3 +353,166 @@ fn a_gap_in_the_time_column_keeps_the_sample_rate() {
     assert_eq!(j["input_report"]["gaps"], 1);
     assert_eq!(j["input_report"]["first_gap_line"], 1002);
 }
+
+/// Run `fogkit ARGS` in `dir` under a virtual-memory limit (`ulimit -v`,
+/// KiB).
+#[cfg(target_os = "linux")]
+fn run_limited(dir: &Path, limit_kib: u64, args: &[&str]) -> Run {
+    let out = std::process::Command::new("sh")
+        .arg("-c")
+        .arg(format!("ulimit -v {limit_kib} && exec \"$0\" \"$@\""))
+        .arg(env!("CARGO_BIN_EXE_fogkit"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("sh runs");
+    Run {
+        code: out.status.code(),
+        stdout: out.stdout,
+        stderr: String::from_utf8(out.stderr).expect("UTF-8 stderr"),
+    }
+}
+
+/// Issue 7 item 6: `stats` holds no whole-record buffer, so a record
+/// larger than the memory limit is summarised (it once aborted with exit
+/// 134): 12.6·10⁶ samples (100 MB) under a 70 MB limit.
+#[cfg(target_os = "linux")]
+#[test]
+fn stats_streams_a_record_larger_than_the_memory_limit() {
+    let d = tmp();
+    let f = std::fs::File::create(d.path().join("z.f64")).unwrap();
+    f.set_len(100_000_000).unwrap(); // sparse: zeros
+    drop(f);
+    let r = run_limited(
+        d.path(),
+        70_000,
+        &[
+            "stats",
+            "z.f64",
+            "--format",
+            "f64le",
+            "--sample-rate",
+            "1000",
+            "--json",
+        ],
+    );
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    let j: Value = serde_json::from_str(&r.stdout_str()).expect("JSON");
+    assert_eq!(j["samples"], 12_500_000);
+    assert_eq!(j["mean"], 0.0);
+    assert_eq!(j["bias_stability"][0]["windows"], 1250);
+    assert_eq!(j["bias_stability"][0]["bias_stability"], 0.0);
+}
+
+/// The streamed figures are the whole-buffer ones: the bias stability of
+/// every window bit for bit (`fogkit::stats::bias_stability` on the whole
+/// record), mean and variance within 1e-12, for text with a time column,
+/// binary and standard input, over several read chunks (65 536 samples
+/// each).
+#[test]
+fn streamed_stats_equal_the_whole_buffer_computation() {
+    let d = tmp();
+    let x = signal(200_003, 5, &[10, 70_000, 150_000]);
+    write_t_rate_csv(d.path(), "big.csv", &x, 100.0);
+    let bytes: Vec<u8> = x.iter().flat_map(|v| v.to_le_bytes()).collect();
+    write(d.path(), "big.f64", &bytes);
+    let whole = fogkit::stats::Summary::of(&x);
+    let text = std::fs::read(d.path().join("big.csv")).unwrap();
+    let w = ["--window", "1,10,99.99", "--json"];
+    let runs = [
+        run_stdin(d.path(), &["stats", "-", w[0], w[1], w[2]], &text),
+        run(d.path(), &["stats", "big.csv", w[0], w[1], w[2]]),
+        run(
+            d.path(),
+            &[
+                "stats",
+                "big.f64",
+                "--format",
+                "f64le",
+                "--sample-rate",
+                "100",
+                w[0],
+                w[1],
+                w[2],
+            ],
+        ),
+    ];
+    for r in runs {
+        assert_eq!(r.code, Some(0), "{}", r.stderr);
+        let out = r.stdout_str();
+        let j: Value = serde_json::from_str(&out).unwrap();
+        assert_eq!(j["samples"], 200_003);
+        assert_close(f(&j["mean"]), whole.mean(), 1e-12, "mean");
+        assert_close(f(&j["variance"]), whole.variance(), 1e-12, "variance");
+        assert_eq!((f(&j["min"]), f(&j["max"])), (whole.min(), whole.max()));
+        // the figures as printed, parsed with Rust's exact parser
+        let printed: Vec<f64> = out
+            .lines()
+            .filter_map(|l| l.trim().strip_prefix("\"bias_stability\": "))
+            .filter(|v| !v.starts_with('['))
+            .map(|v| v.trim_end_matches(',').parse().expect("a number"))
+            .collect();
+        assert_eq!(printed.len(), 3, "{out}");
+        for (i, n) in [100usize, 1000, 9999].into_iter().enumerate() {
+            let want = fogkit::stats::bias_stability(&x, n).unwrap();
+            assert_eq!(printed[i].to_bits(), want.to_bits(), "window {n}");
+            assert_eq!(j["bias_stability"][i]["windows"], 200_003 / n);
+        }
+    }
+}
+
+/// With a time column the sample rate is final only at the end of the
+/// input; where it changes a window's length after the first chunk (here
+/// 10.5 samples at exactly 100 Hz over the first chunk, 10.49999 over the
+/// whole record), a file is read again for those windows, and standard
+/// input says so instead of giving a figure for the wrong window.
+#[test]
+fn a_window_length_settled_only_at_the_end_is_right() {
+    let d = tmp();
+    let n = 100_000;
+    let mut s = String::from("t,rate\n");
+    let mut x = Vec::new();
+    let mut t = 0.0f64;
+    for i in 0..n {
+        s.push_str(&format!("{},{}\n", num(t), i % 17));
+        x.push((i % 17) as f64);
+        t = if i < 70_000 {
+            (i + 1) as f64 / 100.0
+        } else {
+            700.0 + (i + 1 - 70_000) as f64 * 0.010001
+        };
+    }
+    write(d.path(), "late.csv", &s);
+    let j = stats_json(d.path(), &["late.csv", "--window", "0.105,10"]);
+    let fs = f(&j["sample_rate_hz"]);
+    assert!(fs < 100.0 && fs > 99.99, "{fs}");
+    assert_eq!((0.105 * fs).round(), 10.0);
+    assert_eq!(j["bias_stability"][0]["windows"], n / 10);
+    assert_close(
+        f(&j["bias_stability"][0]["bias_stability"]),
+        gjb(&x, 10).unwrap(),
+        1e-12,
+        "10-sample windows",
+    );
+    let r = run_stdin(
+        d.path(),
+        &["stats", "-", "--window", "0.105,10", "--json"],
+        s.as_bytes(),
+    );
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    let j: Value = serde_json::from_str(&r.stdout_str()).unwrap();
+    assert!(j["bias_stability"][0]["bias_stability"].is_null());
+    assert!(
+        j["bias_stability"][0]["unsupported"]
+            .as_str()
+            .unwrap()
+            .contains("--sample-rate"),
+        "{j}"
+    );
+    assert_close(
+        f(&j["bias_stability"][1]["bias_stability"]),
+        gjb(&x, (10.0 * fs).round() as usize).unwrap(),
+        1e-12,
+        "10 s windows",
+    );
+}

@@ -887,8 +887,8 @@ impl<R: Read> RecordingReader<R> {
         let mut all_v = Vec::new();
         let mut all_t = Vec::new();
         if let (Some(total), Format::Binary(b)) = (self.total_bytes(), self.format) {
-            let left = total.saturating_sub(self.bytes_read()) / b.size() as u64
-                + (self.ready_v.len() - self.ready_pos) as u64;
+            // every element not yet delivered (some are buffered already)
+            let left = (total / b.size() as u64).saturating_sub(self.summary.samples);
             let n = usize::try_from(left).unwrap_or(usize::MAX);
             all_v
                 .try_reserve_exact(n)
