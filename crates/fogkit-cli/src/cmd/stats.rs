@@ -9,7 +9,8 @@ const AFTER_HELP: &str = "\
 Bias stability is GJB 2426-style: the standard deviation (n - 1) of the means of
 consecutive, non-overlapping W-second windows (a partial last window is not used).
 Figures are in input units and, when the unit is known (--unit deg/s|deg/h|rad/s,
-or lsb with --scale), in deg/h.
+or lsb with --scale), in deg/h. The record is read once, in chunks, and never held
+whole: memory does not grow with its length.
 
 Examples:
   fogkit stats static.csv --scale 34000
