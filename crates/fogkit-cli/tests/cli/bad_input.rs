@@ -230,6 +230,47 @@ fn bad_savitzky_golay_windows() {
     );
 }
 
+/// Issue 7 item 5: huge pass counts once panicked (capacity overflow) or
+/// aborted asking for tens of GB; now a one-line error naming the flag and
+/// the maximum, before anything is allocated or written.
+#[test]
+fn pass_counts_are_bounded() {
+    let d = tmp();
+    good(d.path());
+    for n in ["101", "1000000000", "18446744073709551615"] {
+        let e = bad(
+            d.path(),
+            &comp("good.csv", &["--passes", n]),
+            &["--passes", "at most 100", n],
+        );
+        assert!(!e.contains("--smooth"), "{e}");
+        bad(
+            d.path(),
+            &comp("good.csv", &["--despike-passes", n]),
+            &["--despike-passes", "at most 100", n],
+        );
+    }
+    bad(
+        d.path(),
+        &comp("good.csv", &["--despike-passes", "0"]),
+        &["--despike-passes", "at least 1"],
+    );
+    // the maximum itself runs
+    ok(
+        d.path(),
+        &[
+            "compensate",
+            "good.csv",
+            "-o",
+            "out.csv",
+            "--passes",
+            "100",
+            "--despike-passes",
+            "100",
+        ],
+    );
+}
+
 #[test]
 fn bad_hampel_settings() {
     let d = tmp();
@@ -756,4 +797,55 @@ fn bad_dwell_and_turn_name_their_flags() {
             "{e}"
         );
     }
+}
+
+/// Issue 7 item 9: names and values from the input are escaped in error
+/// messages (a header could clear the terminal and set its title), and the
+/// column list and long names are capped.
+#[test]
+fn input_text_in_errors_is_escaped_and_capped() {
+    let d = tmp();
+    write(d.path(), "esc.csv", b"t,a,\x1b[2J\x1b]0;X\x07x\n0,1,2\n");
+    let e = bad(
+        d.path(),
+        &["stats", "esc.csv"],
+        &["esc.csv", r"\x1b[2J\x1b]0;X\x07x"],
+    );
+    assert!(!e.chars().any(|c| c.is_control()), "{e:?}");
+    let e = bad(
+        d.path(),
+        &["stats", "esc.csv", "--column", "zz"],
+        &["esc.csv", "'zz'", r"\x1b[2J"],
+    );
+    assert!(!e.chars().any(|c| c.is_control()), "{e:?}");
+    write(d.path(), "cell.csv", "rate\n1\n\u{1b}[31m\u{202e}\n");
+    let e = bad(
+        d.path(),
+        &["stats", "cell.csv"],
+        &["cell.csv:3", r#""\x1b[31m\u{202e}""#],
+    );
+    assert!(!e.chars().any(|c| c.is_control()), "{e:?}");
+    // 100 000 columns: the first 20 and a count, not a megabyte line
+    let mut s = String::from("t");
+    for i in 0..100_000 {
+        s.push_str(&format!(",col{i}"));
+    }
+    s.push_str("\n0");
+    s.push_str(&",0".repeat(100_000));
+    s.push('\n');
+    write(d.path(), "wide.csv", s);
+    let e = bad(
+        d.path(),
+        &["stats", "wide.csv"],
+        &["wide.csv", "100001 columns", "col18, … (99981 more)"],
+    );
+    assert!(e.len() < 600, "{} bytes", e.len());
+    let long = "n".repeat(5000);
+    write(d.path(), "long.csv", format!("t,{long},b\n0,1,2\n"));
+    let e = bad(
+        d.path(),
+        &["stats", "long.csv"],
+        &["long.csv", "… (4800 more characters)"],
+    );
+    assert!(e.len() < 600, "{} bytes", e.len());
 }
