@@ -14,6 +14,7 @@ mod cli {
     mod common;
     mod compensate;
     mod demo;
+    mod fuzz_args;
     mod help;
     mod outputs;
     mod simulate;

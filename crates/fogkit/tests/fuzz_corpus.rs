@@ -1,0 +1,41 @@
+//! Replays the committed fuzz corpus (`fuzz/corpus/<target>/`) through the
+//! same harness the cargo-fuzz targets run (`fuzz/harness/readers.rs`):
+//! what the fuzzer found, or what was seeded by hand, stays fixed.
+
+#[path = "../../../fuzz/harness/readers.rs"]
+mod readers;
+
+use std::path::Path;
+
+fn replay(target: &str, run: fn(&[u8])) {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fuzz/corpus")
+        .join(target);
+    let mut n = 0;
+    let mut entries: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| e.expect("entry").path())
+        .collect();
+    entries.sort();
+    for p in entries {
+        let data = std::fs::read(&p).expect("corpus file");
+        let r = std::panic::catch_unwind(|| run(&data));
+        assert!(
+            r.is_ok(),
+            "{}: the harness failed (see the panic above)",
+            p.display()
+        );
+        n += 1;
+    }
+    assert!(n >= 10, "{target}: only {n} corpus files");
+}
+
+#[test]
+fn text_corpus_replays() {
+    replay("read_text", readers::text);
+}
+
+#[test]
+fn binary_corpus_replays() {
+    replay("read_binary", readers::binary);
+}
