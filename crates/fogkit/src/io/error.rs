@@ -242,9 +242,20 @@ pub(crate) fn cell_text(bytes: &[u8]) -> String {
 /// shows ([`escape_input`]); the rest is counted, not shown.
 pub const MAX_QUOTED_CHARS: usize = 200;
 
+/// The most bytes one quoted item takes in a message once escaped: an
+/// escape is up to ten bytes (`\u{e007f}`) and a character up to four, so
+/// [`MAX_QUOTED_CHARS`] alone would not bound it.
+pub const MAX_QUOTED_BYTES: usize = 240;
+
 /// The most column names a message lists ([`list_columns`]); the rest are
 /// counted.
 pub const MAX_LISTED_COLUMNS: usize = 20;
+
+/// The most bytes a column list takes in a message ([`list_columns`]);
+/// the names that do not fit are counted with the rest. With two quoted
+/// items and a list, a message stays well under 1000 bytes for a short
+/// file name.
+pub const MAX_LIST_BYTES: usize = 400;
 
 /// Whether `c` is shown as an escape: control characters (C0, DEL, C1) and
 /// the non-printing Unicode characters that can reorder, hide or break a
@@ -266,8 +277,15 @@ fn non_printing(c: char) -> bool {
 
 fn escape_into(out: &mut String, s: &str, quote: Option<char>) {
     use fmt::Write as _;
-    let mut chars = s.chars();
-    for c in chars.by_ref().take(MAX_QUOTED_CHARS) {
+    let start = out.len();
+    let mut chars = s.chars().peekable();
+    let mut taken = 0;
+    while let Some(&c) = chars.peek() {
+        if taken == MAX_QUOTED_CHARS || out.len() - start >= MAX_QUOTED_BYTES {
+            break;
+        }
+        chars.next();
+        taken += 1;
         if c == '\\' || Some(c) == quote {
             out.push('\\');
             out.push(c);
@@ -290,7 +308,8 @@ fn escape_into(out: &mut String, s: &str, quote: Option<char>) {
 /// A name or value from the input, safe to print in a one-line message:
 /// control and non-printing characters as `\xNN` (below U+0100) or
 /// `\u{NNNN}`, a backslash as `\\`, and at most [`MAX_QUOTED_CHARS`]
-/// characters, the rest counted as `… (N more characters)`. Every message
+/// characters or [`MAX_QUOTED_BYTES`] bytes once escaped, the rest counted
+/// as `… (N more characters)`. Every message
 /// of [`ReadError`] (and [`ColumnSel`]'s `Display`) quotes input with it.
 ///
 /// # Examples
@@ -325,8 +344,8 @@ pub fn quote_input(s: &str) -> String {
 }
 
 /// The columns of a file for a message: the first [`MAX_LISTED_COLUMNS`]
-/// names, each through [`escape_input`], joined by `, `, then
-/// `… (N more)` for the rest.
+/// names (fewer if they pass [`MAX_LIST_BYTES`]), each through
+/// [`escape_input`], joined by `, `, then `… (N more)` for the rest.
 ///
 /// # Examples
 /// ```
@@ -339,15 +358,21 @@ pub fn quote_input(s: &str) -> String {
 /// ```
 pub fn list_columns(columns: &[String]) -> String {
     let mut out = String::new();
-    for (i, c) in columns.iter().take(MAX_LISTED_COLUMNS).enumerate() {
-        if i > 0 {
+    let mut listed = 0;
+    for c in columns.iter().take(MAX_LISTED_COLUMNS) {
+        let name = escape_input(c);
+        if listed > 0 && out.len() + 2 + name.len() > MAX_LIST_BYTES {
+            break;
+        }
+        if listed > 0 {
             out.push_str(", ");
         }
-        escape_into(&mut out, c, None);
+        out.push_str(&name);
+        listed += 1;
     }
-    if columns.len() > MAX_LISTED_COLUMNS {
+    if columns.len() > listed {
         use fmt::Write as _;
-        let _ = write!(out, ", … ({} more)", columns.len() - MAX_LISTED_COLUMNS);
+        let _ = write!(out, ", … ({} more)", columns.len() - listed);
     }
     out
 }

@@ -66,7 +66,7 @@ pub mod write;
 pub use binary::decode_binary;
 pub use error::{
     escape_input, list_columns, quote_input, Location, ReadError, MAX_LISTED_COLUMNS,
-    MAX_QUOTED_CHARS,
+    MAX_LIST_BYTES, MAX_QUOTED_BYTES, MAX_QUOTED_CHARS,
 };
 pub use number::parse_f64;
 pub use recording::{read_all, Gap, ReadSummary, Recording, RecordingReader, MEDIAN_INTERVALS};
