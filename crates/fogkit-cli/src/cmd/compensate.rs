@@ -243,6 +243,16 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
         }
         for r in &rows {
             let t = if has_time { times.pop_front() } else { None };
+            if let Some((col, v)) = first_non_finite(r) {
+                return Err(CliError::input(format!(
+                    "{}: sample {}: the pipeline's {col} is not finite ({v}) for the input value {}: \
+                     values this close to the f64 limit overflow its sums and differences; expected values \
+                     within about ±1e300 (scale the input down)",
+                    opened.name(),
+                    r.index,
+                    r.raw
+                )));
+            }
             raw_sum.add(r.raw);
             comp_sum.add(r.compensated);
             outliers += r.outlier as u64;
@@ -305,6 +315,19 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
     }
     pending.finish(out)?;
     Ok(Outcome { report, pending })
+}
+
+/// The first column of a row that is not finite (finite input can
+/// overflow: a segment mean of values near f64::MAX), with its value.
+fn first_non_finite(r: &Row) -> Option<(&'static str, f64)> {
+    [
+        ("despiked value", r.despiked),
+        ("trend", r.trend),
+        ("detrended value", r.detrended),
+        ("compensated value", r.compensated),
+    ]
+    .into_iter()
+    .find(|(_, v)| !v.is_finite())
 }
 
 fn stats_json(s: &Summary) -> serde_json::Value {

@@ -1084,11 +1084,20 @@ fn plot_of_values_whose_range_overflows_ends() {
         "tiny.csv",
         "rate\n1e-310\n3e-310\n2e-310\n5e-324\n",
     );
-    for (rec, exp) in [
-        ("huge.csv", "1e308"),
-        ("max.csv", "1e308"),
-        ("tiny.csv", "1e-310"),
-    ] {
+    // three values of 1.79e308 overflow the segment means: a clean error,
+    // in time, and no output (not NaN columns, not a hang)
+    let r = run_within(
+        d.path(),
+        &["compensate", "max.csv", "-o", "o.csv", "--plot", "figs-max"],
+        60,
+    );
+    check_bad(
+        &r,
+        &["compensate", "max.csv"],
+        &["max.csv", "sample 0", "not finite", "1e300"],
+    );
+    assert!(!d.path().join("o.csv").exists() && !d.path().join("figs-max").exists());
+    for (rec, exp) in [("huge.csv", "1e308"), ("tiny.csv", "1e-310")] {
         let figs = format!("figs-{rec}");
         ok_within(
             d.path(),
