@@ -5,7 +5,7 @@
 libfuzzer_sys::fuzz_target!(|data: &[u8]| {
     let argv: Vec<std::ffi::OsString> = data
         .split(|b| *b == 0)
-        .map(|a| std::os::unix::ffi::OsStrExt::from_bytes(a).to_os_string())
+        .map(|a| <std::ffi::OsStr as std::os::unix::ffi::OsStrExt>::from_bytes(a).to_os_string())
         .collect();
     if let Err(msg) = fogkit_cli::check_args(&argv) {
         panic!("bad error message: {msg:?}");

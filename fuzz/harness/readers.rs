@@ -104,23 +104,13 @@ pub fn binary(data: &[u8]) {
     let Some((&sel, rest)) = data.split_first() else {
         return;
     };
-    let formats = [
-        BinaryFormat::F64Le,
-        BinaryFormat::F32Le,
-        BinaryFormat::I32Le,
-        BinaryFormat::I16Le,
-        BinaryFormat::F64Be,
-        BinaryFormat::F32Be,
-        BinaryFormat::I32Be,
-        BinaryFormat::I16Be,
-    ];
     let missing = match (sel >> 3) & 3 {
         0 => Missing::Error,
         1 => Missing::Skip,
         _ => Missing::Interpolate,
     };
     let opts = ReadOptions {
-        format: Some(Format::Binary(formats[(sel & 7) as usize])),
+        format: Some(Format::Binary(BinaryFormat::ALL[(sel & 7) as usize])),
         sample_rate_hz: Some(100.0),
         missing,
         ..ReadOptions::default()

@@ -341,23 +341,32 @@ fn sighup_removes_the_temporary_files_and_exits_129() {
     interrupt("HUP", 129);
 }
 
-#[test]
-fn a_file_size_limit_is_a_one_line_error_without_leftovers() {
-    let d = tmp();
+/// `fogkit ARGS` in `dir` under `ulimit -f BLOCKS` (a shell word list).
+fn under_file_size_limit(dir: &Path, blocks: u32, args: &str) -> Run {
     let out = Command::new("sh")
         .arg("-c")
         .arg(format!(
-            "ulimit -f 100; exec '{}' compensate /dev/zero --format f64le --sample-rate 100 -o out.csv",
+            "ulimit -f {blocks}; exec '{}' {args}",
             bin().display()
         ))
-        .current_dir(d.path())
+        .current_dir(dir)
         .output()
         .unwrap();
-    let r = Run {
+    Run {
         code: out.status.code(),
         stdout: out.stdout,
         stderr: String::from_utf8(out.stderr).unwrap(),
-    };
+    }
+}
+
+#[test]
+fn a_file_size_limit_is_a_one_line_error_without_leftovers() {
+    let d = tmp();
+    let r = under_file_size_limit(
+        d.path(),
+        100,
+        "compensate /dev/zero --format f64le --sample-rate 100 -o out.csv",
+    );
     check_bad(&r, &[], &["out.csv: cannot write output: File too large"]);
     assert!(listing(d.path()).is_empty(), "{:?}", listing(d.path()));
 }
@@ -578,20 +587,7 @@ fn a_failed_demo_leaves_no_recording() {
 fn a_figure_error_is_one_line_without_debug_text() {
     let d = tmp();
     static_rec(d.path());
-    let out = Command::new("sh")
-        .arg("-c")
-        .arg(format!(
-            "ulimit -f 1; exec '{}' allan s.csv --scale 34000 --plot a.png",
-            bin().display()
-        ))
-        .current_dir(d.path())
-        .output()
-        .unwrap();
-    let r = Run {
-        code: out.status.code(),
-        stdout: out.stdout,
-        stderr: String::from_utf8(out.stderr).unwrap(),
-    };
+    let r = under_file_size_limit(d.path(), 1, "allan s.csv --scale 34000 --plot a.png");
     check_bad(&r, &[], &["a.png: cannot write figure: File too large"]);
     for debug in ["Os {", "IOError", "kind:", "DrawingError"] {
         assert!(!r.stderr.contains(debug), "{}", r.stderr);
