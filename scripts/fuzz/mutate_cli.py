@@ -53,6 +53,12 @@ TEXT_RUNS = [
     ["compensate", "{in}", "-o", "o.csv", "--report", "r.json"],
     ["compensate", "{in}", "--sample-rate", "100", "-o", "o.csv", "--missing", "interpolate"],
     ["compensate", "{in}", "-o", "o.csv", "--plot", "figs"],
+    # lenient reading, so that more mutated files get through to the numerics
+    ["stats", "{in}", "--sample-rate", "100", "--missing", "skip", "--time-column", "none"],
+    ["allan", "{in}", "--sample-rate", "100", "--missing", "interpolate", "--time-column", "none",
+     "--scale", "34000", "--json", "fit.json", "--plot", "a.png", "-o", "c.csv"],
+    ["compensate", "{in}", "--sample-rate", "100", "--missing", "skip", "--time-column", "none",
+     "-o", "o.csv", "--report", "r.json", "--plot", "figs"],
 ]
 BIN_RUNS = [
     ["stats", "{in}", "--format", "f64le", "--sample-rate", "100"],
@@ -148,13 +154,13 @@ def run_case(fogkit, case, timeout):
         try:
             p = subprocess.run(argv, cwd=d, capture_output=True, timeout=timeout)
         except subprocess.TimeoutExpired:
-            return ("hang", argv, d, data)
+            return ("hang", argv, d, data, None)
         err = p.stderr.decode("utf-8", "replace")
         left = sorted(set(os.listdir(d)) - {name})
         if p.returncode == 101 or p.returncode < 0 or p.returncode == 134:
-            return ("panic", argv, d, data)
+            return ("panic", argv, d, data, p.returncode)
         if p.returncode not in (0, 2):
-            return ("odd exit", argv, d, data)
+            return ("odd exit", argv, d, data, p.returncode)
         if p.returncode == 2:
             lines = [l for l in err.splitlines() if l.strip()]
             errors = [l for l in lines if l.startswith("error:")]
@@ -162,15 +168,15 @@ def run_case(fogkit, case, timeout):
             control = any(ord(c) < 32 and c != "\t" or ord(c) == 127 for c in err.replace("\n", ""))
             if (len(errors) != 1 or others or len(errors[0].encode()) > 1000 or control
                     or name not in errors[0]):
-                return ("bad error", argv, d, data)
+                return ("bad error", argv, d, data, p.returncode)
             if left:
-                return ("leftover", argv, d, data)
+                return ("leftover", argv, d, data, p.returncode)
         hidden = [f for f in left if f.startswith(".")]
         if os.path.isdir(os.path.join(d, "figs")):
             hidden += [f for f in os.listdir(os.path.join(d, "figs")) if f.startswith(".")]
         if hidden:
-            return ("leftover", argv, d, data)
-        return ("ok", argv, d, data)
+            return ("leftover", argv, d, data, p.returncode)
+        return ("ok", argv, d, data, p.returncode)
     finally:
         shutil.rmtree(d, ignore_errors=True)
 
@@ -196,13 +202,16 @@ def main():
         runs = TEXT_RUNS if kind == "text" else BIN_RUNS
         cases.append((kind, name, mutate(rng, data, kind), rng.choice(runs)))
     counts = {k: 0 for k in ("ok", "panic", "hang", "odd exit", "bad error", "leftover")}
+    exits = {}
     examples = {}
     with concurrent.futures.ThreadPoolExecutor(max_workers=a.jobs) as ex:
-        for verdict, argv, _, data in ex.map(lambda c: run_case(fogkit, c, a.timeout), cases):
+        for verdict, argv, _, data, code in ex.map(lambda c: run_case(fogkit, c, a.timeout), cases):
             counts[verdict] += 1
+            exits[str(code)] = exits.get(str(code), 0) + 1
             if verdict != "ok" and len(examples.setdefault(verdict, [])) < 3:
                 examples[verdict].append({"argv": argv[1:], "input_head": data[:120].decode("latin-1")})
-    print(json.dumps({"cases": a.cases, "seed": a.seed, "counts": counts, "examples": examples}, indent=1))
+    print(json.dumps({"cases": a.cases, "seed": a.seed, "counts": counts, "exit_codes": exits,
+                      "examples": examples}, indent=1))
     bad = sum(v for k, v in counts.items() if k != "ok")
     sys.exit(1 if bad else 0)
 
