@@ -6,9 +6,11 @@
 //! five-point quadratic smoother ([`savgol`]), each a [`stage::Stage`] so
 //! that streaming and batch give the same numbers; a simulator with ground
 //! truth ([`sim`]); readers for recordings ([`io`]); summary statistics
-//! ([`stats`]) and the Allan-deviation family ([`allan`]).
+//! ([`stats`]), the Allan-deviation family ([`allan`]) and the north-finder
+//! error budget ([`budget`]).
 
 pub mod allan;
+pub mod budget;
 pub mod despike;
 pub mod detrend;
 pub mod io;
