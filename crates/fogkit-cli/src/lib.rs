@@ -36,6 +36,8 @@ enum Command {
     Allan(cmd::allan::Args),
     /// Mean, variance, min, max and bias stability.
     Stats(cmd::stats::Args),
+    /// North-finder error budget of eq. 2: heading error per source, RSS, sigma against dwell.
+    Budget(cmd::budget::Args),
 }
 
 /// Run `fogkit` with the process's arguments; the exit code of CLI.md.
@@ -68,6 +70,7 @@ pub fn main_entry() -> ExitCode {
         Command::Demo(_) => "demo",
         Command::Allan(_) => "allan",
         Command::Stats(_) => "stats",
+        Command::Budget(_) => "budget",
     });
     let r = match cli.command {
         Command::Compensate(a) => cmd::compensate::run(a),
@@ -75,6 +78,7 @@ pub fn main_entry() -> ExitCode {
         Command::Demo(a) => cmd::demo::run(a),
         Command::Allan(a) => cmd::allan::run(a),
         Command::Stats(a) => cmd::stats::run(a),
+        Command::Budget(a) => cmd::budget::run(a),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,
@@ -139,6 +143,7 @@ pub fn check_args(argv: &[std::ffi::OsString]) -> Result<(), String> {
             )?;
         }
         Command::Stats(a) => check(input(&a.input))?,
+        Command::Budget(a) => check(a.config().map(|_| ()))?,
         Command::Demo(_) => {}
     }
     Ok(())

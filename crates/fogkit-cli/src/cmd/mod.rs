@@ -1,6 +1,7 @@
 //! One module per subcommand, each with its clap `Args` and `run`.
 
 pub mod allan;
+pub mod budget;
 pub mod compensate;
 pub mod demo;
 pub mod fit;
