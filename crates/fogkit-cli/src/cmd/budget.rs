@@ -398,7 +398,7 @@ fn short(x: f64) -> String {
 fn cell(x: &Value) -> String {
     match x.as_f64() {
         None => "unbounded".into(),
-        Some(f) if f == 0.0 => "0".into(),
+        Some(0.0) => "0".into(),
         Some(f) if (1e-6..1e6).contains(&f.abs()) => {
             // six significant digits
             let decimals = (5 - f.abs().log10().floor() as i32).clamp(0, 12) as usize;
@@ -459,7 +459,7 @@ fn table(v: &Value, setup: &Setup) -> String {
     let _ = writeln!(o, "  {:<16} {:<32} {}", "RSS", "", cell(&v["rss_deg"]));
     if let Some(curve) = v.get("sigma_vs_dwell").and_then(Value::as_array) {
         let _ = writeln!(o, "heading sigma against dwell (per position):");
-        let _ = writeln!(o, "  {:>10}  {}", "dwell_s", "sigma_deg");
+        let _ = writeln!(o, "  {:>10}  sigma_deg", "dwell_s");
         for p in curve {
             let _ = writeln!(
                 o,
