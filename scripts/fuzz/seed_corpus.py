@@ -100,6 +100,11 @@ ARGS = {
     "format_bad": ["stats", "x.csv", "--format", "f128le"],
     "column_name": ["stats", "x.csv", "--column", "\x1b[2J"],
     "missing": ["compensate", "x.csv", "--missing", "interpolate", "--output-format", "f64le"],
+    "budget_lat": ["budget", "--lat", "95"],
+    "budget_heading_nan": ["budget", "--lat", "30", "--heading", "nan", "--method", "two"],
+    "budget_multi_zero": ["budget", "--lat", "30", "--method", "multi", "--positions", "0"],
+    "budget_noise_no_dwell": ["budget", "--lat", "30", "--noise", "fit.json"],
+    "budget_singular": ["budget", "--lat", "89", "--heading", "180", "--method", "two", "--scale-error", "1e300"],
     "help": ["--help"],
     "empty": [],
 }
