@@ -12,6 +12,7 @@ pub mod allan;
 pub mod despike;
 pub mod detrend;
 pub mod io;
+pub mod north;
 pub mod pipeline;
 pub mod savgol;
 pub mod segment;
