@@ -199,6 +199,16 @@ impl Opened {
         Ok((values, has_time.then_some(times)))
     }
 
+    /// The recording's column names (text with a header).
+    pub fn columns(&self) -> &[String] {
+        self.reader.columns()
+    }
+
+    /// The input's format (as given or detected).
+    pub fn format(&self) -> Format {
+        self.reader.format()
+    }
+
     /// Whether the recording has a time column.
     pub fn has_time(&self) -> bool {
         self.reader.has_time()

@@ -36,6 +36,8 @@ enum Command {
     Allan(cmd::allan::Args),
     /// Mean, variance, min, max and bias stability.
     Stats(cmd::stats::Args),
+    /// Heading from multi-position or continuous-rotation measurements.
+    Northfind(cmd::northfind::Args),
 }
 
 /// Run `fogkit` with the process's arguments; the exit code of CLI.md.
@@ -68,6 +70,7 @@ pub fn main_entry() -> ExitCode {
         Command::Demo(_) => "demo",
         Command::Allan(_) => "allan",
         Command::Stats(_) => "stats",
+        Command::Northfind(_) => "northfind",
     });
     let r = match cli.command {
         Command::Compensate(a) => cmd::compensate::run(a),
@@ -75,6 +78,7 @@ pub fn main_entry() -> ExitCode {
         Command::Demo(a) => cmd::demo::run(a),
         Command::Allan(a) => cmd::allan::run(a),
         Command::Stats(a) => cmd::stats::run(a),
+        Command::Northfind(a) => cmd::northfind::run(a),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,
@@ -139,6 +143,10 @@ pub fn check_args(argv: &[std::ffi::OsString]) -> Result<(), String> {
             )?;
         }
         Command::Stats(a) => check(input(&a.input))?,
+        Command::Northfind(a) => {
+            check(input(&a.input))?;
+            check(a.validate().map(|_| ()))?;
+        }
         Command::Demo(_) => {}
     }
     Ok(())

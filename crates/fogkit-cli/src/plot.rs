@@ -1071,6 +1071,182 @@ where
     Ok(())
 }
 
+/// `fogkit northfind --plot`: the position means with their ±1σ error bars
+/// against the turntable angle θ, the fitted cosine b + a·cos θ + c·sin θ
+/// (two-position: b + u·cos(θ − θ1)·… drawn as b + A·cos(φ + θ) with the
+/// first candidate), and the angle θ = −φ where the sensitive axis points
+/// north (the cosine's maximum), labelled with the heading.
+pub fn north_plot(target: &mut PlotTarget, h: &fogkit::north::Heading, unit: &str) -> CliResult {
+    init_font();
+    let e = |err: String| {
+        CliError::input(format!(
+            "{}: cannot write figure: {err}",
+            target.path.display()
+        ))
+    };
+    let size = (1000, 650);
+    let bytes = if target.svg {
+        svg_bytes(size, |root| draw_north(root, h, unit))
+    } else {
+        png_bytes(size, |root| draw_north(root, h, unit))
+    }
+    .map_err(e)?;
+    match target.out.as_mut() {
+        Some(o) => o.write_all(&bytes),
+        None => Ok(()),
+    }
+}
+
+fn draw_north<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    h: &fogkit::north::Heading,
+    unit: &str,
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    root.fill(&WHITE).map_err(err)?;
+    let deg = std::f64::consts::PI / 180.0;
+    // the fitted model as a function of θ (at the mean time with drift)
+    let (b, amp, phi) = (h.bias, h.earth_rate_h, h.heading_deg);
+    let model = |th: f64| b + amp * ((phi + th) * deg).cos();
+    let curve: Vec<(f64, f64)> = (0..=360).map(|i| (i as f64, model(i as f64))).collect();
+    let (mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY);
+    for &(_, v) in &curve {
+        y0 = y0.min(v);
+        y1 = y1.max(v);
+    }
+    let pts: Vec<(f64, f64, f64)> = h
+        .positions
+        .iter()
+        .map(|p| {
+            let th = p.angle_deg.rem_euclid(360.0);
+            let s = if p.sigma_mean.is_finite() {
+                p.sigma_mean
+            } else {
+                0.0
+            };
+            (th, p.mean, s)
+        })
+        .filter(|(_, m, _)| m.is_finite())
+        .collect();
+    for &(_, m, s) in &pts {
+        y0 = y0.min(m - s);
+        y1 = y1.max(m + s);
+    }
+    let yr = AxisRange::linear(y0, y1, 0.08);
+    let (w, _) = root.dim_in_pixel();
+    let (head, plot) = root.split_vertically(64);
+    let centre = Pos::new(HPos::Center, VPos::Top);
+    let sigma = if h.sigma_deg.is_finite() {
+        format!("{:.3}", h.sigma_deg)
+    } else {
+        "∞".into()
+    };
+    let title = if h.candidates_deg.len() == 2 {
+        format!(
+            "heading {:.3} or {:.3} ± {sigma} deg (method two: ±φ ambiguous)",
+            h.candidates_deg[0], h.candidates_deg[1]
+        )
+    } else {
+        format!(
+            "heading {:.3} ± {sigma} deg (method {}{})",
+            h.heading_deg,
+            h.method.name(),
+            if h.continuous { ", continuous" } else { "" }
+        )
+    };
+    head.draw(&Text::new(
+        title,
+        (w as i32 / 2, 10),
+        ("sans-serif", 24).into_font().color(&BLACK).pos(centre),
+    ))
+    .map_err(err)?;
+    head.draw(&Text::new(
+        format!(
+            "position means ±1σ (σ ≤ {} {unit}) against turntable angle; fit b + A·cos(φ + θ), A = {} {unit} (expected {})",
+            sig3(pts.iter().map(|p| p.2).fold(0.0, f64::max)),
+            sig3(amp),
+            sig3(h.expected_earth_rate_h)
+        ),
+        (w as i32 / 2, 40),
+        ("sans-serif", 15)
+            .into_font()
+            .color(&RGBColor(60, 60, 60))
+            .pos(centre),
+    ))
+    .map_err(err)?;
+    let mut chart = ChartBuilder::on(&plot)
+        .margin(15)
+        .margin_top(0)
+        .x_label_area_size(50)
+        .y_label_area_size(90)
+        .build_cartesian_2d(0.0..360.0, yr.lo..yr.hi)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc("turntable angle θ (deg, clockwise)")
+        .y_desc(format!("rate ({unit}{})", yr.label_suffix()))
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 18))
+        .x_labels(9)
+        .draw()
+        .map_err(err)?;
+    let blue = CURVE_COLOR;
+    chart
+        .draw_series(LineSeries::new(
+            curve.iter().map(|&(x, v)| (x, yr.to_plot(v))),
+            MODEL_COLOR.stroke_width(2),
+        ))
+        .map_err(err)?
+        .label("fitted cosine")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], MODEL_COLOR.stroke_width(2)));
+    chart
+        .draw_series(pts.iter().flat_map(|&(th, m, s)| {
+            // the bar and its caps (the errorbar element is not built in)
+            let (lo, hi) = (yr.to_plot(m - s), yr.to_plot(m + s));
+            [
+                PathElement::new(vec![(th, lo), (th, hi)], blue.stroke_width(2)),
+                PathElement::new(vec![(th - 2.5, lo), (th + 2.5, lo)], blue.stroke_width(2)),
+                PathElement::new(vec![(th - 2.5, hi), (th + 2.5, hi)], blue.stroke_width(2)),
+            ]
+        }))
+        .map_err(err)?;
+    chart
+        .draw_series(
+            pts.iter()
+                .map(|&(th, m, _)| Circle::new((th, yr.to_plot(m)), 5, blue.filled())),
+        )
+        .map_err(err)?
+        .label("position mean ±1σ")
+        .legend(move |(x, y)| Circle::new((x + 10, y), 5, blue.filled()));
+    // where the sensitive axis points north: φ + θ = 0
+    let north = (-phi).rem_euclid(360.0);
+    let orange = RGBColor(213, 94, 0);
+    chart
+        .draw_series(DashedLineSeries::new(
+            vec![(north, yr.lo), (north, yr.hi)],
+            8,
+            5,
+            orange.stroke_width(2),
+        ))
+        .map_err(err)?
+        .label(format!(
+            "axis points north: θ = {north:.2} (heading {phi:.2})"
+        ))
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], orange.stroke_width(2)));
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 15))
+        .position(SeriesLabelPosition::LowerRight)
+        .draw()
+        .map_err(err)?;
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

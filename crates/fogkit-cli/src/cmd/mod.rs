@@ -4,5 +4,6 @@ pub mod allan;
 pub mod compensate;
 pub mod demo;
 pub mod fit;
+pub mod northfind;
 pub mod simulate;
 pub mod stats;

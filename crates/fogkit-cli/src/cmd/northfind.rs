@@ -1,0 +1,398 @@
+//! `fogkit northfind`: the heading from multi-position or continuous-
+//! rotation measurements (the numerics are `fogkit::north`).
+
+use crate::error::{CliError, CliResult};
+use crate::input::{InputArgs, Opened};
+use fogkit::io::{ColumnSel, Format, TextRows};
+use fogkit::north::{self, Heading, Method, NorthConfig};
+use serde_json::{json, Value};
+use std::path::PathBuf;
+
+const AFTER_HELP: &str = "\
+Model (theta measured like a heading, clockwise seen from above):
+  w(theta) = w0 + D*w_ie*cos(L)*cos(phi + theta); phi = heading of the position-0 axis.
+Methods: two (theta, theta+180: needs latitude and scale factor, reports both
+candidates +-phi), four (0/90/180/270: latitude and scale factor cancel), multi
+(least squares over >= 3 positions, or per sample for continuous rotation);
+auto picks from the positions present. A revisited position (0,90,180,270,0)
+adds a linear bias-drift term. Position means are taken from the despiked dwell
+(Hampel defaults), samples while turning (empty pos) are ignored; sigma_deg is
+propagated from the scatter of 10 sub-means of each dwell.
+
+Without a pos column, --positions lists the angles in the order visited and the
+dwells are found from the rate (a turn is a rate far above the Earth rate); the
+first --settle seconds after each turn are skipped. The unit must be known
+(--scale for lsb input).
+
+Examples:
+  fogkit simulate --preset paper --heading 37 --positions 0,90,180,270 --dwell 60 --turn 5 -o r.csv
+  fogkit northfind r.csv --lat 30.25 --scale 34000
+  fogkit northfind r.csv --lat 30.25 --scale 34000 --json --plot north.png
+  fogkit northfind log.csv --lat 30.25 --unit deg/h --sample-rate 100 --positions 0,90,180,270,0";
+
+/// Arguments of `fogkit northfind`.
+#[derive(clap::Args, Debug)]
+#[command(after_help = AFTER_HELP)]
+pub struct Args {
+    #[command(flatten)]
+    pub input: InputArgs,
+    /// Site latitude, degrees (within ±89).
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
+    pub lat: f64,
+    /// The turntable-angle column (degrees; empty while turning).
+    #[arg(long, value_name = "NAME", default_value = "pos")]
+    pub pos_column: String,
+    /// Method: auto, two, four or multi.
+    #[arg(long, value_name = "auto|two|four|multi", default_value = "auto")]
+    pub method: Method,
+    /// Turntable angles in the order visited, degrees (logs without a pos column):
+    /// the dwells are found from the rate.
+    #[arg(long, value_name = "A,B,...", allow_hyphen_values = true)]
+    pub positions: Option<String>,
+    /// Seconds skipped after each detected turn (with --positions).
+    #[arg(long, value_name = "S", default_value_t = north::DEFAULT_SETTLE_S, allow_negative_numbers = true)]
+    pub settle: f64,
+    /// Print JSON instead of the summary.
+    #[arg(long)]
+    pub json: bool,
+    /// Figure of the position means against theta with the fitted cosine (.png or .svg).
+    #[arg(long, value_name = "FILE")]
+    pub plot: Option<PathBuf>,
+    /// No progress bar.
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+/// `--positions` parsed: finite angles, at least one.
+fn parse_positions(s: &str) -> CliResult<Vec<f64>> {
+    let mut out = Vec::new();
+    for f in s.split(',') {
+        let t = f.trim();
+        let v: f64 = t.parse().map_err(|_| {
+            CliError::input(format!(
+                "--positions: expected angles in degrees separated by commas, found {:?}",
+                t.chars().take(40).collect::<String>()
+            ))
+        })?;
+        if !v.is_finite() {
+            return Err(CliError::input(format!(
+                "--positions: expected finite angles in degrees, found {t}"
+            )));
+        }
+        out.push(v);
+    }
+    Ok(out)
+}
+
+impl Args {
+    /// Everything checkable before reading: latitude, unit, positions, settle.
+    pub fn validate(&self) -> CliResult<(NorthConfig, Option<Vec<f64>>)> {
+        if !(self.lat.is_finite() && self.lat.abs() <= north::MAX_LAT_DEG) {
+            return Err(CliError::input(format!(
+                "--lat: expected a latitude within ±{} degrees, found {}",
+                north::MAX_LAT_DEG,
+                self.lat
+            )));
+        }
+        let unit = self.input.rate_unit()?;
+        let Some(k) = unit.to_deg_h() else {
+            return Err(CliError::input(format!(
+                "{}: unknown unit: a heading needs the scale factor: give --scale LSB_PER_DEG_S for lsb input (the paper's gyro: 34000) or --unit deg/s|deg/h|rad/s",
+                self.input.path()
+            )));
+        };
+        if !(self.settle.is_finite() && self.settle >= 0.0) {
+            return Err(CliError::input(format!(
+                "--settle: expected non-negative seconds, found {}",
+                self.settle
+            )));
+        }
+        let positions = self.positions.as_deref().map(parse_positions).transpose()?;
+        let cfg = NorthConfig {
+            lat_deg: self.lat,
+            deg_h_per_unit: k.abs(),
+            method: self.method,
+        };
+        cfg.validate()
+            .map_err(|e| CliError::input(format!("--lat: {e}")))?;
+        Ok((cfg, positions))
+    }
+}
+
+/// Read the sparse position column with [`TextRows`]: one value per row
+/// (`None` for an empty cell).
+fn read_pos(path: &str, format: Format, col: &str) -> CliResult<Vec<Option<f64>>> {
+    let mut rows = TextRows::open(path, Some(format)).map_err(CliError::input)?;
+    let i = rows
+        .find(&ColumnSel::Name(col.to_string()))
+        .map_err(CliError::input)?;
+    let mut out = Vec::new();
+    while let Some(r) = rows.next_row().map_err(CliError::input)? {
+        let v = r.number(i).map_err(CliError::input)?;
+        if let Some(x) = v {
+            if !x.is_finite() {
+                return Err(CliError::input(format!(
+                    "{}:{}: column '{col}': expected a finite angle in degrees, found {x}",
+                    r.file(),
+                    r.line()
+                )));
+            }
+        }
+        out.push(v);
+    }
+    Ok(out)
+}
+
+/// Run `fogkit northfind`.
+pub fn run(args: Args) -> CliResult {
+    let (cfg, positions) = args.validate()?;
+    let mut plot_out = args
+        .plot
+        .as_deref()
+        .map(crate::plot::PlotTarget::new)
+        .transpose()?;
+    let mut opened = Opened::open(&args.input, args.quiet)?;
+    let name = opened.name();
+    let has_pos = opened.columns().contains(&args.pos_column)
+        && !matches!(opened.format(), Format::Binary(_));
+    let format = opened.format();
+    let (rate, times) = opened.read_all()?;
+    let notes = opened.finish();
+    if rate.is_empty() {
+        return Err(CliError::input(format!("{name}: no samples")));
+    }
+    let fs = opened.sample_rate();
+    let t: Vec<f64> = match (times, fs) {
+        (Some(t), _) => t,
+        (None, Some(fs)) => (0..rate.len()).map(|i| i as f64 / fs).collect(),
+        (None, None) => (0..rate.len()).map(|i| i as f64).collect(),
+    };
+    let e = |err: north::NorthError| CliError::input(format!("{name}: {err}"));
+    let mut detected = None;
+    let h: Heading = match positions {
+        Some(p) => {
+            let Some(fs) = fs else {
+                return Err(CliError::input(format!(
+                    "{name}: --positions: finding the dwells needs a sample rate: give --sample-rate HZ or a time column"
+                )));
+            };
+            let dw = north::detect_dwells(&rate, fs, &p, cfg.expected_earth_rate(), args.settle)
+                .map_err(|err| CliError::input(format!("{name}: --positions: {err}")))?;
+            let h = north::from_dwells(&rate, &t, &dw, &cfg).map_err(e)?;
+            detected = Some(dw);
+            h
+        }
+        None => {
+            if !has_pos {
+                let cols = opened.columns().join(", ");
+                return Err(CliError::input(format!(
+                    "{name}: no '{}' column (columns: {}) and no --positions A,B,...: the turntable angles are needed",
+                    args.pos_column,
+                    cols.chars().take(200).collect::<String>()
+                )));
+            }
+            if args.input.path() == "-" {
+                return Err(CliError::input(format!(
+                    "{name}: a '{}' column is read from a file, not standard input (or give --positions)",
+                    args.pos_column
+                )));
+            }
+            let pos = read_pos(&args.input.path(), format, &args.pos_column)?;
+            if pos.len() != rate.len() {
+                return Err(CliError::input(format!(
+                    "{name}: {} rows of '{}' for {} rate samples (--missing skip drops rows: use interpolate)",
+                    pos.len(),
+                    args.pos_column,
+                    rate.len()
+                )));
+            }
+            north::northfind(&rate, &t, &pos, &cfg).map_err(e)?
+        }
+    };
+    let unit = opened.unit_label();
+    let k = cfg.deg_h_per_unit;
+    let v = to_json(
+        &name,
+        rate.len(),
+        &unit,
+        k,
+        cfg.lat_deg,
+        &h,
+        detected.as_deref(),
+        &t,
+        notes,
+    );
+    if let Some(p) = plot_out.as_mut() {
+        crate::plot::north_plot(p, &h, &unit)?;
+    }
+    let mut pending = crate::output::Pending::default();
+    if let Some(p) = plot_out {
+        pending.add(p.finish()?);
+    }
+    pending.commit()?;
+    for w in &h.warnings {
+        eprintln!("warning: {name}: {w}");
+    }
+    let text = if args.json {
+        let mut s = serde_json::to_string_pretty(&v).expect("serialises");
+        s.push('\n');
+        s
+    } else {
+        summary(&v)
+    };
+    crate::output::print_stdout(&text)
+}
+
+fn finite(v: f64) -> Value {
+    if v.is_finite() {
+        json!(v)
+    } else {
+        Value::Null
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn to_json(
+    name: &str,
+    samples: usize,
+    unit: &str,
+    k: f64,
+    lat: f64,
+    h: &Heading,
+    detected: Option<&[north::Dwell]>,
+    t: &[f64],
+    notes: Value,
+) -> Value {
+    let positions: Vec<Value> = h
+        .positions
+        .iter()
+        .map(|p| {
+            json!({
+                "angle": p.angle_deg,
+                "samples": p.samples,
+                "mean": p.mean,
+                "std": finite(p.std),
+                "sigma_mean": finite(p.sigma_mean),
+                "start_s": p.start_s,
+                "end_s": p.end_s,
+                "outliers": p.outliers,
+            })
+        })
+        .collect();
+    let dwells = detected.map(|d| {
+        d.iter()
+            .map(|w| {
+                json!({
+                    "angle": w.angle_deg,
+                    "start_s": t.get(w.start).copied(),
+                    "end_s": t.get(w.end.saturating_sub(1)).copied(),
+                    "samples": w.end - w.start,
+                })
+            })
+            .collect::<Vec<_>>()
+    });
+    json!({
+        "input": name,
+        "samples": samples,
+        "unit": unit,
+        "lat_deg": lat,
+        "method": h.method.name(),
+        "continuous": h.continuous,
+        "heading_deg": h.heading_deg,
+        "sigma_deg": finite(h.sigma_deg),
+        "candidates_deg": h.candidates_deg,
+        "bias": h.bias,
+        "bias_sigma": finite(h.bias_sigma),
+        "bias_deg_h": h.bias * k,
+        "earth_rate_h": h.earth_rate_h,
+        "earth_rate_h_sigma": finite(h.earth_rate_h_sigma),
+        "earth_rate_h_deg_h": h.earth_rate_h * k,
+        "expected_earth_rate_h": h.expected_earth_rate_h,
+        "drift_per_s": h.drift_per_s,
+        "drift_sigma_per_s": h.drift_sigma_per_s.map(finite),
+        "drift_deg_h_per_h": h.drift_per_s.map(|d| d * k * 3600.0),
+        "reduced_chi2": h.reduced_chi2,
+        "warnings": h.warnings,
+        "dwells_found": dwells,
+        "positions": positions,
+        "input_report": notes,
+    })
+}
+
+fn summary(v: &Value) -> String {
+    use std::fmt::Write as _;
+    let mut o = String::new();
+    let num = |x: &Value, d: usize| x.as_f64().map_or("-".to_string(), |f| format!("{f:.d$}"));
+    let unit = v["unit"].as_str().unwrap_or("");
+    let cands = v["candidates_deg"].as_array().cloned().unwrap_or_default();
+    let _ = writeln!(
+        o,
+        "{}: heading {} ± {} deg (method {}{}, {} positions)",
+        v["input"].as_str().unwrap_or(""),
+        num(&v["heading_deg"], 3),
+        num(&v["sigma_deg"], 3),
+        v["method"].as_str().unwrap_or(""),
+        if v["continuous"].as_bool() == Some(true) {
+            ", continuous rotation"
+        } else {
+            ""
+        },
+        v["positions"].as_array().map_or(0, Vec::len)
+    );
+    if cands.len() == 2 {
+        let _ = writeln!(
+            o,
+            "  two-position: either {} or {} deg (cannot tell phi from -phi)",
+            num(&cands[0], 3),
+            num(&cands[1], 3)
+        );
+    }
+    let _ = writeln!(
+        o,
+        "  bias {} {unit} ({} deg/h); horizontal Earth rate {} ± {} {unit} (expected {} at {} deg latitude)",
+        num(&v["bias"], 4),
+        num(&v["bias_deg_h"], 3),
+        num(&v["earth_rate_h"], 4),
+        num(&v["earth_rate_h_sigma"], 4),
+        num(&v["expected_earth_rate_h"], 4),
+        num(&v["lat_deg"], 4),
+    );
+    if !v["drift_per_s"].is_null() {
+        let _ = writeln!(
+            o,
+            "  bias drift {} {unit}/s ({} deg/h per h)",
+            num(&v["drift_per_s"], 6),
+            num(&v["drift_deg_h_per_h"], 4)
+        );
+    }
+    if let Some(d) = v["dwells_found"].as_array() {
+        let list: Vec<String> = d
+            .iter()
+            .map(|w| format!("{}–{} s", num(&w["start_s"], 1), num(&w["end_s"], 1)))
+            .collect();
+        let _ = writeln!(o, "  dwells found: {}", list.join(", "));
+    }
+    let ps = v["positions"].as_array().cloned().unwrap_or_default();
+    if !ps.is_empty() {
+        let _ = writeln!(
+            o,
+            "  {:>10} {:>8} {:>14} {:>12} {:>12}",
+            "angle", "samples", "mean", "std", "sigma_mean"
+        );
+        for p in &ps {
+            let _ = writeln!(
+                o,
+                "  {:>10} {:>8} {:>14} {:>12} {:>12}",
+                num(&p["angle"], 2),
+                p["samples"],
+                num(&p["mean"], 4),
+                num(&p["std"], 4),
+                num(&p["sigma_mean"], 4)
+            );
+        }
+    }
+    for w in v["warnings"].as_array().into_iter().flatten() {
+        let _ = writeln!(o, "  warning: {}", w.as_str().unwrap_or(""));
+    }
+    o
+}
