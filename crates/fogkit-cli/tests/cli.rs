@@ -16,6 +16,7 @@ mod cli {
     mod demo;
     mod fuzz_args;
     mod help;
+    mod northfind;
     mod outputs;
     mod simulate;
     mod stats;

@@ -1,0 +1,314 @@
+//! `fogkit northfind` (CLI.md "fogkit northfind", issue 8): the simulator →
+//! northfind loop, the JSON keys, two-position candidates, the drift of a
+//! revisited position, dwell detection without a `pos` column, the plot,
+//! and every bad input of the issue (exit 2, one line, no output).
+
+use super::common::*;
+use serde_json::Value;
+use std::fs;
+use std::path::Path;
+
+fn simulate(d: &Path, name: &str, heading: &str, positions: &str) {
+    ok(
+        d,
+        &[
+            "simulate",
+            "--preset",
+            "paper",
+            "--heading",
+            heading,
+            "--positions",
+            positions,
+            "--dwell",
+            "60",
+            "--turn",
+            "5",
+            "-o",
+            name,
+        ],
+    );
+}
+
+fn nf_json(d: &Path, args: &[&str]) -> Value {
+    let mut v = vec!["northfind"];
+    v.extend(args);
+    v.push("--json");
+    let r = ok(d, &v);
+    serde_json::from_str(&r.stdout_str()).expect("northfind --json is JSON")
+}
+
+fn angdiff(a: f64, b: f64) -> f64 {
+    let x = (a - b).rem_euclid(360.0);
+    x.min(360.0 - x)
+}
+
+/// Exit 2, one line naming `needles`, nothing on standard output, no file
+/// created or changed.
+fn nf_bad(d: &Path, args: &[&str], needles: &[&str]) {
+    let before = listing(d);
+    let r = run(d, args);
+    check_bad(&r, args, needles);
+    assert!(r.stdout.is_empty(), "{args:?}: stdout {:?}", r.stdout_str());
+    assert_eq!(before, listing(d), "{args:?} left files behind");
+}
+
+#[test]
+fn northfind_simulator_loop_four_position() {
+    let d = tmp();
+    simulate(d.path(), "r.csv", "37", "0,90,180,270");
+    let v = nf_json(d.path(), &["r.csv", "--lat", "30.25", "--scale", "34000"]);
+    let h = f(&v["heading_deg"]);
+    let s = f(&v["sigma_deg"]);
+    assert!(s > 0.0 && s < 1.0, "sigma {s}");
+    assert!(angdiff(h, 37.0) < 4.0 * s, "heading {h} ± {s}");
+    assert_eq!(v["method"], "four");
+    let a = f(&v["earth_rate_h"]);
+    let want = f(&v["expected_earth_rate_h"]);
+    assert!(
+        (a - want).abs() < 4.0 * f(&v["earth_rate_h_sigma"]),
+        "{a} vs {want}"
+    );
+    assert!(f(&v["bias"]).is_finite());
+    let ps = v["positions"].as_array().unwrap();
+    assert_eq!(ps.len(), 4);
+    for (p, th) in ps.iter().zip([0.0, 90.0, 180.0, 270.0]) {
+        assert_eq!(f(&p["angle"]), th);
+        assert_eq!(p["samples"], 6000);
+        assert!(f(&p["std"]) > 0.0 && f(&p["mean"]).is_finite());
+    }
+    assert!(v["warnings"].as_array().unwrap().is_empty(), "{v}");
+    // the human summary
+    let r = ok(
+        d.path(),
+        &["northfind", "r.csv", "--lat", "30.25", "--scale", "34000"],
+    );
+    let t = r.stdout_str();
+    assert!(
+        t.contains("heading 37.") && t.contains("method four"),
+        "{t}"
+    );
+}
+
+#[test]
+fn northfind_two_position_candidates_and_drift() {
+    let d = tmp();
+    simulate(d.path(), "r2.csv", "37", "0,180");
+    let v = nf_json(d.path(), &["r2.csv", "--lat", "30.25", "--scale", "34000"]);
+    assert_eq!(v["method"], "two");
+    let c: Vec<f64> = v["candidates_deg"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(f)
+        .collect();
+    assert_eq!(c.len(), 2);
+    let s = f(&v["sigma_deg"]);
+    assert!(
+        angdiff(c[0], 37.0) < 4.0 * s && angdiff(c[1], 323.0) < 4.0 * s,
+        "{c:?} ± {s}"
+    );
+    assert!(v["warnings"][0].as_str().unwrap().contains("cannot tell"));
+    simulate(d.path(), "r5.csv", "200", "0,90,180,270,0");
+    let v = nf_json(d.path(), &["r5.csv", "--lat", "30.25", "--scale", "34000"]);
+    assert!(v["drift_per_s"].as_f64().is_some(), "{v}");
+    assert!(angdiff(f(&v["heading_deg"]), 200.0) < 4.0 * f(&v["sigma_deg"]));
+    assert_eq!(v["positions"].as_array().unwrap().len(), 5);
+}
+
+/// The simulated record without its pos column and with a turning rate of
+/// 18 °/s (612000 LSB) while the table turns.
+fn without_pos(d: &Path, from: &str, to: &str) {
+    let text = fs::read_to_string(d.join(from)).unwrap();
+    let mut out = String::from("t,rate\n");
+    for line in text.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let r: f64 = f[1].parse().unwrap();
+        let r = if f[3].is_empty() {
+            r + 18.0 * 34000.0
+        } else {
+            r
+        };
+        out.push_str(&format!("{},{r}\n", f[0]));
+    }
+    fs::write(d.join(to), out).unwrap();
+}
+
+#[test]
+fn northfind_finds_dwells_without_pos() {
+    let d = tmp();
+    simulate(d.path(), "r.csv", "37", "0,90,180,270");
+    without_pos(d.path(), "r.csv", "nopos.csv");
+    let v = nf_json(
+        d.path(),
+        &[
+            "nopos.csv",
+            "--lat",
+            "30.25",
+            "--scale",
+            "34000",
+            "--positions",
+            "0,90,180,270",
+        ],
+    );
+    let dw = v["dwells_found"].as_array().unwrap();
+    assert_eq!(dw.len(), 4);
+    for (k, w) in dw.iter().enumerate() {
+        // inside the k-th dwell: [65k, 65k + 60) s
+        let (s, e) = (f(&w["start_s"]), f(&w["end_s"]));
+        let lo = 65.0 * k as f64;
+        assert!(
+            s >= lo && e < lo + 60.0 && e - s > 50.0,
+            "dwell {k}: {s}..{e}"
+        );
+    }
+    assert!(angdiff(f(&v["heading_deg"]), 37.0) < 4.0 * f(&v["sigma_deg"]));
+    nf_bad(
+        d.path(),
+        &[
+            "northfind",
+            "nopos.csv",
+            "--lat",
+            "30.25",
+            "--scale",
+            "34000",
+            "--positions",
+            "0,90,180",
+        ],
+        &["nopos.csv", "found 4 dwell", "--positions lists 3"],
+    );
+}
+
+#[test]
+fn northfind_plot_png_and_svg() {
+    let d = tmp();
+    simulate(d.path(), "r.csv", "37", "0,90,180,270");
+    ok(
+        d.path(),
+        &[
+            "northfind",
+            "r.csv",
+            "--lat",
+            "30.25",
+            "--scale",
+            "34000",
+            "--plot",
+            "n.png",
+        ],
+    );
+    let png = fs::read(d.path().join("n.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    ok(
+        d.path(),
+        &[
+            "northfind",
+            "r.csv",
+            "--lat",
+            "30.25",
+            "--scale",
+            "34000",
+            "--plot",
+            "n.svg",
+        ],
+    );
+    let svg = fs::read_to_string(d.path().join("n.svg")).unwrap();
+    assert!(svg.contains("<svg") && svg.contains("heading 37."));
+}
+
+#[test]
+fn northfind_bad_input() {
+    let d = tmp();
+    let p = d.path();
+    simulate(p, "r.csv", "37", "0,90,180,270");
+    simulate(p, "one.csv", "37", "0");
+    simulate(p, "near.csv", "37", "0,10,20");
+    simulate(p, "three.csv", "37", "0,90,180");
+    write(p, "nopos.csv", "t,rate\n0,1\n0.01,2\n0.02,3\n");
+    write(
+        p,
+        "badpos.csv",
+        "t,rate,pos\n0,1,0\n0.01,2,abc\n0.02,3,90\n",
+    );
+    let base = ["--lat", "30.25", "--scale", "34000", "--plot", "x.png"];
+    let with = |file: &'static str, extra: &[&'static str]| {
+        let mut v = vec!["northfind", file];
+        v.extend(base);
+        v.extend(extra);
+        v
+    };
+    // no pos column and no --positions
+    nf_bad(
+        p,
+        &with("nopos.csv", &[]),
+        &["nopos.csv", "no 'pos' column", "--positions"],
+    );
+    // fewer distinct positions than the method needs
+    nf_bad(p, &with("one.csv", &[]), &["one.csv", "1 distinct"]);
+    nf_bad(
+        p,
+        &with("three.csv", &["--method", "four"]),
+        &["three.csv", "needs 4"],
+    );
+    // not spread enough around the circle
+    nf_bad(
+        p,
+        &with("near.csv", &[]),
+        &["near.csv", "not spread enough"],
+    );
+    nf_bad(
+        p,
+        &with("r.csv", &["--method", "two"]),
+        &["r.csv", "not spread enough", "180 degrees apart"],
+    );
+    // latitude outside ±89
+    for lat in ["89.5", "-90", "nan"] {
+        nf_bad(
+            p,
+            &[
+                "northfind",
+                "r.csv",
+                "--lat",
+                lat,
+                "--scale",
+                "34000",
+                "--plot",
+                "x.png",
+            ],
+            &["--lat"],
+        );
+    }
+    // unknown unit: lsb without --scale
+    nf_bad(
+        p,
+        &["northfind", "r.csv", "--lat", "30", "--plot", "x.png"],
+        &["r.csv", "--scale"],
+    );
+    // non-numeric angles: in --positions and in the pos column
+    nf_bad(
+        p,
+        &with("nopos.csv", &["--positions", "0,ninety"]),
+        &["--positions", "ninety"],
+    );
+    nf_bad(
+        p,
+        &with("nopos.csv", &["--positions", "0,inf"]),
+        &["--positions"],
+    );
+    nf_bad(p, &with("badpos.csv", &[]), &["badpos.csv:3", "pos"]);
+    // a dwell count that differs from --positions: the simulator's turns
+    // add no rate, so the rate alone shows one long dwell
+    nf_bad(
+        p,
+        &with("r.csv", &["--positions", "0,90,180,270"]),
+        &["r.csv", "found 1 dwell", "--positions lists 4"],
+    );
+    // a record too short to look for dwells
+    nf_bad(
+        p,
+        &with(
+            "nopos.csv",
+            &["--positions", "0,90", "--sample-rate", "100"],
+        ),
+        &["nopos.csv", "too short"],
+    );
+    nf_bad(p, &with("r.csv", &["--settle", "-1"]), &["--settle"]);
+}
