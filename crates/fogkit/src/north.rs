@@ -870,6 +870,11 @@ pub fn solve(means: &[PositionMean], cfg: &NorthConfig) -> Result<Heading, North
         earth_sigma = var_a.max(0.0).sqrt();
         check_earth(earth, earth_sigma, expected, &mut warnings);
     }
+    if !(heading_deg.is_finite() && bias.is_finite() && earth.is_finite()) {
+        return Err(NorthError::Degenerate(
+            "the fit is not finite (rates too large for f64 arithmetic)".into(),
+        ));
+    }
     Ok(Heading {
         method,
         continuous: false,
@@ -1091,6 +1096,11 @@ pub fn solve_continuous(
     }
     let amp = aa.sqrt();
     let heading_deg = wrap_deg(libm::atan2(-c, a) / deg);
+    if !(heading_deg.is_finite() && beta[0].is_finite() && aa.is_finite()) {
+        return Err(NorthError::Degenerate(
+            "the fit is not finite (rates too large for f64 arithmetic)".into(),
+        ));
+    }
     let (ga, gc) = (c / aa, -a / aa);
     let sigma_deg = (ga * ga * cov(1, 1) + 2.0 * ga * gc * cov(1, 2) + gc * gc * cov(2, 2))
         .max(0.0)

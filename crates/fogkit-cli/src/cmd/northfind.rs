@@ -156,7 +156,15 @@ pub fn run(args: Args) -> CliResult {
     let has_pos = opened.columns().contains(&args.pos_column)
         && !matches!(opened.format(), Format::Binary(_));
     let format = opened.format();
-    let (rate, times) = opened.read_all()?;
+    let (mut rate, times) = opened.read_all()?;
+    // a negative scale factor (an inverted axis): the fit runs on −rate,
+    // and the bias and means are given back in input units
+    let flip = args.input.rate_unit()?.to_deg_h().is_some_and(|k| k < 0.0);
+    if flip {
+        for v in &mut rate {
+            *v = -*v;
+        }
+    }
     let notes = opened.finish();
     if rate.is_empty() {
         return Err(CliError::input(format!("{name}: no samples")));
@@ -169,7 +177,7 @@ pub fn run(args: Args) -> CliResult {
     };
     let e = |err: north::NorthError| CliError::input(format!("{name}: {err}"));
     let mut detected = None;
-    let h: Heading = match positions {
+    let mut h: Heading = match positions {
         Some(p) => {
             let Some(fs) = fs else {
                 return Err(CliError::input(format!(
@@ -209,6 +217,12 @@ pub fn run(args: Args) -> CliResult {
             north::northfind(&rate, &t, &pos, &cfg).map_err(e)?
         }
     };
+    if flip {
+        h.bias = -h.bias;
+        for p in &mut h.positions {
+            p.mean = -p.mean;
+        }
+    }
     let unit = opened.unit_label();
     let k = cfg.deg_h_per_unit;
     let v = to_json(

@@ -77,6 +77,27 @@ fn northfind_simulator_loop_four_position() {
         assert!(f(&p["std"]) > 0.0 && f(&p["mean"]).is_finite());
     }
     assert!(v["warnings"].as_array().unwrap().is_empty(), "{v}");
+    // an inverted axis: −rate with a negative scale factor gives the same
+    // heading, and the bias and means in input units
+    let text = fs::read_to_string(d.path().join("r.csv")).unwrap();
+    let mut neg = String::from("t,rate,temp,pos\n");
+    for line in text.lines().skip(1) {
+        let c: Vec<&str> = line.split(',').collect();
+        let r: f64 = c[1].parse().unwrap();
+        neg.push_str(&format!("{},{},{},{}\n", c[0], -r, c[2], c[3]));
+    }
+    write(d.path(), "neg.csv", neg);
+    let n = nf_json(
+        d.path(),
+        &["neg.csv", "--lat", "30.25", "--scale", "-34000"],
+    );
+    assert!(
+        angdiff(f(&n["heading_deg"]), h) < 1e-9,
+        "{} vs {h}",
+        n["heading_deg"]
+    );
+    assert!((f(&n["bias"]) + f(&v["bias"])).abs() < 1e-9);
+    assert!((f(&n["positions"][0]["mean"]) + f(&ps[0]["mean"])).abs() < 1e-9);
     // the human summary
     let r = ok(
         d.path(),
@@ -310,5 +331,14 @@ fn northfind_bad_input() {
         ),
         &["nopos.csv", "too short"],
     );
+    // rates too large for the arithmetic
+    let mut huge = String::from("t,rate,pos\n");
+    for i in 0..400 {
+        let th = [0, 90, 180, 270][i / 100];
+        let r = if th == 0 { "1.7e308" } else { "-1.7e308" };
+        huge.push_str(&format!("{},{r},{th}\n", i as f64 * 0.01));
+    }
+    write(p, "huge.csv", huge);
+    nf_bad(p, &with("huge.csv", &[]), &["huge.csv", "not finite"]);
     nf_bad(p, &with("r.csv", &["--settle", "-1"]), &["--settle"]);
 }
