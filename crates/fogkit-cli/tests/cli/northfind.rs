@@ -342,3 +342,23 @@ fn northfind_bad_input() {
     nf_bad(p, &with("huge.csv", &[]), &["huge.csv", "not finite"]);
     nf_bad(p, &with("r.csv", &["--settle", "-1"]), &["--settle"]);
 }
+
+#[test]
+fn northfind_continuous_rotation_per_sample() {
+    let d = tmp();
+    // 6 °/s for 120 s at 50 Hz, in deg/h: ω = 3 + 15.041·cos 30°·cos(φ + θ)
+    let a = 15.041_067_179_151_58 * 30f64.to_radians().cos();
+    let mut s = String::from("t,rate,pos\n");
+    for i in 0..6000 {
+        let t = i as f64 / 50.0;
+        let th = 6.0 * t;
+        let r = 3.0 + a * (250f64 + th).to_radians().cos();
+        s.push_str(&format!("{t},{r},{th}\n"));
+    }
+    write(d.path(), "spin.csv", s);
+    let v = nf_json(d.path(), &["spin.csv", "--lat", "30", "--unit", "deg/h"]);
+    assert_eq!(v["continuous"], true);
+    assert_eq!(v["method"], "multi");
+    assert!(angdiff(f(&v["heading_deg"]), 250.0) < 1e-6, "{v}");
+    assert!((f(&v["bias"]) - 3.0).abs() < 1e-6);
+}
