@@ -36,6 +36,8 @@ enum Command {
     Allan(cmd::allan::Args),
     /// Mean, variance, min, max and bias stability.
     Stats(cmd::stats::Args),
+    /// Heading from multi-position or continuous-rotation measurements.
+    Northfind(cmd::northfind::Args),
     /// North-finder error budget of eq. 2: heading error per source, RSS, sigma against dwell.
     Budget(cmd::budget::Args),
 }
@@ -70,6 +72,7 @@ pub fn main_entry() -> ExitCode {
         Command::Demo(_) => "demo",
         Command::Allan(_) => "allan",
         Command::Stats(_) => "stats",
+        Command::Northfind(_) => "northfind",
         Command::Budget(_) => "budget",
     });
     let r = match cli.command {
@@ -78,6 +81,7 @@ pub fn main_entry() -> ExitCode {
         Command::Demo(a) => cmd::demo::run(a),
         Command::Allan(a) => cmd::allan::run(a),
         Command::Stats(a) => cmd::stats::run(a),
+        Command::Northfind(a) => cmd::northfind::run(a),
         Command::Budget(a) => cmd::budget::run(a),
     };
     match r {
@@ -143,6 +147,10 @@ pub fn check_args(argv: &[std::ffi::OsString]) -> Result<(), String> {
             )?;
         }
         Command::Stats(a) => check(input(&a.input))?,
+        Command::Northfind(a) => {
+            check(input(&a.input))?;
+            check(a.validate().map(|_| ()))?;
+        }
         Command::Budget(a) => check(a.config().map(|_| ()))?,
         Command::Demo(_) => {}
     }

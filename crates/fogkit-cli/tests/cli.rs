@@ -17,6 +17,7 @@ mod cli {
     mod demo;
     mod fuzz_args;
     mod help;
+    mod northfind;
     mod outputs;
     mod simulate;
     mod stats;

@@ -5,5 +5,6 @@ pub mod budget;
 pub mod compensate;
 pub mod demo;
 pub mod fit;
+pub mod northfind;
 pub mod simulate;
 pub mod stats;
