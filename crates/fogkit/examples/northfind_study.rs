@@ -129,4 +129,65 @@ fn main() {
         }
         println!();
     }
+    dwell_sweep(runs.min(200), lat, &cfg);
+}
+
+/// Heading error against dwell time (four-position), beside the prediction
+/// of `fogkit budget --noise` for the same gyro: the paper preset's noise
+/// (ARW 0.004 °/√h, bias instability 0.02 °/h) without its thermal drift
+/// and spikes, which are not noise terms, fed to the budget as the terms
+/// they were simulated with.
+fn dwell_sweep(runs: usize, lat: f64, cfg: &NorthConfig) {
+    use fogkit::budget::{noise_sigma_deg, Method as BMethod, NoiseModel, Setup};
+    let gyro = SimConfig {
+        drift_deg_h_per_h: 0.0,
+        spikes_per_min: 0.0,
+        ..SimConfig::paper()
+    };
+    let model = NoiseModel {
+        quantization_deg: 0.0,
+        arw_deg_sqrt_h: gyro.arw_deg_sqrt_h,
+        bias_instability_deg_h: gyro.bias_instability_deg_h,
+        rrw_deg_h_sqrt_h: 0.0,
+        rate_ramp_deg_h2: 0.0,
+    };
+    println!();
+    println!("dwell sweep, four-position, paper gyro without drift and spikes, {runs} runs per dwell:");
+    println!("| dwell (s) | RMS heading error (deg) | budget --noise prediction (deg) | ratio |");
+    println!("|---|---|---|---|");
+    for dwell in [30.0, 60.0, 120.0, 300.0, 600.0] {
+        let mut rng = 11u64;
+        let (mut se, mut n) = (0.0, 0usize);
+        for run in 0..runs {
+            let heading = 360.0 * splitmix(&mut rng);
+            let mut c = SimConfig {
+                lat_deg: lat,
+                heading_deg: heading,
+                seed: 5000 + run as u64,
+                ..gyro.clone()
+            }
+            .with_positions(&[0.0, 90.0, 180.0, 270.0], dwell, 5.0);
+            c.duration_s = c.schedule_duration_s().expect("positions");
+            let mut sim = Simulator::new(&c).expect("valid config");
+            let (mut rate, mut t, mut pos) = (vec![], vec![], vec![]);
+            while let Some(s) = sim.next_sample() {
+                rate.push(s.rate);
+                t.push(s.t);
+                pos.push(s.pos);
+            }
+            let h = north::northfind(&rate, &t, &pos, cfg).expect("northfind");
+            let err = angdiff(h.heading_deg, heading);
+            se += err * err;
+            n += 1;
+        }
+        let rms = (se / n as f64).sqrt();
+        let setup = Setup {
+            method: BMethod::Four,
+            heading_deg: 45.0,
+            lat_deg: lat,
+        };
+        let pred = noise_sigma_deg(&setup, model.sigma_mean_deg_h(dwell).expect("model"))
+            .expect("budget");
+        println!("| {dwell} | {rms:.4} | {pred:.4} | {:.2} |", rms / pred);
+    }
 }
