@@ -152,7 +152,9 @@ fn dwell_sweep(runs: usize, lat: f64, cfg: &NorthConfig) {
         rate_ramp_deg_h2: 0.0,
     };
     println!();
-    println!("dwell sweep, four-position, paper gyro without drift and spikes, {runs} runs per dwell:");
+    println!(
+        "dwell sweep, four-position, paper gyro without drift and spikes, {runs} runs per dwell:"
+    );
     println!("| dwell (s) | RMS heading error (deg) | budget --noise prediction (deg) | ratio |");
     println!("|---|---|---|---|");
     for dwell in [30.0, 60.0, 120.0, 300.0, 600.0] {
@@ -186,8 +188,8 @@ fn dwell_sweep(runs: usize, lat: f64, cfg: &NorthConfig) {
             heading_deg: 45.0,
             lat_deg: lat,
         };
-        let pred = noise_sigma_deg(&setup, model.sigma_mean_deg_h(dwell).expect("model"))
-            .expect("budget");
+        let pred =
+            noise_sigma_deg(&setup, model.sigma_mean_deg_h(dwell).expect("model")).expect("budget");
         println!("| {dwell} | {rms:.4} | {pred:.4} | {:.2} |", rms / pred);
     }
 }

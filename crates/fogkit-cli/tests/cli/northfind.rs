@@ -362,3 +362,95 @@ fn northfind_continuous_rotation_per_sample() {
     assert!(angdiff(f(&v["heading_deg"]), 250.0) < 1e-6, "{v}");
     assert!((f(&v["bias"]) - 3.0).abs() < 1e-6);
 }
+
+/// The loop: a static record of a gyro → `allan --json` → `budget
+/// --noise FIT.json --dwell 60` predicts the four-position heading σ; the
+/// same gyro on the turntable → `northfind`, whose `sigma_deg` comes from the
+/// data (sub-means of each dwell). The two agree within 40 % (the budget's
+/// σ of a mean is the Allan deviation at the dwell; the fit's N and B carry
+/// their own uncertainty on this short record).
+#[test]
+fn simulator_allan_budget_northfind_loop_agrees_with_itself() {
+    let d = tmp();
+    let gyro = [
+        "--sample-rate",
+        "50",
+        "--arw",
+        "0.004",
+        "--bias-instability",
+        "0.02",
+        "--scale",
+        "34000",
+        "--lat",
+        "30",
+        "--quantize",
+    ];
+    let mut st = vec![
+        "simulate",
+        "-q",
+        "--duration",
+        "7200",
+        "--seed",
+        "3",
+        "-o",
+        "static.csv",
+    ];
+    st.extend(gyro);
+    ok(d.path(), &st);
+    ok(
+        d.path(),
+        &[
+            "allan",
+            "static.csv",
+            "--scale",
+            "34000",
+            "--json",
+            "fit.json",
+            "-o",
+            "c.csv",
+        ],
+    );
+    let r = ok(
+        d.path(),
+        &[
+            "budget", "--lat", "30", "--method", "four", "--noise", "fit.json", "--dwell", "60",
+            "--json",
+        ],
+    );
+    let b: Value = serde_json::from_str(&r.stdout_str()).expect("budget --json is JSON");
+    let predicted = b["contributions_deg"]["noise"]
+        .as_f64()
+        .expect("noise term");
+    assert!(predicted > 0.0, "{b}");
+    let mut sigmas = Vec::new();
+    for seed in ["11", "12", "13", "14"] {
+        let mut v = vec![
+            "simulate",
+            "-q",
+            "--seed",
+            seed,
+            "--heading",
+            "123",
+            "--positions",
+            "0,90,180,270",
+            "--dwell",
+            "60",
+            "--turn",
+            "5",
+            "-o",
+            "nf.csv",
+        ];
+        v.extend(gyro);
+        ok(d.path(), &v);
+        let j = nf_json(d.path(), &["nf.csv", "--lat", "30", "--scale", "34000"]);
+        let s = j["sigma_deg"].as_f64().expect("sigma_deg");
+        let h = j["heading_deg"].as_f64().expect("heading");
+        assert!(angdiff(h, 123.0).abs() < 5.0 * s, "seed {seed}: {h} ± {s}");
+        sigmas.push(s);
+    }
+    let mean = sigmas.iter().sum::<f64>() / sigmas.len() as f64;
+    assert!(
+        (mean / predicted - 1.0).abs() < 0.4,
+        "northfind sigma_deg {mean} (seeds {sigmas:?}) vs budget {predicted}"
+    );
+}
