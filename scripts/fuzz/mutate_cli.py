@@ -4,8 +4,8 @@
 Takes seed inputs (records made by `fogkit simulate`, and the readers' fuzz
 corpus), mutates them (bit flips, byte insertions and deletions, truncation,
 duplicated or swapped lines, numbers replaced by extreme values, control
-characters, line-ending changes), and runs `stats`, `allan` and
-`compensate` on each with a few flag sets, in a fresh folder, under a
+characters, line-ending changes), and runs `stats`, `allan`,
+`compensate` and `northfind` on each with a few flag sets, in a fresh folder, under a
 timeout. Each run is classified:
 
 * panic      exit 101, or killed by a signal (abort, segfault)
@@ -53,6 +53,8 @@ TEXT_RUNS = [
     ["compensate", "{in}", "-o", "o.csv", "--report", "r.json"],
     ["compensate", "{in}", "--sample-rate", "100", "-o", "o.csv", "--missing", "interpolate"],
     ["compensate", "{in}", "-o", "o.csv", "--plot", "figs"],
+    ["northfind", "{in}", "--lat", "30", "--scale", "34000", "--json"],
+    ["northfind", "{in}", "--lat", "30", "--scale", "34000", "--plot", "n.png"],
     # lenient reading, so that more mutated files get through to the numerics
     ["stats", "{in}", "--sample-rate", "100", "--missing", "skip", "--time-column", "none"],
     ["allan", "{in}", "--sample-rate", "100", "--missing", "interpolate", "--time-column", "none",

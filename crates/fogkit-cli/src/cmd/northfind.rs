@@ -132,8 +132,9 @@ fn read_pos(path: &str, format: Format, col: &str) -> CliResult<Vec<Option<f64>>
         if let Some(x) = v {
             if !x.is_finite() {
                 return Err(CliError::input(format!(
-                    "{}:{}: column '{col}': expected a finite angle in degrees, found {x}",
+                    "{}:{}: column '{}': expected a finite angle in degrees, found {x}",
                     r.file(),
+                    fogkit::io::escape_input(col),
                     r.line()
                 )));
             }
@@ -192,11 +193,10 @@ pub fn run(args: Args) -> CliResult {
         }
         None => {
             if !has_pos {
-                let cols = opened.columns().join(", ");
                 return Err(CliError::input(format!(
                     "{name}: no '{}' column (columns: {}) and no --positions A,B,...: the turntable angles are needed",
-                    args.pos_column,
-                    cols.chars().take(200).collect::<String>()
+                    fogkit::io::escape_input(&args.pos_column),
+                    fogkit::io::list_columns(opened.columns())
                 )));
             }
             if args.input.path() == "-" {

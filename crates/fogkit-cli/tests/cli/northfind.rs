@@ -454,3 +454,17 @@ fn simulator_allan_budget_northfind_loop_agrees_with_itself() {
         "northfind sigma_deg {mean} (seeds {sigmas:?}) vs budget {predicted}"
     );
 }
+
+/// Column names from the input are escaped in northfind's messages too
+/// (found by `scripts/fuzz/mutate_cli.py`).
+#[test]
+fn northfind_escapes_column_names_in_errors() {
+    let d = tmp();
+    write(d.path(), "esc.csv", b"ra\x1b[2Jte\n1\n2\n");
+    let e = bad(
+        d.path(),
+        &["northfind", "esc.csv", "--lat", "30", "--scale", "34000"],
+        &["esc.csv", "ra\\x1b[2Jte", "no 'pos' column"],
+    );
+    assert!(!e.contains('\u{1b}'), "{e:?}");
+}
