@@ -129,7 +129,58 @@ fn main() {
         }
         println!();
     }
+    continuous_row(runs, lat, &cfg);
     dwell_sweep(runs.min(200), lat, &cfg);
+}
+
+/// Continuous rotation at 6 °/s for 255 s (the four-position sequence's
+/// length), fitted per sample. "Theory" is the white-noise figure
+/// √(2/n)·σ_s/A, σ_s the per-sample scatter of the output about the
+/// simulator's truth away from spikes (noise, quantisation and drift; the
+/// spikes are despiked before the fit).
+fn continuous_row(runs: usize, lat: f64, cfg: &NorthConfig) {
+    let amp = cfg.expected_earth_rate();
+    let mut rng = 7u64;
+    let (mut se, mut ssig, mut n, mut s2, mut ns) = (0.0, 0.0, 0usize, 0.0, 0usize);
+    let mut samples = 0usize;
+    for run in 0..runs {
+        let heading = 360.0 * splitmix(&mut rng);
+        let c = SimConfig {
+            lat_deg: lat,
+            heading_deg: heading,
+            seed: 1000 + run as u64,
+            duration_s: 255.0,
+            rotation_deg_s: 6.0,
+            ..SimConfig::paper()
+        };
+        let mut sim = Simulator::new(&c).expect("valid config");
+        let (mut rate, mut t, mut pos) = (vec![], vec![], vec![]);
+        while let Some(s) = sim.next_sample() {
+            rate.push(s.rate);
+            t.push(s.t);
+            pos.push(s.pos);
+            if s.spike == 0.0 {
+                let e = s.rate - (s.true_rate + s.bias);
+                s2 += e * e;
+                ns += 1;
+            }
+        }
+        samples = rate.len();
+        let h = north::northfind(&rate, &t, &pos, cfg).expect("northfind");
+        let err = angdiff(h.heading_deg, heading);
+        se += err * err;
+        ssig += h.sigma_deg;
+        n += 1;
+    }
+    let rms = (se / n as f64).sqrt();
+    let sigma_s = (s2 / ns as f64).sqrt();
+    let theory = (2.0 / samples as f64).sqrt() * sigma_s / amp * 180.0 / std::f64::consts::PI;
+    let mean_sigma = ssig / n as f64;
+    println!(
+        "continuous (6 deg/s, 255 s): RMS error {rms:.4} deg, white-noise theory {theory:.4} deg (ratio {:.2}), per-sample sigma {sigma_s:.3} LSB; mean sigma_deg {mean_sigma:.4} (sigma/observed {:.2})",
+        rms / theory,
+        mean_sigma / rms
+    );
 }
 
 /// Heading error against dwell time (four-position), beside the prediction

@@ -1182,7 +1182,36 @@ pub fn northfind(
         return Err(NorthError::NoDwells);
     }
     if is_continuous(&dwells) {
-        return solve_continuous(rate, pos, cfg);
+        // despiked like the position means: a first fit, the Hampel stage
+        // (defaults) on its residuals, the flagged samples replaced by the
+        // model plus the residuals' median, and the fit again (despiking
+        // the residuals, not the rate, leaves a clean cosine untouched)
+        let first = solve_continuous(rate, pos, cfg)?;
+        let deg = std::f64::consts::PI / 180.0;
+        let model: Vec<f64> = pos
+            .iter()
+            .map(|th| match th {
+                Some(th) => {
+                    first.bias + first.a * libm::cos(th * deg) + first.c * libm::sin(th * deg)
+                }
+                None => first.bias,
+            })
+            .collect();
+        let resid: Vec<f64> = rate.iter().zip(&model).map(|(r, m)| r - m).collect();
+        let mut h = Hampel::new(HampelConfig::default())
+            .map_err(|e| NorthError::Degenerate(e.to_string()))?;
+        let mut out = Vec::new();
+        h.despike_into(&resid, &mut out);
+        if !out.iter().any(|s| s.outlier) {
+            return Ok(first);
+        }
+        let despiked: Vec<f64> = out
+            .iter()
+            .zip(&model)
+            .zip(rate)
+            .map(|((s, m), r)| if s.outlier { m + s.value } else { *r })
+            .collect();
+        return solve_continuous(&despiked, pos, cfg);
     }
     from_dwells(rate, t_s, &dwells, cfg)
 }

@@ -1242,3 +1242,32 @@ fn invalid_sensor_model_values_are_rejected() {
     .validate()
     .is_ok());
 }
+
+/// Continuous rotation: `pos` on every sample is rate·t (mod 360°) and the
+/// true rate is D·ω_ie·cos L·cos(φ + θ); with positions it is refused.
+#[test]
+fn continuous_rotation_turns_the_earth_rate() {
+    let cfg = SimConfig {
+        duration_s: 120.0,
+        sample_rate_hz: 10.0,
+        heading_deg: 40.0,
+        rotation_deg_s: 7.5,
+        ..SimConfig::default()
+    };
+    let sim = Simulator::new(&cfg).unwrap();
+    assert!(sim.has_pos());
+    let earth =
+        34_000.0 * (fogkit::units::EARTH_RATE_DEG_H / 3600.0) * (30.25f64).to_radians().cos();
+    for s in sim {
+        let th = (7.5 * s.t).rem_euclid(360.0);
+        assert_eq!(s.pos, Some(th));
+        let want = earth * (40.0 + th).to_radians().cos();
+        assert!((s.true_rate - want).abs() < 1e-9 * earth, "t {}", s.t);
+        assert_eq!(s.rate, s.true_rate);
+    }
+    let both = SimConfig {
+        positions_deg: vec![0.0, 90.0],
+        ..cfg.clone()
+    };
+    assert!(Simulator::new(&both).is_err());
+}

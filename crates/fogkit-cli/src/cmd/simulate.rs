@@ -36,7 +36,8 @@ Examples:
   fogkit simulate --preset fog --duration 3600 --filter ma:5 -o fog.csv
   fogkit simulate --duration 10800 --sample-rate 100 --arw 0.005 --bias-instability 0.05 \\
       --rrw 0.02 --scale 34000 --seed 3 -o static.csv
-  fogkit simulate --preset paper --positions 0,90,180,270 --dwell 60 --turn 5 -o 4pos.csv";
+  fogkit simulate --preset paper --positions 0,90,180,270 --dwell 60 --turn 5 -o 4pos.csv
+  fogkit simulate --preset paper --rotate 6 --duration 240 -o spin.csv";
 
 /// Arguments of `fogkit simulate`.
 #[derive(clap::Args, Debug)]
@@ -110,6 +111,15 @@ pub struct Args {
     /// Time to turn between positions, seconds.
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub turn: Option<f64>,
+    /// Continuous rotation of the turntable, deg/s (`pos` on every sample;
+    /// not with --positions).
+    #[arg(
+        long,
+        value_name = "DEG_S",
+        allow_negative_numbers = true,
+        conflicts_with = "positions"
+    )]
+    pub rotate: Option<f64>,
     /// Do not quantise the output (neither whole LSB nor a --quantum).
     #[arg(long, conflicts_with = "quantize")]
     pub no_quantize: bool,
@@ -175,7 +185,7 @@ impl Args {
         set!(lat => lat_deg, heading => heading_deg, scale => scale_lsb_per_deg_s, bias => bias_deg_h,
              arw => arw_deg_sqrt_h, bias_instability => bias_instability_deg_h, rrw => rrw_deg_h_sqrt_h,
              drift => drift_deg_h_per_h, drift_period => drift_period_s, spikes_per_min => spikes_per_min,
-             spike_amplitude => spike_amplitude_lsb, dwell => dwell_s, turn => turn_s,
+             spike_amplitude => spike_amplitude_lsb, dwell => dwell_s, turn => turn_s, rotate => rotation_deg_s,
              flicker_span => flicker_span);
         if let Some(p) = &self.positions {
             c.positions_deg = p.clone();
@@ -258,7 +268,8 @@ fn schedule_duration(c: &SimConfig) -> CliResult<f64> {
 /// Every field named in `msg` is replaced, each only where it is a whole
 /// word (`dwell_s` never inside another name).
 fn flag_names(msg: &str) -> String {
-    const FLAGS: [(&str, &str); 20] = [
+    const FLAGS: [(&str, &str); 21] = [
+        ("rotation_deg_s", "--rotate"),
         ("duration_s", "--duration"),
         ("sample_rate_hz", "--sample-rate"),
         ("lat_deg", "--lat"),

@@ -468,3 +468,35 @@ fn northfind_escapes_column_names_in_errors() {
     );
     assert!(!e.contains('\u{1b}'), "{e:?}");
 }
+
+/// `simulate --rotate` (continuous rotation, `pos` on every sample) →
+/// `northfind` fits per sample and recovers the heading within 4 σ.
+#[test]
+fn northfind_on_a_simulated_continuous_rotation() {
+    let d = tmp();
+    ok(
+        d.path(),
+        &[
+            "simulate",
+            "-q",
+            "--preset",
+            "paper",
+            "--heading",
+            "123",
+            "--rotate",
+            "6",
+            "--duration",
+            "255",
+            "-o",
+            "spin.csv",
+        ],
+    );
+    let j = nf_json(
+        d.path(),
+        &["spin.csv", "--lat", "30.25", "--scale", "34000"],
+    );
+    assert_eq!(j["continuous"], true, "{j}");
+    let (h, s) = (f(&j["heading_deg"]), f(&j["sigma_deg"]));
+    assert!(s > 0.0 && s < 2.0, "{s}");
+    assert!(angdiff(h, 123.0).abs() < 4.0 * s, "{h} ± {s}");
+}

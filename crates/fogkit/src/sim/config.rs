@@ -62,6 +62,11 @@ pub struct SimConfig {
     pub dwell_s: f64,
     /// Time to turn from one position to the next, s (θ moves linearly).
     pub turn_s: f64,
+    /// Continuous rotation of the turntable, °/s (0: none): θ(t) = rate·t
+    /// from θ = 0, reported in `pos` (mod 360°) on every sample. Exclusive
+    /// with `positions_deg`. A turn about the vertical adds no rate on a
+    /// horizontal sensitive axis: only the Earth-rate term moves.
+    pub rotation_deg_s: f64,
     /// Round the output to integer LSB (half away from zero). Ignored when
     /// [`SimConfig::quantum_deg_s`] is set.
     pub quantize: bool,
@@ -111,6 +116,7 @@ impl Default for SimConfig {
             positions_deg: Vec::new(),
             dwell_s: 60.0,
             turn_s: 5.0,
+            rotation_deg_s: 0.0,
             quantize: false,
             quantum_deg_s: None,
             filter: SensorFilter::None,
@@ -171,6 +177,7 @@ impl SimConfig {
             positions_deg: Vec::new(),
             dwell_s: 60.0,
             turn_s: 5.0,
+            rotation_deg_s: 0.0,
             quantize: true,
             quantum_deg_s: None,
             filter: SensorFilter::None,
@@ -417,6 +424,18 @@ impl SimConfig {
             positive("dwell_s", self.dwell_s)?;
             non_negative("turn_s", self.turn_s)?;
         }
+        check(
+            "rotation_deg_s",
+            self.rotation_deg_s,
+            "a rotation rate within ±1e6 deg/s",
+            self.rotation_deg_s.is_finite() && self.rotation_deg_s.abs() <= 1e6,
+        )?;
+        check(
+            "rotation_deg_s",
+            self.rotation_deg_s,
+            "no continuous rotation together with turntable positions (one or the other)",
+            self.rotation_deg_s == 0.0 || self.positions_deg.is_empty(),
+        )?;
         if let Some(q) = self.quantum_deg_s {
             positive("quantum_deg_s", q)?;
             let step = q * self.scale_lsb_per_deg_s;

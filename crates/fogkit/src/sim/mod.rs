@@ -17,7 +17,8 @@
 //!
 //! * **True rate**: ω_ie = [`crate::units::EARTH_RATE_DEG_H`] °/h, L the
 //!   latitude, φ the heading of the sensitive axis, θ the turntable angle
-//!   (0 without positions). A turn about the vertical adds no rate on a
+//!   (0 without positions; rate·t, mod 360°, with continuous rotation
+//!   `rotation_deg_s`, reported in `pos` on every sample). A turn about the vertical adds no rate on a
 //!   horizontal sensitive axis: during a turn only θ (linear in time)
 //!   changes.
 //! * **ARW** N (°/√h): white noise of per-sample standard deviation
@@ -415,7 +416,7 @@ impl Simulator {
 
     /// Whether samples carry a turntable position (positions are given).
     pub fn has_pos(&self) -> bool {
-        !self.cfg.positions_deg.is_empty()
+        !self.cfg.positions_deg.is_empty() || self.cfg.rotation_deg_s != 0.0
     }
 
     /// The next sample, or `None` at the end of the record.
@@ -582,7 +583,17 @@ impl Simulator {
         // True rate and turntable position.
         let true_rate = &mut b.true_rate[..n];
         let pos = &mut b.pos[..n];
-        if self.phases.is_empty() {
+        if self.cfg.rotation_deg_s != 0.0 {
+            // continuous rotation: θ = rate·t, reported on every sample
+            let deg = std::f64::consts::PI / 180.0;
+            let w = self.cfg.rotation_deg_s;
+            for (j, (tr, p)) in true_rate.iter_mut().zip(pos.iter_mut()).enumerate() {
+                let t = (start + j as u64) as f64 / fs;
+                let th = (w * t).rem_euclid(360.0);
+                *tr = self.earth_lsb * libm::cos(self.heading_rad + th * deg);
+                *p = Some(th);
+            }
+        } else if self.phases.is_empty() {
             let r = self.earth_lsb * libm::cos(self.heading_rad);
             true_rate.fill(r);
             pos.fill(None);
