@@ -1271,3 +1271,57 @@ fn continuous_rotation_turns_the_earth_rate() {
     };
     assert!(Simulator::new(&both).is_err());
 }
+
+/// A tilted sensitive axis: at rest D·ω_ie·(cos L·cos α·cos(φ + θ) +
+/// sin L·sin α), while turning also D·sin α·dθ/dt; a level axis (α = 0)
+/// gives the same bits as before.
+#[test]
+fn a_tilted_axis_sees_the_turns() {
+    let base = SimConfig {
+        heading_deg: 20.0,
+        ..SimConfig::default()
+    }
+    .with_positions(&[0.0, 90.0], 2.0, 1.0);
+    let level: Vec<SimSample> = Simulator::new(&base).unwrap().collect();
+    let explicit0: Vec<SimSample> = Simulator::new(&SimConfig {
+        axis_tilt_deg: 0.0,
+        ..base.clone()
+    })
+    .unwrap()
+    .collect();
+    assert_eq!(level, explicit0);
+    let tilt = 2.0f64;
+    let s: Vec<SimSample> = Simulator::new(&SimConfig {
+        axis_tilt_deg: tilt,
+        ..base.clone()
+    })
+    .unwrap()
+    .collect();
+    let d = 34_000.0;
+    let (l, a) = (30.25f64.to_radians(), tilt.to_radians());
+    let w = fogkit::units::EARTH_RATE_DEG_H / 3600.0;
+    for x in &s {
+        let rest = |th: f64| {
+            d * w * (l.cos() * a.cos() * (20.0 + th).to_radians().cos() + l.sin() * a.sin())
+        };
+        match x.pos {
+            Some(th) => assert!((x.true_rate - rest(th)).abs() < 1e-9, "t {}", x.t),
+            None => {
+                // turning 90° in 1 s: the axis sees sin α of 90 °/s
+                let th = 90.0 * (x.t - 2.0);
+                let want = rest(th) + d * a.sin() * 90.0;
+                assert!(
+                    (x.true_rate - want).abs() < 1e-6,
+                    "t {}: {} vs {want}",
+                    x.t,
+                    x.true_rate
+                );
+            }
+        }
+    }
+    assert!(Simulator::new(&SimConfig {
+        axis_tilt_deg: 91.0,
+        ..base
+    })
+    .is_err());
+}

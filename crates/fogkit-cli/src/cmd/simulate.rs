@@ -120,6 +120,10 @@ pub struct Args {
         conflicts_with = "positions"
     )]
     pub rotate: Option<f64>,
+    /// Tilt of the sensitive axis out of the horizontal plane, degrees: the
+    /// turns then show in the output (about sin(tilt) of the turn rate).
+    #[arg(long, value_name = "DEG", allow_hyphen_values = true)]
+    pub axis_tilt: Option<f64>,
     /// Do not quantise the output (neither whole LSB nor a --quantum).
     #[arg(long, conflicts_with = "quantize")]
     pub no_quantize: bool,
@@ -185,7 +189,7 @@ impl Args {
         set!(lat => lat_deg, heading => heading_deg, scale => scale_lsb_per_deg_s, bias => bias_deg_h,
              arw => arw_deg_sqrt_h, bias_instability => bias_instability_deg_h, rrw => rrw_deg_h_sqrt_h,
              drift => drift_deg_h_per_h, drift_period => drift_period_s, spikes_per_min => spikes_per_min,
-             spike_amplitude => spike_amplitude_lsb, dwell => dwell_s, turn => turn_s, rotate => rotation_deg_s,
+             spike_amplitude => spike_amplitude_lsb, dwell => dwell_s, turn => turn_s, rotate => rotation_deg_s, axis_tilt => axis_tilt_deg,
              flicker_span => flicker_span);
         if let Some(p) = &self.positions {
             c.positions_deg = p.clone();
@@ -268,8 +272,9 @@ fn schedule_duration(c: &SimConfig) -> CliResult<f64> {
 /// Every field named in `msg` is replaced, each only where it is a whole
 /// word (`dwell_s` never inside another name).
 fn flag_names(msg: &str) -> String {
-    const FLAGS: [(&str, &str); 21] = [
+    const FLAGS: [(&str, &str); 22] = [
         ("rotation_deg_s", "--rotate"),
+        ("axis_tilt_deg", "--axis-tilt"),
         ("duration_s", "--duration"),
         ("sample_rate_hz", "--sample-rate"),
         ("lat_deg", "--lat"),

@@ -500,3 +500,58 @@ fn northfind_on_a_simulated_continuous_rotation() {
     assert!(s > 0.0 && s < 2.0, "{s}");
     assert!(angdiff(h, 123.0).abs() < 4.0 * s, "{h} ± {s}");
 }
+
+/// A log without a `pos` column from a gyro whose axis is tilted 2°
+/// (`simulate --axis-tilt 2`: the turns show in the rate): `northfind
+/// --positions` finds the four dwells itself and the heading.
+#[test]
+fn northfind_finds_the_dwells_of_a_raw_simulated_log() {
+    let d = tmp();
+    ok(
+        d.path(),
+        &[
+            "simulate",
+            "-q",
+            "--preset",
+            "paper",
+            "--heading",
+            "37",
+            "--positions",
+            "0,90,180,270",
+            "--dwell",
+            "60",
+            "--turn",
+            "5",
+            "--axis-tilt",
+            "2",
+            "-o",
+            "tilt.csv",
+        ],
+    );
+    let c = Csv::read(&d.path().join("tilt.csv"));
+    let (t, r) = (c.col("t"), c.col("rate"));
+    let mut text = String::from("t,rate\n");
+    for (a, b) in t.iter().zip(&r) {
+        text.push_str(&format!("{},{}\n", num(*a), num(*b)));
+    }
+    write(d.path(), "nopos.csv", text);
+    let j = nf_json(
+        d.path(),
+        &[
+            "nopos.csv",
+            "--lat",
+            "30.25",
+            "--scale",
+            "34000",
+            "--positions",
+            "0,90,180,270",
+        ],
+    );
+    assert_eq!(
+        j["dwells_found"].as_array().map(|a| a.len()),
+        Some(4),
+        "{j}"
+    );
+    let (h, s) = (f(&j["heading_deg"]), f(&j["sigma_deg"]));
+    assert!(angdiff(h, 37.0).abs() < 4.0 * s, "{h} ± {s}");
+}

@@ -67,6 +67,11 @@ pub struct SimConfig {
     /// with `positions_deg`. A turn about the vertical adds no rate on a
     /// horizontal sensitive axis: only the Earth-rate term moves.
     pub rotation_deg_s: f64,
+    /// Tilt α of the sensitive axis out of the horizontal plane, degrees
+    /// (0: level): it sees cos α of the horizontal Earth rate, sin α of the
+    /// vertical one, and sin α of the turntable's rate while turning.
+    /// Within ±90°.
+    pub axis_tilt_deg: f64,
     /// Round the output to integer LSB (half away from zero). Ignored when
     /// [`SimConfig::quantum_deg_s`] is set.
     pub quantize: bool,
@@ -117,6 +122,7 @@ impl Default for SimConfig {
             dwell_s: 60.0,
             turn_s: 5.0,
             rotation_deg_s: 0.0,
+            axis_tilt_deg: 0.0,
             quantize: false,
             quantum_deg_s: None,
             filter: SensorFilter::None,
@@ -178,6 +184,7 @@ impl SimConfig {
             dwell_s: 60.0,
             turn_s: 5.0,
             rotation_deg_s: 0.0,
+            axis_tilt_deg: 0.0,
             quantize: true,
             quantum_deg_s: None,
             filter: SensorFilter::None,
@@ -423,6 +430,28 @@ impl SimConfig {
             }
             positive("dwell_s", self.dwell_s)?;
             non_negative("turn_s", self.turn_s)?;
+        }
+        check(
+            "axis_tilt_deg",
+            self.axis_tilt_deg,
+            "a tilt within ±90 degrees",
+            (-90.0..=90.0).contains(&self.axis_tilt_deg),
+        )?;
+        if self.axis_tilt_deg != 0.0 {
+            // the turn rate the tilted axis sees must stay a finite output
+            let steps = self.positions_deg.windows(2).map(|w| (w[1] - w[0]).abs());
+            let turn_rate = if self.turn_s > 0.0 {
+                steps.fold(0.0, f64::max) / self.turn_s
+            } else {
+                0.0
+            };
+            let seen = turn_rate.max(self.rotation_deg_s.abs()) * self.scale_lsb_per_deg_s;
+            check(
+                "axis_tilt_deg",
+                self.axis_tilt_deg,
+                "a tilt with a turn rate times the scale factor within 1e299 LSB",
+                seen.is_finite() && seen <= super::MAX_TERM_LSB,
+            )?;
         }
         check(
             "rotation_deg_s",

@@ -18,7 +18,12 @@
 //! * **True rate**: ω_ie = [`crate::units::EARTH_RATE_DEG_H`] °/h, L the
 //!   latitude, φ the heading of the sensitive axis, θ the turntable angle
 //!   (0 without positions; rate·t, mod 360°, with continuous rotation
-//!   `rotation_deg_s`, reported in `pos` on every sample). A turn about the vertical adds no rate on a
+//!   `rotation_deg_s`, reported in `pos` on every sample). With the
+//!   sensitive axis tilted by α out of the horizontal plane
+//!   (`axis_tilt_deg`), true_rate = D·ω_ie·(cos L·cos α·cos(φ + θ) +
+//!   sin L·sin α) + D·sin α·dθ/dt: the turns show in the output (which is
+//!   how a log without a `pos` column reveals them), the vertical Earth
+//!   rate is a constant. A turn about the vertical adds no rate on a
 //!   horizontal sensitive axis: during a turn only θ (linear in time)
 //!   changes.
 //! * **ARW** N (°/√h): white noise of per-sample standard deviation
@@ -240,6 +245,10 @@ pub struct Simulator {
     sample_rate_hz: f64,
     /// D·ω_ie·cos L, LSB.
     earth_lsb: f64,
+    /// With a tilted axis: the vertical Earth rate it sees, LSB, and LSB
+    /// per °/s of turntable rate (0 for a level axis).
+    tilt_vertical_lsb: f64,
+    tilt_turn_gain: f64,
     heading_rad: f64,
     bias0_lsb: f64,
     arw_sigma_lsb: f64,
@@ -305,8 +314,24 @@ impl Simulator {
         let ts = 1.0 / fs;
         let k = cfg.lsb_per_deg_h();
         let deg = std::f64::consts::PI / 180.0;
-        let earth_lsb =
+        let mut earth_lsb =
             cfg.scale_lsb_per_deg_s * (EARTH_RATE_DEG_H / 3600.0) * libm::cos(cfg.lat_deg * deg);
+        // a sensitive axis tilted by α out of the horizontal plane sees
+        // cos α of the horizontal Earth rate, sin α of the vertical one and
+        // sin α of the turntable's own rate
+        let (tilt_vertical_lsb, tilt_turn_gain) = if cfg.axis_tilt_deg != 0.0 {
+            let a = cfg.axis_tilt_deg * deg;
+            earth_lsb *= libm::cos(a);
+            (
+                cfg.scale_lsb_per_deg_s
+                    * (EARTH_RATE_DEG_H / 3600.0)
+                    * libm::sin(cfg.lat_deg * deg)
+                    * libm::sin(a),
+                cfg.scale_lsb_per_deg_s * libm::sin(a),
+            )
+        } else {
+            (0.0, 0.0)
+        };
         let heading_rad = cfg.heading_deg * deg;
         let seed = cfg.seed;
 
@@ -356,6 +381,8 @@ impl Simulator {
             next: 0,
             sample_rate_hz: fs,
             earth_lsb,
+            tilt_vertical_lsb,
+            tilt_turn_gain,
             heading_rad,
             bias0_lsb: cfg.bias_deg_h * k,
             arw_sigma_lsb,
@@ -590,7 +617,8 @@ impl Simulator {
             for (j, (tr, p)) in true_rate.iter_mut().zip(pos.iter_mut()).enumerate() {
                 let t = (start + j as u64) as f64 / fs;
                 let th = (w * t).rem_euclid(360.0);
-                *tr = self.earth_lsb * libm::cos(self.heading_rad + th * deg);
+                *tr = self.earth_lsb * libm::cos(self.heading_rad + th * deg)
+                    + self.tilt_turn_gain * w;
                 *p = Some(th);
             }
         } else if self.phases.is_empty() {
@@ -621,10 +649,17 @@ impl Simulator {
                     } => {
                         let th = theta0_deg
                             + (theta1_deg - theta0_deg) * (t - start_s) / (end_s - start_s);
-                        *tr = self.earth_lsb * libm::cos(self.heading_rad + th * deg);
+                        *tr = self.earth_lsb * libm::cos(self.heading_rad + th * deg)
+                            + self.tilt_turn_gain * (theta1_deg - theta0_deg) / (end_s - start_s);
                         *p = None;
                     }
                 }
+            }
+        }
+
+        if self.tilt_vertical_lsb != 0.0 {
+            for v in true_rate.iter_mut() {
+                *v += self.tilt_vertical_lsb;
             }
         }
 
