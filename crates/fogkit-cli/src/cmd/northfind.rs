@@ -157,7 +157,20 @@ pub fn run(args: Args) -> CliResult {
     let has_pos = opened.columns().contains(&args.pos_column)
         && !matches!(opened.format(), Format::Binary(_));
     let format = opened.format();
-    let (mut rate, times) = opened.read_all()?;
+    // the sparse position column is read by its own pass over the file, on
+    // another thread while the rate is read (the two passes overlap)
+    let path = args.input.path();
+    let want_pos = positions.is_none() && has_pos && path != "-";
+    let (read, mut pos_read) = std::thread::scope(|sc| {
+        let pos = want_pos.then(|| sc.spawn(|| read_pos(&path, format, &args.pos_column)));
+        let read = opened.read_all();
+        let pos = pos.map(|h| match h.join() {
+            Ok(r) => r,
+            Err(panic) => std::panic::resume_unwind(panic),
+        });
+        (read, pos)
+    });
+    let (mut rate, times) = read?;
     // a negative scale factor (an inverted axis): the fit runs on −rate,
     // and the bias and means are given back in input units
     let flip = args.input.rate_unit()?.to_deg_h().is_some_and(|k| k < 0.0);
@@ -205,7 +218,10 @@ pub fn run(args: Args) -> CliResult {
                     args.pos_column
                 )));
             }
-            let pos = read_pos(&args.input.path(), format, &args.pos_column)?;
+            let pos = match pos_read.take() {
+                Some(r) => r?,
+                None => read_pos(&path, format, &args.pos_column)?,
+            };
             if pos.len() != rate.len() {
                 return Err(CliError::input(format!(
                     "{name}: {} rows of '{}' for {} rate samples (--missing skip drops rows: use interpolate)",
