@@ -764,6 +764,32 @@ pub fn plottable(r: &crate::cmd::allan::CurveRow) -> bool {
     r.point.dev > 0.0 && r.point.dev.is_finite() && r.point.tau > 0.0 && r.point.tau.is_finite()
 }
 
+/// A figure's title and, under it, its one-line subtitle, centred in the
+/// header area `head` of width `w`.
+fn draw_title<DB: DrawingBackend>(
+    head: &DrawingArea<DB, Shift>,
+    w: u32,
+    title: &str,
+    subtitle: &str,
+) -> Result<(), String> {
+    let centre = Pos::new(HPos::Center, VPos::Top);
+    head.draw(&Text::new(
+        title,
+        (w as i32 / 2, 12),
+        ("sans-serif", 24).into_font().color(&BLACK).pos(centre),
+    ))
+    .map_err(|e| e.to_string())?;
+    head.draw(&Text::new(
+        subtitle,
+        (w as i32 / 2, 42),
+        ("sans-serif", 15)
+            .into_font()
+            .color(&RGBColor(60, 60, 60))
+            .pos(centre),
+    ))
+    .map_err(|e| e.to_string())
+}
+
 fn draw_allan<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     kind: fogkit::allan::DevKind,
@@ -849,22 +875,7 @@ where
             ),
         )
     };
-    let centre = Pos::new(HPos::Center, VPos::Top);
-    head.draw(&Text::new(
-        title,
-        (w as i32 / 2, 12),
-        ("sans-serif", 24).into_font().color(&BLACK).pos(centre),
-    ))
-    .map_err(err)?;
-    head.draw(&Text::new(
-        note,
-        (w as i32 / 2, 42),
-        ("sans-serif", 15)
-            .into_font()
-            .color(&RGBColor(60, 60, 60))
-            .pos(centre),
-    ))
-    .map_err(err)?;
+    draw_title(&head, w, &title, &note)?;
 
     let mut chart = ChartBuilder::on(&plot)
         .margin(15)
@@ -1138,7 +1149,6 @@ where
     let yr = AxisRange::linear(y0, y1, 0.08);
     let (w, _) = root.dim_in_pixel();
     let (head, plot) = root.split_vertically(64);
-    let centre = Pos::new(HPos::Center, VPos::Top);
     let sigma = if h.sigma_deg.is_finite() {
         format!("{:.3}", h.sigma_deg)
     } else {
@@ -1157,26 +1167,13 @@ where
             if h.continuous { ", continuous" } else { "" }
         )
     };
-    head.draw(&Text::new(
-        title,
-        (w as i32 / 2, 10),
-        ("sans-serif", 24).into_font().color(&BLACK).pos(centre),
-    ))
-    .map_err(err)?;
-    head.draw(&Text::new(
-        format!(
+    let subtitle = format!(
             "position means ±1σ (σ ≤ {} {unit}) against turntable angle; fit b + A·cos(φ + θ), A = {} {unit} (expected {})",
             sig3(pts.iter().map(|p| p.2).fold(0.0, f64::max)),
             sig3(amp),
             sig3(h.expected_earth_rate_h)
-        ),
-        (w as i32 / 2, 40),
-        ("sans-serif", 15)
-            .into_font()
-            .color(&RGBColor(60, 60, 60))
-            .pos(centre),
-    ))
-    .map_err(err)?;
+        );
+    draw_title(&head, w, &title, &subtitle)?;
     let mut chart = ChartBuilder::on(&plot)
         .margin(15)
         .margin_top(0)

@@ -454,17 +454,25 @@ impl NoiseModel {
         if !(dwell_s.is_finite() && dwell_s > 0.0) {
             return Err(BudgetError::Dwell(dwell_s));
         }
-        let t = dwell_s / 3600.0;
-        let q = self.quantization_deg;
-        let n = self.arw_deg_sqrt_h;
-        let b = self.bias_instability_deg_h;
-        let k = self.rrw_deg_h_sqrt_h;
-        let r = self.rate_ramp_deg_h2;
-        let var = 3.0 * q * q / (t * t)
-            + n * n / t
-            + 2.0 * std::f64::consts::LN_2 / PI * b * b
-            + k * k * t / 3.0
-            + r * r * t * t / 2.0;
+        // the fit's own model (IEEE 952 Annex C, `TermKind::basis`, τ in s)
+        // with the coefficients in °/h units (`to_gyro_units(1)` is the
+        // factor from a coefficient in °/h·s^k to its gyro unit)
+        use crate::allan::fit::TermKind;
+        let values = [
+            self.quantization_deg,
+            self.arw_deg_sqrt_h,
+            self.bias_instability_deg_h,
+            self.rrw_deg_h_sqrt_h,
+            self.rate_ramp_deg_h2,
+        ];
+        let var: f64 = TermKind::ALL
+            .iter()
+            .zip(values)
+            .map(|(k, v)| {
+                let c = v / k.to_gyro_units(1.0);
+                c * c * k.basis(dwell_s)
+            })
+            .sum();
         Ok(var.sqrt())
     }
 }

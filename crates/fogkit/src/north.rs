@@ -89,6 +89,7 @@
 //! `crates/fogkit-cli/tests/cli/northfind.rs` (simulator → northfind).
 
 use crate::despike::{Hampel, HampelConfig};
+use crate::stats::{median, NeumaierSum};
 use crate::units::EARTH_RATE_DEG_H;
 use std::fmt;
 use std::str::FromStr;
@@ -492,9 +493,10 @@ pub fn detect_dwells(
             value: *v,
         });
     }
-    let center = median(&mut m.clone());
+    let center = median(&mut m.clone()).unwrap_or(0.0);
     let mut dif: Vec<f64> = m.windows(2).map(|w| (w[1] - w[0]).abs()).collect();
-    let sigma_m = crate::despike::MAD_TO_SIGMA * median(&mut dif) / std::f64::consts::SQRT_2;
+    let sigma_m =
+        crate::despike::MAD_TO_SIGMA * median(&mut dif).unwrap_or(0.0) / std::f64::consts::SQRT_2;
     let thr = 4.0 * expected_earth_rate.abs() + 8.0 * sigma_m;
     let rest: Vec<bool> = m.iter().map(|v| (v - center).abs() <= thr).collect();
     // runs of rest blocks
@@ -567,35 +569,6 @@ pub fn detect_dwells(
     Ok(dwells)
 }
 
-/// Neumaier's compensated sum (the means of long constant dwells are then
-/// exact to the last bit, which the noiseless tests need).
-fn sum(x: impl Iterator<Item = f64>) -> f64 {
-    let (mut s, mut c) = (0.0f64, 0.0f64);
-    for v in x {
-        let t = s + v;
-        if s.abs() >= v.abs() {
-            c += (s - t) + v;
-        } else {
-            c += (v - t) + s;
-        }
-        s = t;
-    }
-    s + c
-}
-
-fn median(v: &mut [f64]) -> f64 {
-    if v.is_empty() {
-        return 0.0;
-    }
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
-}
-
 /// The means of the dwells (despiked, see the module docs), with pooled
 /// σ of each mean. Dwells shorter than [`MIN_DWELL_SAMPLES`] are left out
 /// (their count is returned).
@@ -637,12 +610,14 @@ pub fn position_means(
         h.despike_into(x, &mut buf);
         let n = buf.len();
         let outliers = buf.iter().filter(|d| d.outlier).count();
-        let mean = sum(buf.iter().map(|d| d.value)) / n as f64;
+        // compensated: the means of long constant dwells are exact to the last
+        // bit, which the noiseless tests need
+        let mean = NeumaierSum::of(buf.iter().map(|d| d.value)) / n as f64;
         let var = buf.iter().map(|d| (d.value - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
         // scatter of sub-means
         let bl = n / SUB_MEANS;
         let subs: Vec<f64> = (0..SUB_MEANS)
-            .map(|k| sum(buf[k * bl..(k + 1) * bl].iter().map(|d| d.value)) / bl as f64)
+            .map(|k| NeumaierSum::of(buf[k * bl..(k + 1) * bl].iter().map(|d| d.value)) / bl as f64)
             .collect();
         let sm = subs.iter().sum::<f64>() / SUB_MEANS as f64;
         let sv = subs.iter().map(|v| (v - sm).powi(2)).sum::<f64>() / (SUB_MEANS - 1) as f64;

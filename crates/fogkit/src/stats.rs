@@ -32,6 +32,46 @@ impl NeumaierSum {
     pub fn sum(&self) -> f64 {
         self.sum + self.comp
     }
+
+    /// The compensated sum of `values`.
+    ///
+    /// # Examples
+    /// ```
+    /// use fogkit::stats::NeumaierSum;
+    /// assert_eq!(NeumaierSum::of([1.0, 1e100, 1.0, -1e100]), 2.0);
+    /// ```
+    pub fn of(values: impl IntoIterator<Item = f64>) -> f64 {
+        let mut s = NeumaierSum::default();
+        for v in values {
+            s.add(v);
+        }
+        s.sum()
+    }
+}
+
+/// The median of `v` (reordered in place): the middle value, or halfway
+/// between the two middle values (computed without overflow); `None` for
+/// an empty slice.
+///
+/// # Examples
+/// ```
+/// use fogkit::stats::median;
+/// assert_eq!(median(&mut [3.0, 1.0, 2.0]), Some(2.0));
+/// assert_eq!(median(&mut [4.0, 1.0, 2.0, 3.0]), Some(2.5));
+/// assert_eq!(median(&mut []), None);
+/// ```
+pub fn median(v: &mut [f64]) -> Option<f64> {
+    let n = v.len();
+    if n == 0 {
+        return None;
+    }
+    let (lo, &mut mid, _) = v.select_nth_unstable_by(n / 2, f64::total_cmp);
+    if n % 2 == 1 {
+        Some(mid)
+    } else {
+        let below = lo.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        Some(below + (mid - below) / 2.0)
+    }
 }
 
 /// Streaming count, mean, unbiased variance, min and max (Welford's update).

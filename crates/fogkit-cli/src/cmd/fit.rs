@@ -1,6 +1,7 @@
 //! The IEEE-952 noise terms of an Allan curve, as FIT.json and as lines
 //! for the plot (a thin adapter over `fogkit::allan::fit`).
 
+use super::finite;
 use fogkit::allan::fit::{NoiseTerms, Term, TermKind};
 use serde_json::{json, Map, Value};
 
@@ -88,15 +89,6 @@ pub fn fit(fitted: Result<NoiseTerms, String>, to_deg_h: Option<f64>) -> FitOut 
         json: Value::Object(obj),
         terms: fitted.ok(),
         warnings: Vec::new(),
-    }
-}
-
-/// A number for JSON, null when not finite.
-fn finite(v: f64) -> Value {
-    if v.is_finite() {
-        json!(v)
-    } else {
-        Value::Null
     }
 }
 

@@ -8,3 +8,12 @@ pub mod fit;
 pub mod northfind;
 pub mod simulate;
 pub mod stats;
+
+/// A number for JSON outputs: null when not finite (JSON has no NaN).
+pub(crate) fn finite(v: f64) -> serde_json::Value {
+    if v.is_finite() {
+        serde_json::json!(v)
+    } else {
+        serde_json::Value::Null
+    }
+}

@@ -1,6 +1,7 @@
 //! `fogkit northfind`: the heading from multi-position or continuous-
 //! rotation measurements (the numerics are `fogkit::north`).
 
+use super::finite;
 use crate::error::{CliError, CliResult};
 use crate::input::{InputArgs, Opened};
 use fogkit::io::{ColumnSel, Format, TextRows};
@@ -271,14 +272,6 @@ pub fn run(args: Args) -> CliResult {
         summary(&v)
     };
     crate::output::print_stdout(&text)
-}
-
-fn finite(v: f64) -> Value {
-    if v.is_finite() {
-        json!(v)
-    } else {
-        Value::Null
-    }
 }
 
 #[allow(clippy::too_many_arguments)]

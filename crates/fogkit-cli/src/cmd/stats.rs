@@ -1,5 +1,6 @@
 //! `fogkit stats`: mean, variance, min, max and bias stability.
 
+use super::finite;
 use crate::error::{CliError, CliResult};
 use crate::input::{InputArgs, Opened};
 use fogkit::stats::{BiasStabilityStream, Summary};
@@ -186,14 +187,6 @@ pub fn run(args: Args) -> CliResult {
 /// Samples in a window of `w` seconds at `fs` Hz (0: shorter than one).
 fn window_len(w: f64, fs: f64) -> usize {
     (w * fs).round() as usize
-}
-
-fn finite(v: f64) -> Value {
-    if v.is_finite() {
-        json!(v)
-    } else {
-        Value::Null
-    }
 }
 
 fn table(v: &Value, deg_h: bool) -> String {

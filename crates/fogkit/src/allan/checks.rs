@@ -24,6 +24,9 @@
 //!   −1/2 by more than [`SMOOTH_MARGIN`] (and by five standard errors,
 //!   1/√n each); pairs that hold a jump are left out.
 
+use crate::despike::MAD_TO_SIGMA;
+use crate::stats::median;
+
 /// Differences used for the robust scale, at most.
 pub const SCALE_SAMPLE: usize = 1 << 20;
 
@@ -95,11 +98,11 @@ impl RecordChecks {
         // robust centre and scale on evenly spaced differences
         let step = nd.div_ceil(SCALE_SAMPLE).max(1);
         let mut sample: Vec<f64> = (0..nd).step_by(step).map(d).collect();
-        let med = median(&mut sample);
+        let med = median(&mut sample).unwrap_or(0.0);
         for v in sample.iter_mut() {
             *v = (*v - med).abs();
         }
-        let scale = 1.4826 * median(&mut sample);
+        let scale = MAD_TO_SIGMA * median(&mut sample).unwrap_or(0.0);
         let limit = SPIKE_SIGMA * scale;
         let is_jump = |v: f64| scale > 0.0 && (v - med).abs() > limit;
         // jumps and their share; lag-1 autocorrelation without them
@@ -172,20 +175,6 @@ impl RecordChecks {
             ));
         }
         w
-    }
-}
-
-/// The median of `v` (reordered); the mean of the middle two for an even
-/// count.
-fn median(v: &mut [f64]) -> f64 {
-    let n = v.len();
-    let (_, hi, _) = v.select_nth_unstable_by(n / 2, f64::total_cmp);
-    let hi = *hi;
-    if n % 2 == 1 {
-        hi
-    } else {
-        let lo = v[..n / 2].iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        (lo + hi) / 2.0
     }
 }
 

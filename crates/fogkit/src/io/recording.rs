@@ -462,7 +462,7 @@ impl TimeBase {
         // The median of intervals between decimal timestamps is off by
         // their rounding (45.01 − 45 is 0.009999999999999787); the span
         // over the nominal intervals in it is not.
-        let raw = median(&mut d);
+        let raw = crate::stats::median(&mut d).expect("at least one interval");
         let k: u64 = d.iter().map(|&dt| nominal_count(dt, raw)).sum();
         let m = (p - self.pending_from) / k as f64;
         s.median_interval_s = Some(m);
@@ -546,19 +546,6 @@ impl TimeBase {
 #[inline]
 fn nominal_count(dt: f64, m: f64) -> u64 {
     (dt / m).round().max(1.0) as u64
-}
-
-/// The median of `d` (not empty; reordered): the middle value, or the mean
-/// of the two middle values.
-fn median(d: &mut [f64]) -> f64 {
-    let n = d.len();
-    let (lo, &mut mid, _) = d.select_nth_unstable_by(n / 2, f64::total_cmp);
-    if n % 2 == 1 {
-        mid
-    } else {
-        let below = lo.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        below + (mid - below) / 2.0
-    }
 }
 
 enum Side<R> {
