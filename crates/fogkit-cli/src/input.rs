@@ -199,6 +199,19 @@ impl Opened {
         Ok((values, has_time.then_some(times)))
     }
 
+    /// Read the column `name` too, in the same pass (see
+    /// [`RecordingReader::add_column`]); before reading.
+    pub fn add_column(&mut self, name: &str) -> CliResult {
+        self.reader
+            .add_column(&fogkit::io::ColumnSel::Name(name.to_string()))
+            .map_err(CliError::input)
+    }
+
+    /// The added columns' values, one per sample (NaN for an empty cell).
+    pub fn take_columns(&mut self) -> Vec<Vec<f64>> {
+        self.reader.take_columns()
+    }
+
     /// The recording's column names (text with a header).
     pub fn columns(&self) -> &[String] {
         self.reader.columns()

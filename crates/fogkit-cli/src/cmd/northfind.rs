@@ -4,7 +4,7 @@
 use super::finite;
 use crate::error::{CliError, CliResult};
 use crate::input::{InputArgs, Opened};
-use fogkit::io::{ColumnSel, Format, TextRows};
+use fogkit::io::Format;
 use fogkit::north::{self, Heading, Method, NorthConfig};
 use serde_json::{json, Value};
 use std::path::PathBuf;
@@ -120,31 +120,6 @@ impl Args {
     }
 }
 
-/// Read the sparse position column with [`TextRows`]: one value per row
-/// (`None` for an empty cell).
-fn read_pos(path: &str, format: Format, col: &str) -> CliResult<Vec<Option<f64>>> {
-    let mut rows = TextRows::open(path, Some(format)).map_err(CliError::input)?;
-    let i = rows
-        .find(&ColumnSel::Name(col.to_string()))
-        .map_err(CliError::input)?;
-    let mut out = Vec::new();
-    while let Some(r) = rows.next_row().map_err(CliError::input)? {
-        let v = r.number(i).map_err(CliError::input)?;
-        if let Some(x) = v {
-            if !x.is_finite() {
-                return Err(CliError::input(format!(
-                    "{}:{}: column '{}': expected a finite angle in degrees, found {x}",
-                    r.file(),
-                    fogkit::io::escape_input(col),
-                    r.line()
-                )));
-            }
-        }
-        out.push(v);
-    }
-    Ok(out)
-}
-
 /// Run `fogkit northfind`.
 pub fn run(args: Args) -> CliResult {
     let (cfg, positions) = args.validate()?;
@@ -157,20 +132,12 @@ pub fn run(args: Args) -> CliResult {
     let name = opened.name();
     let has_pos = opened.columns().contains(&args.pos_column)
         && !matches!(opened.format(), Format::Binary(_));
-    let format = opened.format();
-    // the sparse position column is read by its own pass over the file, on
-    // another thread while the rate is read (the two passes overlap)
-    let path = args.input.path();
-    let want_pos = positions.is_none() && has_pos && path != "-";
-    let (read, mut pos_read) = std::thread::scope(|sc| {
-        let pos = want_pos.then(|| sc.spawn(|| read_pos(&path, format, &args.pos_column)));
-        let read = opened.read_all();
-        let pos = pos.map(|h| match h.join() {
-            Ok(r) => r,
-            Err(panic) => std::panic::resume_unwind(panic),
-        });
-        (read, pos)
-    });
+    // the sparse position column is read in the same pass as the rate
+    let want_pos = positions.is_none() && has_pos;
+    if want_pos {
+        opened.add_column(&args.pos_column)?;
+    }
+    let read = opened.read_all();
     let (mut rate, times) = read?;
     // a negative scale factor (an inverted axis): the fit runs on −rate,
     // and the bias and means are given back in input units
@@ -213,19 +180,15 @@ pub fn run(args: Args) -> CliResult {
                     fogkit::io::list_columns(opened.columns())
                 )));
             }
-            if args.input.path() == "-" {
-                return Err(CliError::input(format!(
-                    "{name}: a '{}' column is read from a file, not standard input (or give --positions)",
-                    args.pos_column
-                )));
-            }
-            let pos = match pos_read.take() {
-                Some(r) => r?,
-                None => read_pos(&path, format, &args.pos_column)?,
-            };
+            let pos: Vec<Option<f64>> = opened
+                .take_columns()
+                .swap_remove(0)
+                .into_iter()
+                .map(|x| x.is_finite().then_some(x))
+                .collect();
             if pos.len() != rate.len() {
                 return Err(CliError::input(format!(
-                    "{name}: {} rows of '{}' for {} rate samples (--missing skip drops rows: use interpolate)",
+                    "{name}: {} values of '{}' for {} rate samples",
                     pos.len(),
                     args.pos_column,
                     rate.len()

@@ -315,6 +315,21 @@ fn northfind_bad_input() {
         &["--positions"],
     );
     nf_bad(p, &with("badpos.csv", &[]), &["badpos.csv:3", "pos"]);
+    write(
+        p,
+        "infpos.csv",
+        "t,rate,pos\n0,1,0\n0.01,2,inf\n0.02,3,90\n",
+    );
+    nf_bad(
+        p,
+        &with("infpos.csv", &[]),
+        &[
+            "infpos.csv:3",
+            "'pos'",
+            "finite number or an empty cell",
+            "inf",
+        ],
+    );
     // a dwell count that differs from --positions: the simulator's turns
     // add no rate, so the rate alone shows one long dwell
     nf_bad(
@@ -554,4 +569,66 @@ fn northfind_finds_the_dwells_of_a_raw_simulated_log() {
     );
     let (h, s) = (f(&j["heading_deg"]), f(&j["sigma_deg"]));
     assert!(angdiff(h, 37.0).abs() < 4.0 * s, "{h} ± {s}");
+}
+
+/// The `pos` column is read in the same pass as the rate, so a log piped
+/// in on standard input works like the file; and with `--missing skip` a
+/// skipped row takes its angle with it (the columns stay aligned).
+#[test]
+fn northfind_reads_pos_from_standard_input_and_skips_aligned() {
+    let d = tmp();
+    simulate(d.path(), "r.csv", "123", "0,90,180,270");
+    let file = nf_json(d.path(), &["r.csv", "--lat", "30.25", "--scale", "34000"]);
+    let bytes = fs::read(d.path().join("r.csv")).unwrap();
+    let r = run_stdin(
+        d.path(),
+        &[
+            "northfind",
+            "-",
+            "--lat",
+            "30.25",
+            "--scale",
+            "34000",
+            "--json",
+        ],
+        &bytes,
+    );
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    let piped: Value = serde_json::from_str(&r.stdout_str()).unwrap();
+    assert_eq!(piped["heading_deg"], file["heading_deg"]);
+    assert_eq!(piped["sigma_deg"], file["sigma_deg"]);
+    assert_eq!(piped["positions"], file["positions"]);
+    // blank out some rates: skipped, with their angles
+    let text = String::from_utf8(bytes).unwrap();
+    let mut out = String::new();
+    let mut blanked = 0;
+    for (i, line) in text.lines().enumerate() {
+        let f: Vec<&str> = line.split(',').collect();
+        if i > 0 && i % 997 == 0 {
+            out.push_str(&format!("{},,{},{}\n", f[0], f[2], f[3]));
+            blanked += 1;
+        } else {
+            out.push_str(line);
+            out.push('\n');
+        }
+    }
+    write(d.path(), "holes.csv", &out);
+    let v = nf_json(
+        d.path(),
+        &[
+            "holes.csv",
+            "--lat",
+            "30.25",
+            "--scale",
+            "34000",
+            "--missing",
+            "skip",
+        ],
+    );
+    assert_eq!(v["input_report"]["skipped"], blanked);
+    assert_eq!(
+        v["samples"].as_u64().unwrap() + blanked,
+        file["samples"].as_u64().unwrap()
+    );
+    assert!(angdiff(f(&v["heading_deg"]), f(&file["heading_deg"])) < 0.2);
 }

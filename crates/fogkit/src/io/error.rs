@@ -135,6 +135,19 @@ pub enum ReadError {
         /// The cell's text; empty for an empty cell.
         found: String,
     },
+    /// A cell of a column read beside the rate
+    /// ([`RecordingReader::add_column`](super::RecordingReader::add_column))
+    /// that is a non-finite number.
+    NonFiniteCell {
+        /// File name as given.
+        file: String,
+        /// Line of the row.
+        line: u64,
+        /// The column.
+        column: ColumnSel,
+        /// The cell's text.
+        found: String,
+    },
     /// A timestamp not greater than the one before it.
     NotIncreasing {
         /// File name as given.
@@ -483,6 +496,16 @@ impl fmt::Display for ReadError {
                 columns.len(),
                 list_columns(columns)
             ),
+            NonFiniteCell {
+                file,
+                line,
+                column,
+                found,
+            } => write!(
+                f,
+                "{file}:{line}: column {column}: expected a finite number or an empty cell, found {}",
+                quote_input(found)
+            ),
             BadTime {
                 file,
                 line,
@@ -616,6 +639,7 @@ impl ReadError {
             | NoColumn { file, .. }
             | NoRateColumn { file, .. }
             | BadTime { file, .. }
+            | NonFiniteCell { file, .. }
             | NotIncreasing { file, .. }
             | TrailingBytes { file, .. }
             | NoFiniteSamples { file, .. }
@@ -636,6 +660,7 @@ impl ReadError {
             | Ragged { line, .. }
             | BadNumber { line, .. }
             | BadTime { line, .. }
+            | NonFiniteCell { line, .. }
             | NotIncreasing { line, .. }
             | RateMismatch { line, .. }
             | IrregularTime { line, .. } => Some(Location::Line(*line)),

@@ -6,7 +6,7 @@ use std::io::Read;
 use super::binary::BinarySource;
 use super::error::{cell_text, sig};
 use super::source::{open_input, DynRead};
-use super::text::{Cell, TextRows};
+use super::text::{Block, Cell, Piece, TextRows, Want};
 use super::{ColumnSel, Format, Location, Missing, ReadError, ReadOptions, TimeColumn};
 
 /// Most raw binary elements decoded at once when they are filtered.
@@ -372,6 +372,36 @@ struct TextSide<R> {
     prev_t: Option<f64>,
     prev_text: ShortText,
     tb: TimeBase,
+    /// Further columns read with the rate ([`RecordingReader::add_column`]).
+    extra: Vec<(usize, ColumnSel)>,
+    /// Whether rows are parsed in bulk ([`TextRows::next_block`]).
+    blocks: bool,
+    block: Block,
+    /// The block's first row not yet delivered.
+    block_at: usize,
+    pieces: Vec<Piece>,
+}
+
+impl<R> TextSide<R> {
+    /// The columns a block parses: the rate, the time, the extras.
+    fn want(&self, missing: Missing) -> (Vec<(usize, Want)>, Option<usize>) {
+        let mut w = vec![(
+            self.rate,
+            if missing == Missing::Error {
+                Want::Finite
+            } else {
+                Want::NumberOrEmpty
+            },
+        )];
+        let inc = self.time.as_ref().map(|(i, _)| {
+            w.push((*i, Want::Finite));
+            1
+        });
+        for (i, _) in &self.extra {
+            w.push((*i, Want::FiniteOrEmpty));
+        }
+        (w, inc)
+    }
 }
 
 /// The time base of a text recording: the nominal interval (the median of
@@ -590,6 +620,8 @@ pub struct RecordingReader<R = DynRead> {
     ready_t: Vec<f64>,
     ready_pos: usize,
     raw: Vec<f64>,
+    /// The extra columns' values of the rows read so far.
+    extra_out: Vec<Vec<f64>>,
     done: bool,
 }
 
@@ -720,6 +752,11 @@ impl<R: Read> RecordingReader<R> {
                     prev_t: None,
                     prev_text: ShortText::default(),
                     tb: TimeBase::new(opts),
+                    extra: Vec::new(),
+                    blocks: true,
+                    block: Block::default(),
+                    block_at: 0,
+                    pieces: Vec::new(),
                 };
                 (Side::Text(Box::new(side)), columns, time.is_some())
             }
@@ -750,6 +787,7 @@ impl<R: Read> RecordingReader<R> {
             ready_t: Vec::new(),
             ready_pos: 0,
             raw: Vec::new(),
+            extra_out: Vec::new(),
             done: false,
         })
     }
@@ -757,6 +795,69 @@ impl<R: Read> RecordingReader<R> {
     /// The file name used in messages.
     pub fn file(&self) -> &str {
         &self.file
+    }
+
+    /// Read column `sel` of a text recording too, in the same pass: its
+    /// values, one per delivered sample, come from
+    /// [`take_columns`](Self::take_columns) (in the order added). A cell
+    /// must be a finite number or empty (NaN: e.g. a turntable angle while
+    /// it turns); other cells are errors naming the line. With
+    /// [`Missing::Skip`] a skipped row's values are dropped with it, so the
+    /// columns stay aligned with the samples. Call it before reading.
+    ///
+    /// # Examples
+    /// ```
+    /// use fogkit::io::{ColumnSel, ReadOptions, RecordingReader};
+    /// let data = b"t,rate,pos\n0,1,0\n1,2,\n2,3,90\n";
+    /// let mut r = RecordingReader::new(&data[..], "rec.csv", &ReadOptions::default())?;
+    /// r.add_column(&ColumnSel::Name("pos".into()))?;
+    /// let rec = r.read_all()?;
+    /// let pos = r.take_columns().remove(0);
+    /// assert_eq!(rec.values, [1.0, 2.0, 3.0]);
+    /// assert_eq!(pos[0], 0.0);
+    /// assert!(pos[1].is_nan());
+    /// assert_eq!(pos[2], 90.0);
+    /// # Ok::<(), fogkit::io::ReadError>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`ReadError::NoColumn`] for a column that is not there (binary input
+    /// has only the rate), [`ReadError::BadOption`] after reading started.
+    pub fn add_column(&mut self, sel: &ColumnSel) -> Result<(), ReadError> {
+        let Side::Text(ts) = &mut self.side else {
+            return Err(ReadError::NoColumn {
+                file: self.file.clone(),
+                column: sel.clone(),
+                columns: self.columns.clone(),
+            });
+        };
+        if self.summary.rows > 0 {
+            return Err(ReadError::BadOption {
+                file: self.file.clone(),
+                message: "a column is added before reading".to_string(),
+            });
+        }
+        let i = ts.rows.find(sel)?;
+        ts.extra.push((i, ts.rows.label(i)));
+        self.extra_out.push(Vec::new());
+        Ok(())
+    }
+
+    /// The values of the columns added with [`add_column`](Self::add_column)
+    /// read so far (each as long as the samples delivered once the input
+    /// is read to its end), leaving them empty.
+    pub fn take_columns(&mut self) -> Vec<Vec<f64>> {
+        self.extra_out.iter_mut().map(std::mem::take).collect()
+    }
+
+    /// Parse text rows in bulk and in parallel (the default) or one at a
+    /// time: the results are the same either way (a test compares them);
+    /// this switch exists for that test.
+    #[doc(hidden)]
+    pub fn set_block_parsing(&mut self, on: bool) {
+        if let Side::Text(ts) = &mut self.side {
+            ts.blocks = on;
+        }
     }
 
     /// The format being read.
@@ -924,11 +1025,19 @@ impl<R: Read> RecordingReader<R> {
             filler,
             summary,
             raw,
+            extra_out,
             done,
             ..
         } = self;
         let ended = match side {
-            Side::Text(ts) => fill_text(ts, *missing, filler, summary, values, times, max)?,
+            Side::Text(ts) => fill_text(
+                ts,
+                *missing,
+                filler,
+                summary,
+                (values, times, extra_out),
+                max,
+            )?,
             Side::Binary(src) => {
                 let want = max - values.len();
                 let base = values.len();
@@ -997,16 +1106,23 @@ impl<R: Read> RecordingReader<R> {
     }
 }
 
-/// The text half of `fill`; `true` at the end of the input.
+/// The samples, timestamps and extra columns being delivered.
+type Outs<'a> = (&'a mut Vec<f64>, &'a mut Vec<f64>, &'a mut Vec<Vec<f64>>);
+
+/// The text half of `fill`; `true` at the end of the input. Rows are
+/// parsed in blocks ([`TextRows::next_block`]) where they can be, else
+/// one at a time (the first row, and any row a block stops at: its error,
+/// or its acceptance, is the row path's); the checks and counts that
+/// follow are the same code for both.
 fn fill_text<R: Read>(
     ts: &mut TextSide<R>,
     missing: Missing,
     filler: &mut Filler,
     summary: &mut ReadSummary,
-    values: &mut Vec<f64>,
-    times: &mut Vec<f64>,
+    (values, times, extra_out): Outs,
     max: usize,
 ) -> Result<bool, ReadError> {
+    let (want, inc) = ts.want(missing);
     let TextSide {
         rows,
         rate,
@@ -1015,8 +1131,72 @@ fn fill_text<R: Read>(
         prev_t,
         prev_text,
         tb,
+        extra,
+        blocks,
+        block,
+        block_at,
+        pieces,
     } = ts;
     while values.len() < max {
+        if *blocks && *block_at == block.len() {
+            rows.next_block(&want, inc, *prev_t, block, pieces)?;
+            *block_at = 0;
+        }
+        if *block_at < block.len() {
+            // the block's rows, as many as the chunk takes (so the summary
+            // is where the row path's would be at the chunk's end)
+            let n = block.len();
+            let j0 = *block_at;
+            let first_extra = want.len() - extra.len();
+            let tc: Option<&[f64]> = inc.map(|k| &block.cols[k][..]);
+            let t_at = |j: usize| tc.map_or(0.0, |c| c[j]);
+            let rc = &block.cols[0];
+            let j1 = if missing == Missing::Error {
+                // every value finite: nothing held, nothing skipped
+                let j1 = (j0 + (max - values.len())).min(n);
+                values.extend_from_slice(&rc[j0..j1]);
+                if let Some(c) = tc.filter(|_| filler.has_time) {
+                    times.extend_from_slice(&c[j0..j1]);
+                }
+                filler.last = Some((rc[j1 - 1], t_at(j1 - 1)));
+                for (o, c) in extra_out.iter_mut().zip(&block.cols[first_extra..]) {
+                    o.extend_from_slice(&c[j0..j1]);
+                }
+                j1
+            } else {
+                let mut j = j0;
+                while j < n && values.len() < max {
+                    filler.push(rc[j], t_at(j), values, times, summary);
+                    if missing == Missing::Interpolate || rc[j].is_finite() {
+                        for (o, c) in extra_out.iter_mut().zip(&block.cols[first_extra..]) {
+                            o.push(c[j]);
+                        }
+                    }
+                    j += 1;
+                }
+                j
+            };
+            summary.rows += (j1 - j0) as u64;
+            if let (Some(tc), Some((_, tlabel))) = (tc, time.as_ref()) {
+                let mut j = j0;
+                if prev_t.is_none() {
+                    summary.first_time_s = Some(tc[0]);
+                    j += 1;
+                }
+                let mut p = prev_t.unwrap_or(tc[0]);
+                for (&t, &line) in tc[j..j1].iter().zip(&block.lines[j..j1]) {
+                    tb.interval(rows.file(), tlabel, line, (p, t), summary)?;
+                    p = t;
+                }
+                *prev_t = Some(p);
+                summary.last_time_s = Some(p);
+                if j1 == n {
+                    prev_text.set(&block.last_inc_text);
+                }
+            }
+            *block_at = j1;
+            continue;
+        }
         let Some(row) = rows.next_row()? else {
             if let Some((_, tlabel)) = time.as_ref() {
                 tb.finish(rows.file(), tlabel, summary)?;
@@ -1070,6 +1250,25 @@ fn fill_text<R: Read>(
                 column: Some(rate_label.clone()),
                 found: cell_text(row.field(*rate).unwrap_or_default()),
             });
+        }
+        let keep = missing != Missing::Skip || v.is_finite();
+        for (o, (i, label)) in extra_out.iter_mut().zip(extra.iter()) {
+            let x = match row.cell(*i) {
+                Cell::Num(x) if x.is_finite() => x,
+                Cell::Empty => f64::NAN,
+                Cell::Bad => return Err(row.bad_number(*i)),
+                Cell::Num(_) => {
+                    return Err(ReadError::NonFiniteCell {
+                        file: row.file().to_string(),
+                        line,
+                        column: label.clone(),
+                        found: cell_text(row.field(*i).unwrap_or_default()),
+                    })
+                }
+            };
+            if keep {
+                o.push(x);
+            }
         }
         filler.push(v, t, values, times, summary);
     }

@@ -123,15 +123,9 @@ impl<'a> Row<'a> {
     /// Field `i` parsed, with a small return value for hot loops.
     #[inline]
     pub(crate) fn cell(&self, i: usize) -> Cell {
-        let Some(&(a, b)) = self.spans.get(i) else {
-            return Cell::Empty;
-        };
-        if a == b {
-            return Cell::Empty;
-        }
-        match parse_f64(&self.buf[a..b]) {
-            Some(v) => Cell::Num(v),
-            None => Cell::Bad,
+        match self.spans.get(i) {
+            Some(&span) => parse_cell(self.buf, span),
+            None => Cell::Empty,
         }
     }
 
@@ -157,6 +151,168 @@ pub(crate) enum Cell {
     Empty,
     /// Text that is not a number.
     Bad,
+}
+
+/// The cell `buf[a..b]` (a trimmed, unquoted field) parsed: the one
+/// definition of a cell's value, for rows and for blocks.
+#[inline]
+fn parse_cell(buf: &[u8], (a, b): (usize, usize)) -> Cell {
+    if a == b {
+        return Cell::Empty;
+    }
+    match parse_f64(&buf[a..b]) {
+        Some(v) => Cell::Num(v),
+        None => Cell::Bad,
+    }
+}
+
+/// What a column of a [`Block`] must hold; a cell that does not is left
+/// to the row path, which reports it (or accepts it) exactly as it does
+/// for any row.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Want {
+    /// Any number (non-finite ones too) or an empty cell (NaN).
+    NumberOrEmpty,
+    /// A finite number.
+    Finite,
+    /// A finite number or an empty cell (NaN).
+    FiniteOrEmpty,
+}
+
+/// Rows parsed in bulk by [`TextRows::next_block`]: each wanted column's
+/// values and each row's line number. Every row satisfies its columns'
+/// [`Want`]s and, for the increasing column, is greater than the one
+/// before it.
+#[derive(Debug, Default)]
+pub(crate) struct Block {
+    /// One vector per wanted column, in the order asked for.
+    pub cols: Vec<Vec<f64>>,
+    /// The 1-based line number of each row.
+    pub lines: Vec<u64>,
+    /// The text (first 32 bytes) of the increasing column's cell in the
+    /// block's last row, for the "not increasing" message of a later row.
+    pub last_inc_text: Vec<u8>,
+}
+
+impl Block {
+    /// The number of rows.
+    pub fn len(&self) -> usize {
+        self.lines.len()
+    }
+}
+
+/// Bytes of complete lines below which a block is parsed on one thread.
+const PAR_MIN_BYTES: usize = 64 * 1024;
+
+/// Where a piece of a block stopped early: the first row the row path
+/// must read.
+#[derive(Debug, Clone, Copy)]
+struct Stop {
+    /// Byte offset of its line in the buffer.
+    at: usize,
+    /// The line number before it.
+    line: u64,
+}
+
+/// One thread's share of a block.
+#[derive(Debug, Default)]
+pub(crate) struct Piece {
+    cols: Vec<Vec<f64>>,
+    lines: Vec<u64>,
+    /// Lines in the piece (data, blank and comment lines) before `stop`, or
+    /// all of them.
+    lines_seen: u64,
+    stop: Option<Stop>,
+    /// First and last increasing values accepted.
+    first_inc: Option<f64>,
+    last_inc: Option<f64>,
+    /// The last accepted increasing cell's span.
+    last_inc_span: (usize, usize),
+}
+
+/// What the parsing of a piece needs to know about the file.
+#[derive(Clone, Copy)]
+struct Layout<'w> {
+    csv: bool,
+    ncols: usize,
+    want: &'w [(usize, Want)],
+    /// Index into `want` of the column that must increase.
+    inc: Option<usize>,
+}
+
+/// Parse the complete lines `buf[s..e]` (the last one may lack its `\n`
+/// only at the end of the input), numbered from `first_line`: the same
+/// line handling, splitting and cell parsing as the row path, stopping at
+/// the first row it would not accept (a ragged row, a cell against its
+/// [`Want`], a non-increasing value).
+fn parse_piece(buf: &[u8], s: usize, e: usize, first_line: u64, lay: Layout, p: &mut Piece) {
+    p.cols.resize_with(lay.want.len(), Vec::new);
+    for c in &mut p.cols {
+        c.clear();
+    }
+    p.lines.clear();
+    p.stop = None;
+    p.first_inc = None;
+    p.last_inc = None;
+    let mut spans = Vec::with_capacity(lay.ncols);
+    let mut line = first_line - 1;
+    let mut i = s;
+    while i < e {
+        let nl = find_byte(&buf[i..e], b'\n').map_or(e, |k| i + k);
+        let (ls, mut le) = (i, nl);
+        if le > ls && buf[le - 1] == b'\r' {
+            le -= 1;
+        }
+        let stop = Stop { at: ls, line };
+        line += 1;
+        i = nl + 1;
+        if skippable(&buf[ls..le]) {
+            continue;
+        }
+        if lay.csv {
+            split_csv(buf, ls, le, &mut spans);
+        } else {
+            split_ws(buf, ls, le, &mut spans);
+        }
+        let mut ok = spans.len() == lay.ncols;
+        // check every wanted cell before pushing any, so that a stopped
+        // row leaves the columns the same length
+        let n0 = p.lines.len();
+        if ok {
+            for (k, &(ci, want)) in lay.want.iter().enumerate() {
+                let v = match (parse_cell(buf, spans[ci]), want) {
+                    (Cell::Num(v), Want::NumberOrEmpty) => v,
+                    (Cell::Num(v), _) if v.is_finite() => v,
+                    (Cell::Empty, Want::NumberOrEmpty | Want::FiniteOrEmpty) => f64::NAN,
+                    _ => {
+                        ok = false;
+                        break;
+                    }
+                };
+                if Some(k) == lay.inc && p.last_inc.is_some_and(|last| v <= last) {
+                    ok = false;
+                    break;
+                }
+                p.cols[k].push(v);
+            }
+        }
+        if !ok {
+            for c in &mut p.cols {
+                c.truncate(n0);
+            }
+            p.stop = Some(stop);
+            p.lines_seen = stop.line + 1 - first_line;
+            return;
+        }
+        if let Some(k) = lay.inc {
+            let v = p.cols[k][n0];
+            p.first_inc.get_or_insert(v);
+            p.last_inc = Some(v);
+            p.last_inc_span = spans[lay.want[k].0];
+        }
+        p.lines.push(line);
+    }
+    p.lines_seen = line + 1 - first_line;
 }
 
 /// How a column is named in messages: its header name, or its 1-based
@@ -492,6 +648,139 @@ impl<R: Read> TextRows<R> {
             }
             return Ok(true);
         }
+    }
+
+    /// Parse the rows in the buffer in bulk, on rayon's threads when there
+    /// are many: the columns `want` (0-based index and what it must hold),
+    /// `inc` the index into `want` of a column that must increase (after
+    /// `prev_inc`, the value of the row before). Returns the number of rows
+    /// in `out`; 0 means "read the next row with [`next_row`](Self::next_row)":
+    /// the first data row not yet returned, a row the block does not accept
+    /// (a ragged row, a cell against its `Want`, a value not increasing:
+    /// the row path reports it, or reads it when it is fine there, e.g. a
+    /// comment), a line longer than the buffer, or the end of the input.
+    /// Rows are the same, with the same line numbers, as the row path
+    /// gives.
+    pub(crate) fn next_block(
+        &mut self,
+        want: &[(usize, Want)],
+        inc: Option<usize>,
+        prev_inc: Option<f64>,
+        out: &mut Block,
+        pieces: &mut Vec<Piece>,
+    ) -> Result<usize, ReadError> {
+        out.cols.resize_with(want.len(), Vec::new);
+        for c in &mut out.cols {
+            c.clear();
+        }
+        out.lines.clear();
+        if self.pending {
+            return Ok(0);
+        }
+        // a full buffer's worth of lines
+        let cap = self.buf.len() - SLACK;
+        if !self.eof && self.end - self.start < cap / 2 {
+            self.refill()?;
+        }
+        let region_end = match self.buf[self.start..self.end]
+            .iter()
+            .rposition(|&b| b == b'\n')
+        {
+            _ if self.eof => self.end,
+            Some(k) => self.start + k + 1,
+            None => return Ok(0),
+        };
+        let (s, e) = (self.start, region_end);
+        if s == e {
+            return Ok(0);
+        }
+        let lay = Layout {
+            csv: self.csv,
+            ncols: self.columns.len(),
+            want,
+            inc,
+        };
+        // piece boundaries just after a newline
+        let n_pieces = if e - s < PAR_MIN_BYTES {
+            1
+        } else {
+            rayon::current_num_threads().clamp(1, 8)
+        };
+        let mut bounds = vec![s];
+        for k in 1..n_pieces {
+            let target = (s + (e - s) * k / n_pieces).max(*bounds.last().expect("non-empty"));
+            match find_byte(&self.buf[target..e], b'\n') {
+                Some(j) if target + j + 1 < e => bounds.push(target + j + 1),
+                _ => break,
+            }
+        }
+        bounds.push(e);
+        let n_pieces = bounds.len() - 1;
+        pieces.resize_with(n_pieces, Piece::default);
+        // each piece numbers its lines from 1; the join adds the lines
+        // before it
+        let buf = &self.buf[..];
+        if n_pieces == 1 {
+            parse_piece(buf, s, e, 1, lay, &mut pieces[0]);
+        } else {
+            use rayon::prelude::*;
+            pieces[..n_pieces]
+                .par_iter_mut()
+                .enumerate()
+                .for_each(|(k, p)| parse_piece(buf, bounds[k], bounds[k + 1], 1, lay, p));
+        }
+        // join the pieces in order, up to the first one that stopped (or
+        // whose first value does not follow the one before)
+        let mut prev = prev_inc;
+        let mut last_span = None;
+        let mut stop: Option<Stop> = None;
+        let mut base = self.line_no;
+        for (k, p) in pieces[..n_pieces].iter().enumerate() {
+            if let (Some(a), Some(b)) = (prev, p.first_inc) {
+                if b <= a {
+                    // the row path reads the piece's first row (or the
+                    // blank and comment lines before it)
+                    stop = Some(Stop {
+                        at: bounds[k],
+                        line: base,
+                    });
+                    break;
+                }
+            }
+            for (o, c) in out.cols.iter_mut().zip(&p.cols) {
+                o.extend_from_slice(c);
+            }
+            out.lines.extend(p.lines.iter().map(|l| l + base));
+            if p.last_inc.is_some() {
+                prev = p.last_inc;
+                last_span = Some(p.last_inc_span);
+            }
+            if let Some(st) = p.stop {
+                stop = Some(Stop {
+                    line: st.line + base,
+                    ..st
+                });
+                break;
+            }
+            base += p.lines_seen;
+        }
+        if let Some((a, b)) = last_span {
+            out.last_inc_text.clear();
+            out.last_inc_text
+                .extend_from_slice(&self.buf[a..b.min(a + 32)]);
+        }
+        match stop {
+            Some(st) => {
+                self.start = st.at;
+                self.line_no = st.line;
+            }
+            None => {
+                self.start = e;
+                self.line_no = base;
+            }
+        }
+        self.scan = self.start;
+        Ok(out.len())
     }
 
     fn split(&mut self, s: usize, e: usize) {

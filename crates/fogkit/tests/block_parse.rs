@@ -1,0 +1,223 @@
+//! Text rows parsed in bulk and in parallel (`TextRows::next_block`, the
+//! default) give exactly what the row-at-a-time path gives: the same
+//! samples to the bit, timestamps, extra columns, summary, and the same
+//! error, on records with every kind of irregular row, read in reads of
+//! any size.
+
+use std::io::Read;
+
+use fogkit::io::{ColumnSel, Missing, ReadOptions, RecordingReader, TimeColumn};
+use proptest::prelude::*;
+
+/// A reader that hands out its bytes in reads of the given sizes, in turn.
+struct Chunky {
+    data: Vec<u8>,
+    at: usize,
+    sizes: Vec<usize>,
+    k: usize,
+}
+
+impl Read for Chunky {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let want = self.sizes[self.k % self.sizes.len()];
+        self.k += 1;
+        let n = want.min(buf.len()).min(self.data.len() - self.at);
+        buf[..n].copy_from_slice(&self.data[self.at..self.at + n]);
+        self.at += n;
+        Ok(n)
+    }
+}
+
+/// One row of a generated record.
+#[derive(Debug, Clone, Copy)]
+enum Kind {
+    Normal,
+    EmptyRate,
+    NanRate,
+    BadRate,
+    EmptyPos,
+    NanPos,
+    Blank,
+    Comment,
+    Ragged,
+    RepeatTime,
+    Gap,
+    Crlf,
+}
+
+fn kind() -> impl Strategy<Value = Kind> {
+    prop_oneof![
+        4000 => Just(Kind::Normal),
+        3 => Just(Kind::EmptyRate),
+        2 => Just(Kind::NanRate),
+        1 => Just(Kind::BadRate),
+        200 => Just(Kind::EmptyPos),
+        1 => Just(Kind::NanPos),
+        2 => Just(Kind::Blank),
+        2 => Just(Kind::Comment),
+        1 => Just(Kind::Ragged),
+        1 => Just(Kind::RepeatTime),
+        3 => Just(Kind::Gap),
+        2 => Just(Kind::Crlf),
+    ]
+}
+
+/// A CSV (or whitespace) record with columns t, rate, pos.
+fn record(kinds: &[Kind], header: bool, csv: bool, trailing_newline: bool) -> Vec<u8> {
+    let sep = if csv { "," } else { " " };
+    let mut s = String::new();
+    if header {
+        s.push_str(&["t", "rate", "pos"].join(sep));
+        s.push('\n');
+    }
+    let mut t = 0.0f64;
+    for (i, k) in kinds.iter().enumerate() {
+        let rate = format!("{}", (i as f64 * 0.37).sin() * 100.0 + 12.5);
+        let pos = format!("{}", (i / 500) * 90);
+        let (mut tt, mut r, mut p, mut end) = (format!("{t}"), rate, pos, "\n".to_string());
+        match k {
+            Kind::Normal => {}
+            Kind::EmptyRate if csv => r.clear(),
+            Kind::EmptyRate => r = "nan".into(),
+            Kind::NanRate => r = "NaN".into(),
+            Kind::BadRate => r = "1.2.3".into(),
+            Kind::EmptyPos if csv => p.clear(),
+            Kind::EmptyPos => {}
+            Kind::NanPos => p = "inf".into(),
+            Kind::Blank => {
+                s.push('\n');
+                continue;
+            }
+            Kind::Comment => {
+                s.push_str("# a comment, 1, 2\n");
+                continue;
+            }
+            Kind::Ragged => p.push_str(&format!("{sep}7")),
+            Kind::RepeatTime => tt = format!("{}", t - 0.01),
+            Kind::Gap => {
+                t += 0.05;
+                tt = format!("{t}");
+            }
+            Kind::Crlf => end = "\r\n".into(),
+        }
+        s.push_str(&[tt, r, p].join(sep));
+        s.push_str(&end);
+        t += 0.01;
+    }
+    if !trailing_newline && s.ends_with('\n') {
+        s.pop();
+    }
+    s.into_bytes()
+}
+
+/// Samples, times and the extra column as bits, and the summary after
+/// each chunk.
+type Outcome = (Vec<u64>, Vec<u64>, Vec<u64>, String);
+
+/// Everything a read gives, bit for bit, or its error message.
+fn read(
+    data: &[u8],
+    sizes: &[usize],
+    opts: &ReadOptions,
+    pos: bool,
+    blocks: bool,
+    chunk: usize,
+) -> Result<Outcome, String> {
+    let src = Chunky {
+        data: data.to_vec(),
+        at: 0,
+        sizes: sizes.to_vec(),
+        k: 0,
+    };
+    let mut r = RecordingReader::new(src, "x.csv", opts).map_err(|e| e.to_string())?;
+    r.set_block_parsing(blocks);
+    if pos {
+        r.add_column(&ColumnSel::Name("pos".into()))
+            .map_err(|e| e.to_string())?;
+    }
+    let (mut vs, mut ts) = (Vec::new(), Vec::new());
+    let (mut v, mut t) = (Vec::new(), Vec::new());
+    let mut sums = Vec::new();
+    loop {
+        let n = r
+            .read_chunk(&mut v, &mut t, chunk)
+            .map_err(|e| e.to_string())?;
+        if n == 0 {
+            break;
+        }
+        // the summary is in step with the samples delivered
+        sums.push(format!("{:?}", r.summary()));
+        vs.extend(v.iter().map(|x| x.to_bits()));
+        ts.extend(t.iter().map(|x| x.to_bits()));
+    }
+    let extra: Vec<u64> = r
+        .take_columns()
+        .into_iter()
+        .flatten()
+        .map(f64::to_bits)
+        .collect();
+    if pos {
+        assert_eq!(extra.len(), vs.len(), "extra column aligned with samples");
+    }
+    sums.push(format!("{:?}", r.summary()));
+    Ok((vs, ts, extra, sums.join("\n")))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+
+    #[test]
+    fn blocks_equal_rows(
+        mut kinds in proptest::collection::vec(kind(), 1..12000),
+        quiet in 0.0f64..1.0,
+        header in any::<bool>(),
+        csv in any::<bool>(),
+        trailing in any::<bool>(),
+        sizes in prop_oneof![
+            proptest::collection::vec(1usize..400_000, 1..6),
+            proptest::collection::vec(1usize..5_000, 1..6),
+        ],
+        missing in prop_oneof![Just(Missing::Error), Just(Missing::Skip), Just(Missing::Interpolate)],
+        time_off in any::<bool>(),
+        pos in any::<bool>(),
+        chunk in prop_oneof![Just(1usize << 16), 1usize..5000],
+    ) {
+        // a clean start of random length, so that the first irregular row
+        // (the first gap, the first error) may come after many blocks
+        let q = (quiet * kinds.len() as f64) as usize;
+        for k in &mut kinds[..q] {
+            *k = Kind::Normal;
+        }
+        let data = record(&kinds, header, csv, trailing);
+        let opts = ReadOptions {
+            missing,
+            time_column: if time_off || !header { TimeColumn::Off } else { TimeColumn::Auto },
+            ..ReadOptions::default()
+        };
+        let pos = pos && header;
+        let a = read(&data, &sizes, &opts, pos, true, chunk);
+        let b = read(&data, &sizes, &opts, pos, false, chunk);
+        prop_assert_eq!(a, b);
+    }
+}
+
+/// The plain case the targets are about, large enough for several
+/// parallel pieces per block: the same samples, times and `pos`.
+#[test]
+fn large_clean_record_same_both_ways() {
+    let kinds: Vec<Kind> = (0..200_000)
+        .map(|i| {
+            if i % 700 < 20 {
+                Kind::EmptyPos
+            } else {
+                Kind::Normal
+            }
+        })
+        .collect();
+    let data = record(&kinds, true, true, true);
+    let opts = ReadOptions::default();
+    let a = read(&data, &[1 << 20], &opts, true, true, 1 << 16).unwrap();
+    let b = read(&data, &[1 << 20], &opts, true, false, 1 << 16).unwrap();
+    assert_eq!(a.0.len(), 200_000);
+    assert_eq!(a, b);
+}
