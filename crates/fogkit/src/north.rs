@@ -584,20 +584,15 @@ pub fn position_means(
             expected: rate.len(),
         });
     }
-    let mut h =
-        Hampel::new(HampelConfig::default()).map_err(|e| NorthError::Degenerate(e.to_string()))?;
-    let mut out = Vec::new();
-    let mut dropped = 0;
-    let mut buf = Vec::new();
-    let mut vs = Vec::new();
-    for d in dwells {
+    // each dwell on its own (in parallel: the dwells are independent, and
+    // each result is the same as computed alone)
+    let one = |d: &Dwell| -> Result<Option<(PositionMean, f64)>, NorthError> {
         if !d.angle_deg.is_finite() {
             return Err(NorthError::BadAngle(d.angle_deg));
         }
         let (s, e) = (d.start.min(rate.len()), d.end.min(rate.len()));
         if e < s + MIN_DWELL_SAMPLES {
-            dropped += 1;
-            continue;
+            return Ok(None);
         }
         let x = &rate[s..e];
         if let Some((i, v)) = x.iter().enumerate().find(|(_, v)| !v.is_finite()) {
@@ -606,7 +601,9 @@ pub fn position_means(
                 value: *v,
             });
         }
-        buf.clear();
+        let mut h = Hampel::new(HampelConfig::default())
+            .map_err(|e| NorthError::Degenerate(e.to_string()))?;
+        let mut buf = Vec::new();
         h.despike_into(x, &mut buf);
         let n = buf.len();
         let outliers = buf.iter().filter(|d| d.outlier).count();
@@ -621,20 +618,37 @@ pub fn position_means(
             .collect();
         let sm = subs.iter().sum::<f64>() / SUB_MEANS as f64;
         let sv = subs.iter().map(|v| (v - sm).powi(2)).sum::<f64>() / (SUB_MEANS - 1) as f64;
-        // σ²_mean·n, with σ²_mean = sv/K
-        vs.push(sv / SUB_MEANS as f64 * n as f64);
         let tm = t_s[s..e].iter().sum::<f64>() / n as f64;
-        out.push(PositionMean {
-            angle_deg: d.angle_deg,
-            start_s: t_s[s],
-            end_s: t_s[e - 1],
-            t_mid_s: tm,
-            samples: n,
-            outliers,
-            mean,
-            std: var.sqrt(),
-            sigma_mean: 0.0,
-        });
+        // σ²_mean·n, with σ²_mean = sv/K
+        let vn = sv / SUB_MEANS as f64 * n as f64;
+        Ok(Some((
+            PositionMean {
+                angle_deg: d.angle_deg,
+                start_s: t_s[s],
+                end_s: t_s[e - 1],
+                t_mid_s: tm,
+                samples: n,
+                outliers,
+                mean,
+                std: var.sqrt(),
+                sigma_mean: 0.0,
+            },
+            vn,
+        )))
+    };
+    use rayon::prelude::*;
+    let each: Vec<_> = dwells.par_iter().map(one).collect();
+    let mut out = Vec::new();
+    let mut vs = Vec::new();
+    let mut dropped = 0;
+    for r in each {
+        match r? {
+            Some((p, v)) => {
+                out.push(p);
+                vs.push(v);
+            }
+            None => dropped += 1,
+        }
     }
     if !vs.is_empty() {
         let v = vs.iter().sum::<f64>() / vs.len() as f64;

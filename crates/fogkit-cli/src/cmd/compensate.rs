@@ -184,9 +184,53 @@ pub struct Outcome {
     pub pending: Pending,
 }
 
-/// Run `fogkit compensate`.
+/// Run `fogkit compensate`: then, unless `-q`, one line on standard error
+/// of what it did.
 pub fn run(args: Args) -> CliResult {
-    compensate(&args)?.pending.commit()
+    let outcome = compensate(&args)?;
+    outcome.pending.commit()?;
+    if !args.quiet {
+        eprintln!("{}", success_line(&args, &outcome.report));
+    }
+    Ok(())
+}
+
+/// `fogkit compensate: rec.csv: 9000 samples, 12 outliers replaced (7 up, 5
+/// down); variance 24.1 -> 2.3 LSB^2 (10.5x lower); wrote out.csv, ...`.
+fn success_line(args: &Args, r: &serde_json::Value) -> String {
+    let num = |v: &serde_json::Value| match v.as_f64() {
+        Some(x) => fogkit::io::sig(x, 4),
+        None => "-".to_string(),
+    };
+    let mut wrote = Vec::new();
+    let o = args.output.to_string_lossy();
+    wrote.push(if o == "-" {
+        "standard output".to_string()
+    } else {
+        o.into_owned()
+    });
+    if let Some(p) = &args.report {
+        wrote.push(p.to_string_lossy().into_owned());
+    }
+    if let Some(p) = &args.plot {
+        wrote.push(format!("figures in {}", p.display()));
+    }
+    format!(
+        "fogkit compensate: {}: {} samples, {} outliers replaced ({} up, {} down); \
+         variance {} -> {} {} ({}x lower); wrote {}",
+        r["input"].as_str().unwrap_or(""),
+        r["samples"],
+        r["outliers"],
+        r["outliers_positive"],
+        r["outliers_negative"],
+        num(&r["raw"]["variance"]),
+        num(&r["compensated"]["variance"]),
+        r["variance_unit"].as_str().unwrap_or(""),
+        r["variance_reduction"]
+            .as_f64()
+            .map_or("-".to_string(), |x| fogkit::io::sig(x, 3)),
+        wrote.join(", ")
+    )
 }
 
 /// Run the pipeline as `args` say; used by `demo` too.
@@ -223,6 +267,8 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
     let mut raw_sum = Summary::default();
     let mut comp_sum = Summary::default();
     let mut outliers: u64 = 0;
+    // outliers above the replacing median (positive spikes)
+    let mut outliers_up: u64 = 0;
     let mut plots = args.plot.as_ref().map(|_| Plots::new());
     let mut rows: Vec<Row> = Vec::with_capacity(1 << 16);
     let mut times = std::collections::VecDeque::<f64>::new();
@@ -256,6 +302,7 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
             raw_sum.add(r.raw);
             comp_sum.add(r.compensated);
             outliers += r.outlier as u64;
+            outliers_up += (r.outlier && r.raw > r.despiked) as u64;
             if let Some(p) = plots.as_mut() {
                 let x = t.unwrap_or(r.index as f64 / opened.sample_rate().unwrap_or(1.0));
                 p.push(x, r);
@@ -278,11 +325,23 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
     if samples == 0 {
         return Err(CliError::input(format!("{}: no samples", opened.name())));
     }
+    let fs = opened.sample_rate();
+    let k = opened.unit().to_deg_h();
+    let unit = opened.unit_label();
     let seg_json: Vec<_> = segments
         .iter()
-        .map(|s| json!({"start": s.start, "len": s.len, "slope": s.slope}))
+        .map(|s| {
+            let per_s = fs.map(|fs| s.slope * fs);
+            json!({
+                "start": s.start,
+                "len": s.len,
+                "slope": s.slope,
+                "slope_per_s": per_s.map(finite_or_null),
+                "slope_deg_h_per_h": per_s.zip(k).map(|(d, k)| finite_or_null(d * k * 3600.0)),
+            })
+        })
         .collect();
-    let fs = opened.sample_rate();
+    let variance_reduction = raw_sum.variance() / comp_sum.variance();
     let report = json!({
         "input": opened.name(),
         "samples": samples,
@@ -294,9 +353,16 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
         "sample_rate_hz": fs,
         "raw": stats_json(&raw_sum),
         "compensated": stats_json(&comp_sum),
+        "variance_unit": format!("{unit}^2"),
+        "variance_reduction": finite_or_null(variance_reduction),
+        "raw_deg_h": k.map(|k| stats_in(&raw_sum, k)),
+        "compensated_deg_h": k.map(|k| stats_in(&comp_sum, k)),
         "outliers": outliers,
+        "outliers_positive": outliers_up,
+        "outliers_negative": outliers - outliers_up,
         "segments": seg_json,
-        "slope_unit": format!("{} per sample", opened.unit_label()),
+        "slope_unit": format!("{unit} per sample"),
+        "slope_per_s_unit": format!("{unit}/s"),
         "stages": pipeline.labels(),
         "input_report": summary,
     });
@@ -330,6 +396,29 @@ fn first_non_finite(r: &Row) -> Option<(&'static str, f64)> {
     .find(|(_, v)| !v.is_finite())
 }
 
+fn finite_or_null(v: f64) -> serde_json::Value {
+    if v.is_finite() {
+        json!(v)
+    } else {
+        serde_json::Value::Null
+    }
+}
+
+/// The summary in °/h (`k` °/h per input unit): mean, standard deviation,
+/// variance in (°/h)², min, max (a negative scale factor swaps min and max).
+fn stats_in(s: &Summary, k: f64) -> serde_json::Value {
+    let (a, b) = (s.min() * k, s.max() * k);
+    json!({
+        "mean": finite_or_null(s.mean() * k),
+        "std": finite_or_null(s.variance().sqrt() * k.abs()),
+        "variance": finite_or_null(s.variance() * k * k),
+        "min": finite_or_null(a.min(b)),
+        "max": finite_or_null(a.max(b)),
+        "unit": "deg/h",
+        "variance_unit": "(deg/h)^2",
+    })
+}
+
 fn stats_json(s: &Summary) -> serde_json::Value {
     let f = |v: f64| {
         if v.is_finite() {
@@ -338,7 +427,13 @@ fn stats_json(s: &Summary) -> serde_json::Value {
             serde_json::Value::Null
         }
     };
-    json!({"mean": f(s.mean()), "variance": f(s.variance()), "min": f(s.min()), "max": f(s.max())})
+    json!({
+        "mean": f(s.mean()),
+        "std": f(s.variance().sqrt()),
+        "variance": f(s.variance()),
+        "min": f(s.min()),
+        "max": f(s.max()),
+    })
 }
 
 fn write_row(buf: &mut Vec<u8>, r: &Row, t: Option<f64>) {

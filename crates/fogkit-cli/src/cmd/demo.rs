@@ -97,32 +97,51 @@ pub fn run(args: Args) -> CliResult {
         "fogkit demo: simulated a paper-like record (open-loop FOG, {} LSB/(deg/s), {} Hz, {} samples, seed {})",
         sim.scale_lsb_per_deg_s, sim.sample_rate_hz, n, sim.seed
     );
-    say!(
-        out,
-        "and compensated it: {}",
-        r["stages"]
-            .as_array()
-            .map(|a| a
-                .iter()
-                .filter_map(|s| s.as_str())
-                .collect::<Vec<_>>()
-                .join(" -> "))
-            .unwrap_or_default()
-    );
-    out.push('\n');
-    say!(out, "Table 1 (LSB; variance unbiased, n - 1)");
-    say!(out, "              {:>12} {:>14}", "mean", "variance");
-    for (name, key) in [("before", "raw"), ("after", "compensated")] {
-        let m = r[key]["mean"].as_f64().unwrap_or(f64::NAN);
-        let v = r[key]["variance"].as_f64().unwrap_or(f64::NAN);
-        say!(out, "  {name:<11} {m:>12.4} {v:>14.4}");
+    let stages: Vec<&str> = r["stages"]
+        .as_array()
+        .map(|a| a.iter().filter_map(|s| s.as_str()).collect())
+        .unwrap_or_default();
+    say!(out, "and compensated it: {}", stages.join(" -> "));
+    for st in &stages {
+        say!(out, "  {st:<24} {}", explain_stage(st));
     }
-    let vr = r["raw"]["variance"].as_f64().unwrap_or(f64::NAN)
-        / r["compensated"]["variance"].as_f64().unwrap_or(f64::NAN);
+    out.push('\n');
+    let k = r["raw_deg_h"]["mean"]
+        .as_f64()
+        .map(|m| m / r["raw"]["mean"].as_f64().unwrap_or(f64::NAN));
     say!(
         out,
-        "  variance reduced {vr:.1}x; outliers flagged and replaced: {}",
-        r["outliers"]
+        "Table 1, mean and variance before and after compensation (LSB; variance unbiased, n - 1)"
+    );
+    say!(
+        out,
+        "  {:<7} {:>10} {:>11} {:>8} {:>8} {:>11}",
+        "",
+        "mean",
+        "variance",
+        "min",
+        "max",
+        "mean deg/h"
+    );
+    for (name, key) in [("before", "raw"), ("after", "compensated")] {
+        let g = |f: &str| r[key][f].as_f64().unwrap_or(f64::NAN);
+        say!(
+            out,
+            "  {name:<7} {:>10.4} {:>11.4} {:>8.1} {:>8.1} {:>11.4}",
+            g("mean"),
+            g("variance"),
+            g("min"),
+            g("max"),
+            k.map_or(f64::NAN, |k| g("mean") * k)
+        );
+    }
+    let vr = r["variance_reduction"].as_f64().unwrap_or(f64::NAN);
+    say!(
+        out,
+        "  variance reduced {vr:.1}x; outliers flagged and replaced: {} ({} up, {} down)",
+        r["outliers"],
+        r["outliers_positive"],
+        r["outliers_negative"]
     );
     out.push('\n');
     let slopes: Vec<String> = r["segments"]
@@ -141,7 +160,25 @@ pub fn run(args: Args) -> CliResult {
     );
     // the classic slope and the trend error against the simulator's truth
     let comp = dir.join("compensated.csv");
-    if let Ok(cmp) = trend_errors(&staged(&truth, &pending), &staged(&comp, &outcome.pending)) {
+    let segs: Vec<(usize, usize, f64)> = r["segments"]
+        .as_array()
+        .map(|a| {
+            a.iter()
+                .filter_map(|s| {
+                    Some((
+                        s["start"].as_u64()? as usize,
+                        s["len"].as_u64()? as usize,
+                        s["slope"].as_f64()?,
+                    ))
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    if let Ok(cmp) = trend_errors(
+        &staged(&truth, &pending),
+        &staged(&comp, &outcome.pending),
+        &segs,
+    ) {
         say!(
             out,
             "Classic average-point slope K (LSB/sample): {:.6}",
@@ -153,6 +190,16 @@ pub fn run(args: Args) -> CliResult {
             cmp.rms_segmented,
             cmp.rms_classic
         );
+        if cmp.rms_segmented > cmp.rms_classic {
+            say!(
+                out,
+                "  segmented is worse here: the drift within a segment (RMS {:.2} LSB per 1500 samples) is below what a \
+                 1500-sample average-point slope resolves at this noise (its error: RMS {:.2} LSB per segment); \
+                 use --detrend classic (or a longer --segment) for such records",
+                cmp.drift_per_segment,
+                cmp.slope_noise_per_segment
+            );
+        }
         say!(
             out,
             "Spikes in the truth: {} samples; flagged: {} of them, {} clean samples flagged",
@@ -183,7 +230,44 @@ pub fn run(args: Args) -> CliResult {
     pending.commit()
 }
 
+fn passes(p: &str) -> String {
+    if p == "1" {
+        "1 pass".to_string()
+    } else {
+        format!("{p} passes")
+    }
+}
+
+/// A stage label (`despike:hampel:15:4.5`) in words.
+fn explain_stage(label: &str) -> String {
+    let f: Vec<&str> = label.split(':').collect();
+    match f.as_slice() {
+        ["despike", "hampel", w, t, ..] => format!(
+            "Hampel filter: a sample more than {t} robust sigma (1.4826 x MAD) from the median of the {w} samples around it is an outlier, replaced by that median"
+        ),
+        ["detrend", "segmented", n] => format!(
+            "average-point trend per {n}-sample segment (paper eq. 6): slope K = (P2 - P1)/(n/2) from the two half-segment means, removed about each segment's centre"
+        ),
+        ["detrend", "classic", ..] => "average-point trend over the whole record (paper eq. 6)".to_string(),
+        ["detrend", "lsq", n] => format!("least-squares line per {n}-sample segment"),
+        ["smooth", "sg5", p] => format!(
+            "five-point quadratic smoother (paper eqs. 7-11, Savitzky-Golay 5/2), {}",
+            passes(p)
+        ),
+        ["smooth", "sg", w, o, p] => format!(
+            "Savitzky-Golay smoother, window {w}, order {o}, {}",
+            passes(p)
+        ),
+        _ => String::new(),
+    }
+}
+
 struct TrendErrors {
+    /// The true trend's largest change over one segment, LSB.
+    drift_per_segment: f64,
+    /// The standard deviation of the trend change one average-point slope
+    /// estimates over a segment, from the white part of the noise, LSB.
+    slope_noise_per_segment: f64,
     classic_slope: f64,
     rms_segmented: f64,
     rms_classic: f64,
@@ -202,9 +286,35 @@ fn column(path: &Path, name: &str) -> Result<Vec<f64>, fogkit::io::ReadError> {
         .values)
 }
 
-/// Compare the compensated output with the simulator's truth.
-fn trend_errors(truth: &Path, comp: &Path) -> Result<TrendErrors, fogkit::io::ReadError> {
+/// The paper's average-point slope of `x` (eq. 6): K = (P2 − P1)/(n/2).
+fn average_point_slope(x: &[f64]) -> f64 {
+    let n = x.len();
+    let h = n.div_ceil(2);
+    let p1 = x[..h].iter().sum::<f64>() / h as f64;
+    let p2 = x[h..].iter().sum::<f64>() / (n - h).max(1) as f64;
+    (p2 - p1) / (n as f64 / 2.0)
+}
+
+/// Compare the compensated output with the simulator's truth; `segs` are
+/// the report's segments (start, length, slope).
+fn trend_errors(
+    truth: &Path,
+    comp: &Path,
+    segs: &[(usize, usize, f64)],
+) -> Result<TrendErrors, fogkit::io::ReadError> {
     let true_trend = column(truth, "trend")?;
+    // per segment: the true trend's change, and the estimate's error
+    let (mut drift, mut err, mut m) = (0.0, 0.0, 0usize);
+    for &(s, len, k) in segs {
+        if len >= 2 && s + len <= true_trend.len() {
+            let kt = average_point_slope(&true_trend[s..s + len]);
+            drift += (kt * len as f64).powi(2);
+            err += ((k - kt) * len as f64).powi(2);
+            m += 1;
+        }
+    }
+    let m = m.max(1) as f64;
+    let (drift_per_segment, slope_noise_per_segment) = ((drift / m).sqrt(), (err / m).sqrt());
     let spike = column(truth, "spike")?;
     let est_trend = column(comp, "trend")?;
     let outlier = column(comp, "outlier")?;
@@ -237,6 +347,8 @@ fn trend_errors(truth: &Path, comp: &Path) -> Result<TrendErrors, fogkit::io::Re
         .filter(|(&s, &o)| s == 0.0 && o != 0.0)
         .count();
     Ok(TrendErrors {
+        drift_per_segment,
+        slope_noise_per_segment,
         classic_slope,
         rms_segmented: rms(&est_trend),
         rms_classic: rms(&cl_trend),

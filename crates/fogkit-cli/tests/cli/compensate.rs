@@ -1151,8 +1151,11 @@ fn report_keys_come_in_the_contracts_order() {
     }
 }
 
+/// A run says what it did in one line on standard error (issue 9); `-q`
+/// silences it and changes nothing else; no progress bar when standard
+/// error is not a terminal.
 #[test]
-fn quiet_changes_nothing_and_a_clean_run_is_silent() {
+fn quiet_changes_nothing_and_a_clean_run_says_one_line() {
     let d = tmp();
     write_rate_csv(d.path(), "rec.csv", &signal(60, 34, &[]));
     let a = ok(d.path(), &["compensate", "rec.csv"]);
@@ -1160,12 +1163,93 @@ fn quiet_changes_nothing_and_a_clean_run_is_silent() {
     let c = ok(d.path(), &["compensate", "rec.csv", "--quiet"]);
     assert_eq!(a.stdout, b.stdout);
     assert_eq!(a.stdout, c.stdout);
-    for r in [&a, &b, &c] {
-        assert_eq!(
-            r.stderr, "",
-            "no progress bar when stderr is not a terminal"
+    for r in [&b, &c] {
+        assert_eq!(r.stderr, "", "-q: nothing on standard error");
+    }
+    assert_eq!(a.stderr.lines().count(), 1, "{}", a.stderr);
+    for k in [
+        "fogkit compensate: rec.csv: 60 samples",
+        "outliers replaced",
+        "variance",
+        "LSB^2",
+        "x lower",
+        "wrote standard output",
+    ] {
+        assert!(a.stderr.contains(k), "{k:?} in {}", a.stderr);
+    }
+    let e = ok(
+        d.path(),
+        &["compensate", "rec.csv", "-o", "o.csv", "--report", "r.json"],
+    );
+    assert!(e.stderr.contains("wrote o.csv, r.json"), "{}", e.stderr);
+}
+
+/// REPORT.json with a known unit: every figure in °/h too, the variance
+/// reduction and the outliers by sign (issue 9), checked against the
+/// compensated CSV.
+#[test]
+fn report_in_physical_units() {
+    let d = tmp();
+    let mut x = signal(3000, 34, &[]);
+    x[500] += 900.0;
+    x[1500] -= 700.0;
+    x[2500] += 800.0;
+    write_rate_csv(d.path(), "rec.csv", &x);
+    ok(
+        d.path(),
+        &[
+            "compensate",
+            "rec.csv",
+            "--sample-rate",
+            "100",
+            "--scale",
+            "34000",
+            "-o",
+            "o.csv",
+            "--report",
+            "r.json",
+        ],
+    );
+    let j = report(d.path(), "r.json");
+    let k = 3600.0 / 34000.0;
+    for part in ["raw", "compensated"] {
+        let g = |key: &str| f(&j[part][key]);
+        let h = |key: &str| f(&j[format!("{part}_deg_h")][key]);
+        assert_close(h("mean"), g("mean") * k, 1e-12, "mean deg/h");
+        assert_close(h("variance"), g("variance") * k * k, 1e-12, "variance");
+        assert_close(h("std"), g("variance").sqrt() * k, 1e-12, "std");
+        assert_close(g("std"), g("variance").sqrt(), 1e-15, "std");
+        assert_close(h("min"), g("min") * k, 1e-12, "min");
+        assert_close(h("max"), g("max") * k, 1e-12, "max");
+        assert_eq!(j[format!("{part}_deg_h")]["variance_unit"], "(deg/h)^2");
+    }
+    assert_eq!(j["variance_unit"], "LSB^2");
+    assert_close(
+        f(&j["variance_reduction"]),
+        f(&j["raw"]["variance"]) / f(&j["compensated"]["variance"]),
+        1e-15,
+        "variance reduction",
+    );
+    assert_eq!(j["outliers_positive"], 2);
+    assert_eq!(j["outliers_negative"], 1);
+    assert_eq!(j["outliers"], 3);
+    for s in j["segments"].as_array().unwrap() {
+        assert_close(f(&s["slope_per_s"]), f(&s["slope"]) * 100.0, 1e-12, "per s");
+        assert_close(
+            f(&s["slope_deg_h_per_h"]),
+            f(&s["slope"]) * 100.0 * k * 3600.0,
+            1e-12,
+            "deg/h per h",
         );
     }
+    // without a known unit the °/h parts are null
+    ok(
+        d.path(),
+        &["compensate", "rec.csv", "-o", "p.csv", "--report", "s.json"],
+    );
+    let j = report(d.path(), "s.json");
+    assert!(j["raw_deg_h"].is_null() && j["compensated_deg_h"].is_null());
+    assert!(j["segments"][0]["slope_per_s"].is_null());
 }
 
 #[test]

@@ -65,7 +65,17 @@ fn demo_prints_table_1_and_writes_its_files() {
     };
     for (label, key) in [("before", "raw"), ("after", "compensated")] {
         let nums = line(label);
-        assert_eq!(nums.len(), 2, "{label}: mean and variance: {nums:?}");
+        assert_eq!(
+            nums.len(),
+            5,
+            "{label}: mean, variance, min, max, mean in deg/h: {nums:?}"
+        );
+        assert!((nums[2] - f(&rep[key]["min"])).abs() < 0.06, "{label} min");
+        assert!((nums[3] - f(&rep[key]["max"])).abs() < 0.06, "{label} max");
+        assert!(
+            (nums[4] - f(&rep[format!("{key}_deg_h")]["mean"])).abs() < 1e-3,
+            "{label} mean deg/h"
+        );
         assert!(
             (nums[0] - f(&rep[key]["mean"])).abs() < 1e-3,
             "{label} mean {nums:?} vs report"

@@ -177,7 +177,11 @@ fn side_outputs_are_finished_when_the_reader_closes_stdout() {
             "figs",
         ],
     );
-    assert_eq!((code, err.as_str()), (Some(0), ""), "compensate | head -1");
+    assert_eq!(code, Some(0), "compensate | head -1: {err}");
+    assert!(
+        err.lines().count() == 1 && err.starts_with("fogkit compensate: big.csv: 200000 samples"),
+        "only the success line: {err}"
+    );
     assert_eq!(report(d.path(), "r.json")["samples"], 200_000);
     let figs = listing(&d.path().join("figs"));
     assert_eq!(figs.len(), 8, "four figures, PNG and SVG: {figs:?}");

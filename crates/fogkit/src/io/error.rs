@@ -403,7 +403,7 @@ pub(crate) fn human_bytes(b: u64) -> String {
 
 /// `x` with at most `digits` significant digits, for human-readable
 /// messages (`0.01`, `100`, `1.01`).
-pub(crate) fn sig(x: f64, digits: i32) -> String {
+pub fn sig(x: f64, digits: i32) -> String {
     if x == 0.0 || !x.is_finite() {
         return x.to_string();
     }

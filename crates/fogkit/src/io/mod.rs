@@ -65,7 +65,7 @@ pub mod write;
 
 pub use binary::decode_binary;
 pub use error::{
-    escape_input, list_columns, quote_input, Location, ReadError, MAX_LISTED_COLUMNS,
+    escape_input, list_columns, quote_input, sig, Location, ReadError, MAX_LISTED_COLUMNS,
     MAX_LIST_BYTES, MAX_QUOTED_BYTES, MAX_QUOTED_CHARS,
 };
 pub use number::parse_f64;
