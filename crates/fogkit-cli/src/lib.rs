@@ -12,6 +12,7 @@ mod input;
 mod output;
 mod plot;
 mod progress;
+mod truth;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;

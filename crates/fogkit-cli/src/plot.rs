@@ -8,6 +8,11 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
 use std::sync::Once;
 
+use fogkit::allan::curve::BoundedPoint;
+
+pub mod compensate;
+pub use compensate::{write_compensate_figures, CompensateContext, CompensatePlots};
+
 static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
 
@@ -248,35 +253,571 @@ impl AxisRange {
         p > self.lo && p < self.hi
     }
 
-    /// `" × 1eE"` for a linear axis that took a power of ten out, else "".
+    /// `" × 10ⁿ"` for a linear axis that took a power of ten out, else "".
     pub fn label_suffix(&self) -> String {
         if self.exp == 0 {
             String::new()
         } else {
-            format!(" × 1e{}", self.exp)
-        }
-    }
-
-    /// A tick label of a log axis: plotted coordinate `p` in exponent form
-    /// with `digits` decimals, in data units (the exponent includes `exp`).
-    pub fn sci_label(&self, p: f64, digits: usize) -> String {
-        let s = format!("{p:.digits$e}");
-        match s.split_once('e') {
-            Some((mant, e)) if self.exp != 0 => {
-                let e: i64 = e.parse().unwrap_or(0);
-                format!("{mant}e{}", e + i64::from(self.exp))
-            }
-            _ => s,
+            format!(" × {}", pow10_text(i64::from(self.exp)))
         }
     }
 }
 
-/// A line's points mapped to plotted coordinates, cut into pieces at
-/// points that are not finite there.
-fn plotted_pieces(points: &[(f64, f64)], xr: &AxisRange, yr: &AxisRange) -> Vec<Vec<(f64, f64)>> {
+// ------------------------------------------------------------ tick labels
+
+/// `n` in superscript digits, e.g. `-3` → `⁻³`.
+pub fn superscript(n: i64) -> String {
+    let digits = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
+    let mut s = String::new();
+    if n < 0 {
+        s.push('⁻');
+    }
+    for c in n.unsigned_abs().to_string().chars() {
+        s.push(digits[c.to_digit(10).unwrap_or(0) as usize]);
+    }
+    s
+}
+
+/// `10ⁿ`.
+pub fn pow10_text(n: i64) -> String {
+    format!("10{}", superscript(n))
+}
+
+/// A number for a figure's text to `digits` significant digits: plain
+/// between 10⁻³ and 10⁵ (`0.00213`, `2130`), else `2.13×10⁻⁴`; never
+/// `1.0e-1` nor `inf` (`∞`).
+pub fn fmt_sig(v: f64, digits: usize) -> String {
+    if v.is_nan() {
+        return "—".into();
+    }
+    if !v.is_finite() {
+        return if v > 0.0 { "∞".into() } else { "-∞".into() };
+    }
+    if v == 0.0 {
+        return "0".into();
+    }
+    let digits = digits.max(1);
+    // trailing zeros dropped, as %g does: 90, not 90.0
+    let trim = |s: String| {
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    };
+    let e = v.abs().log10().floor() as i32;
+    if (-3..5).contains(&e) {
+        let d = (digits as i32 - 1 - e).max(0) as usize;
+        // 9.996 to 3 digits is 10.00: one digit too many, harmless
+        return trim(format!("{v:.d$}"));
+    }
+    let s = format!("{:.*e}", digits - 1, v);
+    match s.split_once('e') {
+        Some((m, ex)) => format!(
+            "{}×{}",
+            trim(m.to_string()),
+            pow10_text(ex.parse().unwrap_or(0))
+        ),
+        None => s,
+    }
+}
+
+/// How a linear axis writes its ticks: every label with the same number
+/// of decimals (those the tick step needs: `0`, `500`, `1000`; `0.5`,
+/// `1.0`), and, when the ticks are large (≥ 10⁵) or small (< 10⁻³), a
+/// power of ten taken out into the axis label (`× 10⁻⁶`), on top of any
+/// the [`AxisRange`] took out.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinearTicks {
+    /// Decimals of every label.
+    pub decimals: usize,
+    /// Power of ten divided out of the plotted coordinates.
+    pub exp: i32,
+    /// The axis range's own power of ten (shown with `exp` in the label).
+    range_exp: i32,
+}
+
+/// Labels on a linear axis (about; plotters picks a 1-2-5 step).
+const LINEAR_TICKS: usize = 8;
+
+impl LinearTicks {
+    /// The ticks plotters draws on `r` with at most `n` labels.
+    pub fn of(r: &AxisRange, n: usize) -> LinearTicks {
+        use plotters::coord::ranged1d::Ranged;
+        use plotters::coord::types::RangedCoordf64;
+        let c: RangedCoordf64 = (r.lo..r.hi).into();
+        let kp = c.key_points(n);
+        let step = kp
+            .windows(2)
+            .map(|w| w[1] - w[0])
+            .fold(f64::INFINITY, f64::min);
+        let mag = kp.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let exp = if mag.is_finite() && mag > 0.0 && !(1e-3..1e5).contains(&mag) {
+            mag.log10().floor() as i32
+        } else {
+            0
+        };
+        let step = if step.is_finite() && step > 0.0 {
+            step / 10f64.powi(exp)
+        } else {
+            1.0
+        };
+        let decimals = if step >= 1.0 {
+            0
+        } else {
+            ((-step.log10()) - 1e-9).ceil().clamp(0.0, 12.0) as usize
+        };
+        LinearTicks {
+            decimals,
+            exp,
+            range_exp: r.exp,
+        }
+    }
+
+    /// The label of plotted coordinate `p`.
+    pub fn label(&self, p: f64) -> String {
+        let v = p / 10f64.powi(self.exp);
+        let s = format!("{v:.*}", self.decimals);
+        // no "-0" or "-0.0"
+        if s.trim_start_matches('-')
+            .chars()
+            .all(|c| c == '0' || c == '.')
+        {
+            s.trim_start_matches('-').to_string()
+        } else {
+            s
+        }
+    }
+
+    /// `" × 10ⁿ"` when a power of ten is out of the labels, else "".
+    pub fn suffix(&self) -> String {
+        let e = i64::from(self.exp) + i64::from(self.range_exp);
+        if e == 0 {
+            String::new()
+        } else {
+            format!(" × {}", pow10_text(e))
+        }
+    }
+}
+
+/// The label of a log axis' tick at plotted coordinate `p` (`exp`: the
+/// axis range's power of ten): `10ⁿ` at a decade, `2×10ⁿ` between.
+pub fn log_tick_label(p: f64, exp: i32) -> String {
+    if !(p.is_finite() && p > 0.0) {
+        return String::new();
+    }
+    let l = p.log10();
+    let e = l.floor();
+    let m = 10f64.powf(l - e);
+    let (m, e) = if (m - 10.0).abs() < 1e-6 {
+        (1.0, e + 1.0)
+    } else {
+        (m, e)
+    };
+    let n = e as i64 + i64::from(exp);
+    if (m - 1.0).abs() < 1e-6 {
+        pow10_text(n)
+    } else {
+        format!("{}×{}", fmt_sig(m, 1), pow10_text(n))
+    }
+}
+
+// ------------------------------------------------------------ palette
+
+/// The Okabe–Ito palette (Okabe & Ito 2008; safe for the common
+/// colour-vision deficiencies), used by every figure.
+pub mod palette {
+    use plotters::style::RGBColor;
+    /// Black.
+    pub const BLACK: RGBColor = RGBColor(0, 0, 0);
+    /// Orange.
+    pub const ORANGE: RGBColor = RGBColor(230, 159, 0);
+    /// Sky blue.
+    pub const SKY_BLUE: RGBColor = RGBColor(86, 180, 233);
+    /// Bluish green.
+    pub const GREEN: RGBColor = RGBColor(0, 158, 115);
+    /// Blue.
+    pub const BLUE: RGBColor = RGBColor(0, 114, 178);
+    /// Vermillion.
+    pub const VERMILLION: RGBColor = RGBColor(213, 94, 0);
+    /// Reddish purple.
+    pub const PURPLE: RGBColor = RGBColor(204, 121, 167);
+    /// Neutral grey for raw data behind a result.
+    pub const GREY: RGBColor = RGBColor(120, 120, 120);
+    /// Light grey for data behind a fit.
+    pub const LIGHT_GREY: RGBColor = RGBColor(175, 175, 175);
+}
+
+// ------------------------------------------------------------ figures
+
+/// How a line is stroked.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stroke {
+    /// Solid.
+    Solid,
+    /// Dashed (8 px dash, 5 px gap).
+    Dashed,
+    /// Dotted (2 px dot, 4 px gap).
+    Dotted,
+}
+
+impl Stroke {
+    fn dash(self) -> Option<(u32, u32)> {
+        match self {
+            Stroke::Solid => None,
+            Stroke::Dashed => Some((8, 5)),
+            Stroke::Dotted => Some((2, 4)),
+        }
+    }
+}
+
+/// One thing drawn on a panel.
+#[derive(Debug, Clone)]
+pub enum Series {
+    /// A polyline through `points` (data units; non-finite points cut it).
+    /// On a panel with a fixed y range, points beyond it are drawn at its
+    /// edge (so a clipped spike reaches the edge).
+    Line {
+        /// Legend label (empty: no entry; repeated: one entry).
+        label: String,
+        /// Colour.
+        color: RGBColor,
+        /// Opacity, 0 to 1.
+        alpha: f64,
+        /// Width, pixels.
+        width: u32,
+        /// Solid, dashed or dotted.
+        stroke: Stroke,
+        /// Points (x, y) in data units.
+        points: Vec<(f64, f64)>,
+    },
+    /// Filled circles at `points`; points beyond the y range are drawn as
+    /// triangles at its edge (▲ above, ▼ below).
+    Markers {
+        /// Legend label.
+        label: String,
+        /// Colour.
+        color: RGBColor,
+        /// Radius, pixels.
+        size: u32,
+        /// Points (x, y) in data units.
+        points: Vec<(f64, f64)>,
+    },
+    /// Vertical lines across the panel at `xs`.
+    VLines {
+        /// Legend label.
+        label: String,
+        /// Colour.
+        color: RGBColor,
+        /// Solid, dashed or dotted.
+        stroke: Stroke,
+        /// Abscissas, data units.
+        xs: Vec<f64>,
+    },
+    /// Texts centred at x, just below the top of the plot area (one line
+    /// per `\n`).
+    TopLabels {
+        /// Colour.
+        color: RGBColor,
+        /// (x in data units, text).
+        items: Vec<(f64, String)>,
+    },
+}
+
+impl Series {
+    fn label(&self) -> &str {
+        match self {
+            Series::Line { label, .. }
+            | Series::Markers { label, .. }
+            | Series::VLines { label, .. } => label,
+            Series::TopLabels { .. } => "",
+        }
+    }
+}
+
+/// A second y axis on the right, the left one's values times `factor`
+/// (e.g. LSB to deg/h).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SecondaryAxis {
+    /// Right value = left value × factor.
+    pub factor: f64,
+    /// The right axis' label, with unit.
+    pub label: String,
+}
+
+/// One plot of a figure: axes, series and a legend above it.
+#[derive(Debug, Clone)]
+pub struct Panel {
+    /// Relative height among the figure's panels.
+    pub weight: u32,
+    /// X-axis label, with unit.
+    pub x_label: String,
+    /// Y-axis label, with unit.
+    pub y_label: String,
+    /// Fixed x range (data units); `None`: the series' extents.
+    pub x_range: Option<(f64, f64)>,
+    /// Fixed y range (data units); `None`: the series' extents padded 5 %.
+    pub y_range: Option<(f64, f64)>,
+    /// A right axis in another unit.
+    pub secondary: Option<SecondaryAxis>,
+    /// What is drawn, in order (later on top).
+    pub series: Vec<Series>,
+    /// A note at the right of the legend strip (e.g. what is clipped).
+    pub note: String,
+}
+
+impl Panel {
+    /// An empty panel with axis labels.
+    pub fn new(x_label: impl Into<String>, y_label: impl Into<String>) -> Panel {
+        Panel {
+            weight: 1,
+            x_label: x_label.into(),
+            y_label: y_label.into(),
+            x_range: None,
+            y_range: None,
+            secondary: None,
+            series: Vec::new(),
+            note: String::new(),
+        }
+    }
+
+    /// The axes: fixed ranges as given, else the finite points' extents
+    /// (y padded by 5 %).
+    fn ranges(&self) -> (AxisRange, AxisRange) {
+        let (mut x0, mut x1, mut y0, mut y1) = (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        );
+        let mut add = |x: f64, y: Option<f64>| {
+            if x.is_finite() {
+                x0 = x0.min(x);
+                x1 = x1.max(x);
+            }
+            if let Some(y) = y.filter(|y| y.is_finite()) {
+                y0 = y0.min(y);
+                y1 = y1.max(y);
+            }
+        };
+        for s in &self.series {
+            match s {
+                Series::Line { points, .. } | Series::Markers { points, .. } => {
+                    for &(x, y) in points {
+                        if x.is_finite() && y.is_finite() {
+                            add(x, Some(y));
+                        }
+                    }
+                }
+                Series::VLines { xs, .. } => xs.iter().for_each(|&x| add(x, None)),
+                Series::TopLabels { .. } => {}
+            }
+        }
+        let xr = match self.x_range {
+            Some((a, b)) => AxisRange::linear(a, b, 0.0),
+            None => AxisRange::linear(x0, x1, 0.0),
+        };
+        let yr = match self.y_range {
+            Some((a, b)) => AxisRange::linear(a, b, 0.0),
+            None => AxisRange::linear(y0, y1, 0.05),
+        };
+        (xr, yr)
+    }
+}
+
+/// A figure: a title naming what and which file, a subtitle saying how,
+/// and one or more panels stacked vertically.
+#[derive(Debug, Clone)]
+pub struct Figure {
+    /// Title.
+    pub title: String,
+    /// One-line subtitle under it (may be empty).
+    pub subtitle: String,
+    /// Size in pixels.
+    pub size: (u32, u32),
+    /// Panels, top to bottom.
+    pub panels: Vec<Panel>,
+}
+
+/// Pixels of the title area.
+const HEAD_PX: u32 = 64;
+/// Pixels of a panel's legend strip (one row).
+const LEGEND_PX: u32 = 28;
+/// Pixels of the Allan figure's legend strip (two rows).
+const ALLAN_LEGEND_PX: u32 = 50;
+/// Pixels of a legend row.
+const LEGEND_ROW_PX: i32 = 22;
+
+impl Figure {
+    /// The figure as an SVG document (text as `<text>`, no external
+    /// references), e.g. to inline in an HTML page.
+    pub fn svg_string(&self) -> CliResult<String> {
+        init_font();
+        let bytes = svg_bytes(self.size, |root| self.draw(root))
+            .map_err(|e| CliError::input(format!("cannot draw figure '{}': {e}", self.title)))?;
+        Ok(String::from_utf8(bytes).expect("plotters writes UTF-8"))
+    }
+
+    /// The figure as PNG bytes.
+    pub fn png_bytes(&self) -> CliResult<Vec<u8>> {
+        init_font();
+        png_bytes(self.size, |root| self.draw(root))
+            .map_err(|e| CliError::input(format!("cannot draw figure '{}': {e}", self.title)))
+    }
+
+    /// Draw `<base>.png` and `<base>.svg` into temporary files, to be
+    /// renamed into place with the run's other outputs.
+    pub fn write(&self, base: &Path) -> CliResult<Pending> {
+        let png = base.with_extension("png");
+        let svg = base.with_extension("svg");
+        let mut pending = Pending::default();
+        pending.add(write_figure(&png, &self.png_bytes()?)?);
+        pending.add(write_figure(&svg, self.svg_string()?.as_bytes())?);
+        Ok(pending)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>
+    where
+        DB::ErrorType: 'static,
+    {
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let (w, h) = root.dim_in_pixel();
+        let (head, mut rest) = root.split_vertically(HEAD_PX);
+        draw_title(&head, w, &self.title, &self.subtitle)?;
+        let total: u32 = self.panels.iter().map(|p| p.weight.max(1)).sum();
+        let mut left = h.saturating_sub(HEAD_PX);
+        let all = left;
+        for (i, p) in self.panels.iter().enumerate() {
+            let ph = if i + 1 == self.panels.len() {
+                left
+            } else {
+                all * p.weight.max(1) / total.max(1)
+            };
+            let (area, below) = rest.split_vertically(ph);
+            draw_panel(&area, p)?;
+            rest = below;
+            left = left.saturating_sub(ph);
+        }
+        Ok(())
+    }
+}
+
+/// A legend entry: what its swatch looks like.
+#[derive(Debug, Clone, Copy)]
+enum Swatch {
+    Line(RGBColor, f64, u32, Stroke),
+    /// A line with a marker on it (a curve through its points).
+    LineMarker(RGBColor),
+    Marker(RGBColor),
+    Band(RGBColor),
+}
+
+/// Draw a horizontal legend (swatch, label, …) into `area`, from the
+/// left at `x0`, and `note` right-aligned; returns nothing drawn beyond it.
+fn draw_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    x0: i32,
+    entries: &[(Swatch, String)],
+    note: &str,
+) -> Result<(), String> {
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    let font = ("sans-serif", 15).into_font();
+    let (w, h) = area.dim_in_pixel();
+    let width = |t: &str| {
+        area.estimate_text_size(t, &TextStyle::from(font.clone()))
+            .map(|s| s.0 as i32)
+            .unwrap_or(8 * t.len() as i32)
+    };
+    // one row when all fit, else wrapped rows from the top
+    let total: i32 = entries.iter().map(|(_, t)| 58 + width(t)).sum();
+    let right = w as i32 - 15 - if note.is_empty() { 0 } else { width(note) + 20 };
+    let mut y = if x0 + total <= right {
+        h as i32 / 2
+    } else {
+        LEGEND_ROW_PX / 2 + 2
+    };
+    let mut x = x0;
+    for (sw, text) in entries {
+        let tw = width(text);
+        if x > x0 && x + 36 + tw > right {
+            x = x0;
+            y += LEGEND_ROW_PX;
+        }
+        match *sw {
+            Swatch::Line(c, alpha, width, stroke) => {
+                let style = c.mix(alpha.max(0.5)).stroke_width(width.max(2));
+                match stroke.dash() {
+                    None => area
+                        .draw(&PathElement::new(vec![(x, y), (x + 30, y)], style))
+                        .map_err(err)?,
+                    Some((on, off)) => {
+                        let mut a = x;
+                        while a < x + 30 {
+                            let b = (a + on as i32).min(x + 30);
+                            area.draw(&PathElement::new(vec![(a, y), (b, y)], style))
+                                .map_err(err)?;
+                            a = b + off as i32;
+                        }
+                    }
+                }
+            }
+            Swatch::Marker(c) => {
+                area.draw(&Circle::new((x + 15, y), 4, c.filled()))
+                    .map_err(err)?;
+            }
+            Swatch::LineMarker(c) => {
+                area.draw(&PathElement::new(
+                    vec![(x, y), (x + 30, y)],
+                    c.stroke_width(2),
+                ))
+                .map_err(err)?;
+                area.draw(&Circle::new((x + 15, y), 3, c.filled()))
+                    .map_err(err)?;
+            }
+            Swatch::Band(c) => {
+                area.draw(&Rectangle::new(
+                    [(x, y - 6), (x + 30, y + 6)],
+                    c.mix(0.25).filled(),
+                ))
+                .map_err(err)?;
+            }
+        }
+        area.draw(&Text::new(
+            text.clone(),
+            (x + 36, y),
+            font.clone()
+                .color(&BLACK)
+                .pos(Pos::new(HPos::Left, VPos::Center)),
+        ))
+        .map_err(err)?;
+        x += 36 + tw + 22;
+    }
+    if !note.is_empty() {
+        area.draw(&Text::new(
+            note.to_string(),
+            (w as i32 - 20, h as i32 / 2),
+            font.color(&RGBColor(60, 60, 60))
+                .pos(Pos::new(HPos::Right, VPos::Center)),
+        ))
+        .map_err(err)?;
+    }
+    Ok(())
+}
+
+/// Points in plotted coordinates, y clamped into the range when `clamp`,
+/// cut into pieces at points that are not finite.
+fn clamped_pieces(
+    points: &[(f64, f64)],
+    xr: &AxisRange,
+    yr: &AxisRange,
+    clamp: bool,
+) -> Vec<Vec<(f64, f64)>> {
     let mut pieces = vec![Vec::new()];
     for &(x, y) in points {
-        let p = (xr.to_plot(x), yr.to_plot(y));
+        let mut p = (xr.to_plot(x), yr.to_plot(y));
+        if clamp && !p.1.is_nan() {
+            p.1 = p.1.clamp(yr.lo, yr.hi);
+        }
         if p.0.is_finite() && p.1.is_finite() {
             pieces.last_mut().expect("a piece").push(p);
         } else if !pieces.last().expect("a piece").is_empty() {
@@ -287,139 +828,182 @@ fn plotted_pieces(points: &[(f64, f64)], xr: &AxisRange, yr: &AxisRange) -> Vec<
     pieces
 }
 
-/// One line of a figure.
-pub struct Line {
-    /// Legend label (empty: no legend entry).
-    pub label: String,
-    /// Colour.
-    pub color: RGBColor,
-    /// Points in plot coordinates.
-    pub points: Vec<(f64, f64)>,
-    /// Stroke width, pixels.
-    pub width: u32,
-}
-
-/// A figure: title, axis labels with units, lines (pieces of one logical
-/// series may be several `Line`s with the same label; only the first with a
-/// label gets a legend entry).
-pub struct Figure {
-    /// Title.
-    pub title: String,
-    /// X-axis label, with unit.
-    pub x_label: String,
-    /// Y-axis label, with unit.
-    pub y_label: String,
-    /// Lines to draw.
-    pub lines: Vec<Line>,
-}
-
-impl Figure {
-    /// Draw `<base>.png` and `<base>.svg` into temporary files, to be
-    /// renamed into place with the run's other outputs.
-    pub fn write(&self, base: &Path) -> CliResult<Pending> {
-        init_font();
-        let png = base.with_extension("png");
-        let svg = base.with_extension("svg");
-        let size = (1200, 700);
-        let mut pending = Pending::default();
-        let bytes = png_bytes(size, |root| self.draw(root)).map_err(|err| fig_err(&png, err))?;
-        pending.add(write_figure(&png, &bytes)?);
-        let bytes = svg_bytes(size, |root| self.draw(root)).map_err(|err| fig_err(&svg, err))?;
-        pending.add(write_figure(&svg, &bytes)?);
-        Ok(pending)
-    }
-
-    /// The axes: the finite points' extents, y padded by 5 %.
-    fn bounds(&self) -> (AxisRange, AxisRange) {
-        let (mut x0, mut x1, mut y0, mut y1) = (
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
+fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    let (strip, plot) = area.split_vertically(LEGEND_PX);
+    let (xr, yr) = p.ranges();
+    let clamp = p.y_range.is_some();
+    let xt = LinearTicks::of(&xr, 10);
+    let yt = LinearTicks::of(&yr, LINEAR_TICKS);
+    // the right axis: the left one's data range times the factor
+    let secondary = p.secondary.as_ref().and_then(|s| {
+        let (a, b) = (yr.to_data(yr.lo) * s.factor, yr.to_data(yr.hi) * s.factor);
+        let (a, b) = if a <= b { (a, b) } else { (b, a) };
+        let ok = a.is_finite() && b.is_finite() && s.factor.is_finite() && s.factor > 0.0;
+        ok.then(|| {
+            let r = AxisRange::linear(a, b, 0.0);
+            (s, r, LinearTicks::of(&r, LINEAR_TICKS))
+        })
+    });
+    let mut chart = ChartBuilder::on(&plot)
+        .margin_left(10)
+        .margin_right(if secondary.is_some() { 10 } else { 25 })
+        .margin_bottom(6)
+        .x_label_area_size(48)
+        .y_label_area_size(88)
+        .right_y_label_area_size(if secondary.is_some() { 88 } else { 0 })
+        .build_cartesian_2d(xr.lo..xr.hi, yr.lo..yr.hi)
+        .map_err(err)?
+        .set_secondary_coord(
+            xr.lo..xr.hi,
+            secondary.map_or(0.0..1.0, |(_, r, _)| r.lo..r.hi),
         );
-        for l in &self.lines {
-            for &(x, y) in &l.points {
-                if x.is_finite() && y.is_finite() {
-                    x0 = x0.min(x);
-                    x1 = x1.max(x);
-                    y0 = y0.min(y);
-                    y1 = y1.max(y);
+    chart
+        .configure_mesh()
+        .x_desc(format!("{}{}", p.x_label, xt.suffix()))
+        .y_desc(format!("{}{}", p.y_label, yt.suffix()))
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
+        .x_labels(10)
+        .y_labels(LINEAR_TICKS)
+        .x_label_formatter(&|v| xt.label(*v))
+        .y_label_formatter(&|v| yt.label(*v))
+        .light_line_style(RGBColor(238, 238, 238))
+        .bold_line_style(RGBColor(215, 215, 215))
+        .draw()
+        .map_err(err)?;
+    if let Some((s, _, st)) = secondary {
+        chart
+            .configure_secondary_axes()
+            .y_desc(format!("{}{}", s.label, st.suffix()))
+            .label_style(("sans-serif", 15))
+            .axis_desc_style(("sans-serif", 17))
+            .y_labels(LINEAR_TICKS)
+            .y_label_formatter(&|v| st.label(*v))
+            .draw()
+            .map_err(err)?;
+    }
+    let mut entries: Vec<(Swatch, String)> = Vec::new();
+    let mut entry = |label: &str, sw: Swatch| {
+        if !label.is_empty() && !entries.iter().any(|(_, l)| l == label) {
+            entries.push((sw, label.to_string()));
+        }
+    };
+    for s in &p.series {
+        match s {
+            Series::Line {
+                color,
+                alpha,
+                width,
+                stroke,
+                points,
+                ..
+            } => {
+                let style = color.mix(*alpha).stroke_width(*width);
+                let pieces = clamped_pieces(points, &xr, &yr, clamp);
+                if pieces.is_empty() {
+                    continue;
+                }
+                for piece in pieces {
+                    match stroke.dash() {
+                        None => chart
+                            .draw_series(LineSeries::new(piece, style))
+                            .map(|_| ())
+                            .map_err(err)?,
+                        Some((on, off)) => chart
+                            .draw_series(DashedLineSeries::new(piece, on, off, style))
+                            .map(|_| ())
+                            .map_err(err)?,
+                    }
+                }
+                entry(s.label(), Swatch::Line(*color, *alpha, *width, *stroke));
+            }
+            Series::Markers {
+                color,
+                size,
+                points,
+                ..
+            } => {
+                let (c, r) = (*color, *size as i32);
+                let mut any = false;
+                for &(x, y) in points {
+                    let (px, py) = (xr.to_plot(x), yr.to_plot(y));
+                    if !(px.is_finite() && !py.is_nan()) || !(xr.lo..=xr.hi).contains(&px) {
+                        continue;
+                    }
+                    any = true;
+                    if py > yr.hi || py < yr.lo {
+                        // a triangle at the edge, pointing the way out
+                        // (pixel y grows downwards: the base is inside the plot)
+                        let (edge, base) = if py > yr.hi {
+                            (yr.hi, 2 * r + 2)
+                        } else {
+                            (yr.lo, -2 * r - 2)
+                        };
+                        let tri = EmptyElement::at((px, edge))
+                            + Polygon::new(vec![(0, 0), (-r - 1, base), (r + 1, base)], c.filled());
+                        chart.plotting_area().draw(&tri).map_err(err)?;
+                    } else {
+                        chart
+                            .plotting_area()
+                            .draw(&Circle::new((px, py), r, c.filled()))
+                            .map_err(err)?;
+                    }
+                }
+                if any {
+                    entry(s.label(), Swatch::Marker(c));
+                }
+            }
+            Series::VLines {
+                color, stroke, xs, ..
+            } => {
+                let style = color.stroke_width(1);
+                let mut any = false;
+                for &x in xs {
+                    let px = xr.to_plot(x);
+                    if !xr.contains(px) {
+                        continue;
+                    }
+                    any = true;
+                    let line = vec![(px, yr.lo), (px, yr.hi)];
+                    match stroke.dash() {
+                        None => chart.draw_series(LineSeries::new(line, style)).map(|_| ()),
+                        Some((on, off)) => chart
+                            .draw_series(DashedLineSeries::new(line, on, off, style))
+                            .map(|_| ()),
+                    }
+                    .map_err(err)?;
+                }
+                if any {
+                    entry(s.label(), Swatch::Line(*color, 1.0, 1, *stroke));
+                }
+            }
+            Series::TopLabels { color, items } => {
+                let font = ("sans-serif", 14).into_font();
+                for (x, text) in items {
+                    let px = xr.to_plot(*x);
+                    if !xr.contains(px) {
+                        continue;
+                    }
+                    for (k, line) in text.lines().enumerate() {
+                        let t = EmptyElement::at((px, yr.hi))
+                            + Text::new(
+                                line.to_string(),
+                                (0, 6 + 17 * k as i32),
+                                font.clone()
+                                    .color(color)
+                                    .pos(Pos::new(HPos::Center, VPos::Top)),
+                            );
+                        chart.plotting_area().draw(&t).map_err(err)?;
+                    }
                 }
             }
         }
-        if !x0.is_finite() {
-            return (
-                AxisRange::linear(0.0, 1.0, 0.0),
-                AxisRange::linear(0.0, 1.0, 0.0),
-            );
-        }
-        (
-            AxisRange::linear(x0, x1, 0.0),
-            AxisRange::linear(y0, y1, 0.05),
-        )
     }
-
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>
-    where
-        DB::ErrorType: 'static,
-    {
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
-        let (xr, yr) = self.bounds();
-        let mut chart = ChartBuilder::on(root)
-            .caption(&self.title, ("sans-serif", 26))
-            .margin(15)
-            .x_label_area_size(50)
-            .y_label_area_size(80)
-            .build_cartesian_2d(xr.lo..xr.hi, yr.lo..yr.hi)
-            .map_err(|e| e.to_string())?;
-        chart
-            .configure_mesh()
-            .x_desc(format!("{}{}", self.x_label, xr.label_suffix()))
-            .y_desc(format!("{}{}", self.y_label, yr.label_suffix()))
-            .label_style(("sans-serif", 16))
-            .axis_desc_style(("sans-serif", 18))
-            .light_line_style(RGBColor(235, 235, 235))
-            .draw()
-            .map_err(|e| e.to_string())?;
-        let mut legend = false;
-        let mut seen: Vec<&str> = Vec::new();
-        for l in &self.lines {
-            let style = l.color.stroke_width(l.width);
-            let pieces = plotted_pieces(&l.points, &xr, &yr);
-            let mut s = None;
-            for p in pieces {
-                s = Some(
-                    chart
-                        .draw_series(LineSeries::new(p, style))
-                        .map_err(|e| e.to_string())?,
-                );
-            }
-            let Some(s) = s else { continue };
-            if !l.label.is_empty() && !seen.contains(&l.label.as_str()) {
-                seen.push(&l.label);
-                let c = l.color;
-                s.label(l.label.clone()).legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(3))
-                });
-                legend = true;
-            }
-        }
-        if legend {
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .label_font(("sans-serif", 16))
-                .position(SeriesLabelPosition::UpperRight)
-                .draw()
-                .map_err(|e| e.to_string())?;
-        }
-        Ok(())
-    }
-}
-
-fn fig_err(p: &Path, err: String) -> CliError {
-    CliError::input(format!("{}: cannot write figure: {err}", p.display()))
+    draw_legend(&strip, 98, &entries, &p.note)
 }
 
 /// Write a figure's bytes to a temporary file beside `path`.
@@ -513,39 +1097,87 @@ impl PlotTarget {
     }
 }
 
-/// The Allan curve: log-log deviation with confidence bars, the fitted
-/// IEEE-952 noise-term lines where they apply, and a box of the fitted
-/// values below the plot. `unit` is the input's rate unit (the deviation's,
-/// for angle data too), `to_deg_h` its factor to °/h when known.
-pub fn allan_plot(
-    target: &mut PlotTarget,
-    kind: fogkit::allan::DevKind,
-    rows: &[crate::cmd::allan::CurveRow],
-    fit: Option<&crate::cmd::fit::FitOut>,
-    unit: &str,
-    to_deg_h: Option<f64>,
-    level: f64,
-) -> CliResult {
-    init_font();
-    let e = |err: String| {
-        CliError::input(format!(
-            "{}: cannot write figure: {err}",
-            target.path.display()
-        ))
-    };
-    let values = term_values(fit, unit, to_deg_h, terms_drawn_on(kind));
-    // the values box sits below the chart, so it never covers the curve
-    let size = (1000, 750 + values_box_height(&values));
-    let bytes = if target.svg {
-        svg_bytes(size, |root| {
-            draw_allan(root, kind, rows, fit, &values, unit, (to_deg_h, level))
-        })
-    } else {
-        png_bytes(size, |root| {
-            draw_allan(root, kind, rows, fit, &values, unit, (to_deg_h, level))
-        })
+/// The Allan figure of `fogkit allan --plot`: what is drawn and what the
+/// title says about the record. Render it with [`allan_svg`] (inline SVG),
+/// [`AllanFigure::png_bytes`], or into a file with [`allan_plot`].
+#[derive(Clone, Copy)]
+pub struct AllanFigure<'a> {
+    /// Which deviation the curve is.
+    pub kind: fogkit::allan::DevKind,
+    /// The curve with its bounds.
+    pub rows: &'a [BoundedPoint],
+    /// The noise-term fit (values box and term lines), when made.
+    pub fit: Option<&'a crate::cmd::fit::FitOut>,
+    /// The deviation's unit (the input's rate unit, for angle data too).
+    pub unit: &'a str,
+    /// The unit's factor to deg/h, when known (the right axis and the
+    /// values box in gyro units).
+    pub to_deg_h: Option<f64>,
+    /// Confidence level of the bounds.
+    pub level: f64,
+    /// The input's name, for the title.
+    pub file: &'a str,
+    /// Samples in the record.
+    pub samples: usize,
+    /// Sample rate, Hz.
+    pub sample_rate_hz: f64,
+}
+
+impl AllanFigure<'_> {
+    fn values(&self) -> Values {
+        term_values(
+            self.fit,
+            self.unit,
+            self.to_deg_h,
+            terms_drawn_on(self.kind),
+        )
     }
-    .map_err(e)?;
+
+    /// The figure's size: the values box sits below the chart, so it never
+    /// covers the curve.
+    fn size(&self) -> (u32, u32) {
+        (1000, 780 + values_box_height(&self.values()))
+    }
+
+    /// The figure as PNG bytes.
+    pub fn png_bytes(&self) -> CliResult<Vec<u8>> {
+        self.render(false).map_err(|e| self.draw_err(e))
+    }
+
+    /// PNG or SVG bytes.
+    fn render(&self, svg: bool) -> Result<Vec<u8>, String> {
+        init_font();
+        let values = self.values();
+        if svg {
+            svg_bytes(self.size(), |root| draw_allan(root, self, &values))
+        } else {
+            png_bytes(self.size(), |root| draw_allan(root, self, &values))
+        }
+    }
+
+    fn draw_err(&self, e: String) -> CliError {
+        CliError::input(format!("{}: cannot draw the Allan figure: {e}", self.file))
+    }
+}
+
+/// The Allan figure as an SVG document (text as `<text>`, no external
+/// references), e.g. to inline in an HTML page. An error when no point of
+/// the curve can be drawn on log axes ([`plottable`]).
+pub fn allan_svg(fig: &AllanFigure<'_>) -> CliResult<String> {
+    let bytes = fig.render(true).map_err(|e| fig.draw_err(e))?;
+    Ok(String::from_utf8(bytes).expect("plotters writes UTF-8"))
+}
+
+/// The Allan curve into `target` (PNG or SVG by its extension): log-log
+/// deviation with its confidence band, the fitted IEEE-952 noise-term
+/// lines where they apply, a right axis in deg/h when the unit is known,
+/// and a box of the fitted values below the plot.
+pub fn allan_plot(target: &mut PlotTarget, fig: &AllanFigure<'_>) -> CliResult {
+    let bytes = if target.svg {
+        allan_svg(fig)?.into_bytes()
+    } else {
+        fig.png_bytes()?
+    };
     match target.out.as_mut() {
         Some(o) => o.write_all(&bytes),
         None => Ok(()),
@@ -563,18 +1195,18 @@ fn terms_drawn_on(kind: fogkit::allan::DevKind) -> bool {
 }
 
 /// Okabe–Ito colours (safe for the common colour-vision deficiencies).
-const CURVE_COLOR: RGBColor = RGBColor(0, 114, 178);
-const MODEL_COLOR: RGBColor = RGBColor(0, 0, 0);
+const CURVE_COLOR: RGBColor = palette::BLUE;
+const MODEL_COLOR: RGBColor = palette::BLACK;
 
 /// The colour of a term's line, marker and value row.
 fn term_color(kind: fogkit::allan::fit::TermKind) -> RGBColor {
     use fogkit::allan::fit::TermKind;
     match kind {
-        TermKind::Quantization => RGBColor(204, 121, 167),
-        TermKind::Arw => RGBColor(213, 94, 0),
-        TermKind::BiasInstability => RGBColor(0, 158, 115),
-        TermKind::Rrw => RGBColor(230, 159, 0),
-        TermKind::RateRamp => RGBColor(86, 180, 233),
+        TermKind::Quantization => palette::PURPLE,
+        TermKind::Arw => palette::VERMILLION,
+        TermKind::BiasInstability => palette::GREEN,
+        TermKind::Rrw => palette::ORANGE,
+        TermKind::RateRamp => palette::SKY_BLUE,
     }
 }
 
@@ -760,7 +1392,7 @@ fn term_values(
 
 /// Whether a curve point can be drawn on log axes: a positive finite
 /// deviation at a positive finite tau.
-pub fn plottable(r: &crate::cmd::allan::CurveRow) -> bool {
+pub fn plottable(r: &BoundedPoint) -> bool {
     r.point.dev > 0.0 && r.point.dev.is_finite() && r.point.tau > 0.0 && r.point.tau.is_finite()
 }
 
@@ -792,30 +1424,35 @@ fn draw_title<DB: DrawingBackend>(
 
 fn draw_allan<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
-    kind: fogkit::allan::DevKind,
-    rows: &[crate::cmd::allan::CurveRow],
-    fit: Option<&crate::cmd::fit::FitOut>,
+    fig: &AllanFigure<'_>,
     values: &Values,
-    unit: &str,
-    (to_deg_h, level): (Option<f64>, f64),
 ) -> Result<(), String>
 where
     DB::ErrorType: 'static,
 {
     use fogkit::allan::fit::TermKind;
+    let AllanFigure {
+        kind,
+        rows,
+        fit,
+        unit,
+        to_deg_h,
+        level,
+        ..
+    } = *fig;
     let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
     root.fill(&WHITE).map_err(err)?;
-    let pts: Vec<&crate::cmd::allan::CurveRow> = rows.iter().filter(|r| plottable(r)).collect();
+    let pts: Vec<&BoundedPoint> = rows.iter().filter(|r| plottable(r)).collect();
     if pts.is_empty() {
         return Err("no positive deviation to plot".into());
     }
     let drawn = terms_drawn_on(kind);
-    // show °/h when the unit is known (what datasheets use), else input units
-    let k = to_deg_h.unwrap_or(1.0);
-    let yunit = if to_deg_h.is_some() {
-        "deg/h".to_string()
-    } else {
-        unit.to_string()
+    // the left axis in the curve's (input) units, the right one in deg/h
+    // when the unit is known (what datasheets use) and not deg/h already
+    let k2 = to_deg_h.filter(|k| k.is_finite() && *k > 0.0 && *k != 1.0);
+    let dev_label = |u: &str| match kind {
+        fogkit::allan::DevKind::Tdev => format!("time deviation ({u}·s)"),
+        _ => format!("{} ({u})", kind.name()),
     };
     // extents in data units (finite bounds only); the axes take the unit
     // factor and any power of ten out without overflow
@@ -834,76 +1471,137 @@ where
         y1 = y1.max(hi.max(r.point.dev));
     }
     let xr = AxisRange::log(x0, x1, 1.0, 1.5);
-    let yr = AxisRange::log(y0, y1, k, 2.0);
+    let yr = AxisRange::log(y0, y1, 1.0, 2.0);
+    // the same padding and decades: the right axis lines up with the left
+    let sr = k2.map(|k| AxisRange::log(y0, y1, k, 2.0));
     let (x0, x1) = (xr.lo, xr.hi);
     let (y0, y1) = (yr.lo, yr.hi);
-    let ylabel = match kind {
-        fogkit::allan::DevKind::Tdev => format!("time deviation ({yunit}·s)"),
-        _ => format!("{} ({yunit})", kind.name()),
-    };
     let pct = (level * 1000.0).round() / 10.0;
 
     let (w, h) = root.dim_in_pixel();
     let (top, panel) = root.split_vertically(h - values_box_height(values));
-    let (head, plot) = top.split_vertically(64);
-    // title, and under it which terms are drawn
+    let (head, rest) = top.split_vertically(HEAD_PX);
+    let (strip, plot) = rest.split_vertically(ALLAN_LEGEND_PX);
+    // title: the file, its duration and rate; under it which terms are drawn
+    let fs = fig.sample_rate_hz;
+    let title = format!(
+        "{} of {}: {} s at {} Hz ({} samples)",
+        kind.name(),
+        fig.file,
+        fmt_sig(fig.samples as f64 / fs, 3),
+        fmt_sig(fs, 4),
+        fig.samples
+    );
     let any = values.rows.iter().any(|r| r.supported);
-    let (title, note) = if drawn && !any {
-        (
-            format!("{} with {pct} % bounds", kind.name()),
-            "noise terms: fitted to the overlapping Allan deviation, none supported by this curve"
-                .to_string(),
-        )
+    let note = if drawn && !any {
+        format!("{pct} % bounds; noise terms: fitted to the overlapping Allan deviation, none supported by this curve")
     } else if drawn {
-        (
-            format!("{} with {pct} % bounds and IEEE-952 terms", kind.name()),
-            format!(
-                "noise terms: fitted to the overlapping Allan deviation, drawn with its formulas{}",
-                if kind == fogkit::allan::DevKind::Adev {
-                    " (adev has the same expectation)"
-                } else {
-                    ""
-                }
-            ),
+        format!(
+            "{pct} % bounds and IEEE-952 terms; noise terms: fitted to the overlapping Allan deviation, drawn with its formulas{}",
+            if kind == fogkit::allan::DevKind::Adev {
+                " (adev has the same expectation)"
+            } else {
+                ""
+            }
         )
     } else {
-        (
-            format!("{} with {pct} % bounds", kind.name()),
-            format!(
-                "noise terms: fitted to the overlapping Allan deviation, not drawn on {} axes",
-                kind.name()
-            ),
+        format!(
+            "{pct} % bounds; noise terms: fitted to the overlapping Allan deviation, not drawn on {} axes",
+            kind.name()
         )
     };
     draw_title(&head, w, &title, &note)?;
 
     let mut chart = ChartBuilder::on(&plot)
-        .margin(15)
-        .margin_top(0)
+        .margin_left(15)
+        .margin_right(if sr.is_some() { 15 } else { 30 })
+        .margin_top(4)
         .x_label_area_size(50)
         .y_label_area_size(90)
+        .right_y_label_area_size(if sr.is_some() { 90 } else { 0 })
         .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
-        .map_err(err)?;
+        .map_err(err)?
+        .set_secondary_coord(
+            (x0..x1).log_scale(),
+            sr.map_or(0.1..10.0, |r| r.lo..r.hi).log_scale(),
+        );
     chart
         .configure_mesh()
-        .x_desc("averaging time tau (s)")
-        .y_desc(ylabel)
+        .x_desc("averaging time τ (s)")
+        .y_desc(dev_label(unit))
         .label_style(("sans-serif", 15))
         .axis_desc_style(("sans-serif", 18))
-        .x_label_formatter(&|v| xr.sci_label(*v, 0))
-        .y_label_formatter(&|v| yr.sci_label(*v, 1))
+        .x_label_formatter(&|v| log_tick_label(*v, xr.exp))
+        .y_label_formatter(&|v| log_tick_label(*v, yr.exp))
+        .light_line_style(RGBColor(238, 238, 238))
+        .bold_line_style(RGBColor(215, 215, 215))
         .draw()
         .map_err(err)?;
+    if let Some(sr) = sr {
+        chart
+            .configure_secondary_axes()
+            .y_desc(dev_label("deg/h"))
+            .label_style(("sans-serif", 15))
+            .axis_desc_style(("sans-serif", 18))
+            .y_label_formatter(&|v| log_tick_label(*v, sr.exp))
+            .draw()
+            .map_err(err)?;
+    }
     let blue = CURVE_COLOR;
+    let mut legend: Vec<(Swatch, String)> = Vec::new();
+    // the bounds: a shaded band through the points that have both
+    let mut band: Vec<Vec<(f64, f64, f64)>> = vec![Vec::new()];
+    for r in &pts {
+        let t = xr.to_plot(r.point.tau);
+        if r.lo > 0.0 && r.lo.is_finite() && r.hi.is_finite() {
+            band.last_mut()
+                .expect("a piece")
+                .push((t, yr.to_plot(r.lo), yr.to_plot(r.hi)));
+        } else if !band.last().expect("a piece").is_empty() {
+            band.push(Vec::new());
+        }
+    }
+    let mut any_band = false;
+    for piece in band.iter().filter(|p| !p.is_empty()) {
+        let poly: Vec<(f64, f64)> = piece
+            .iter()
+            .map(|&(t, lo, _)| (t, lo))
+            .chain(piece.iter().rev().map(|&(t, _, hi)| (t, hi)))
+            .collect();
+        chart
+            .draw_series(std::iter::once(Polygon::new(poly, blue.mix(0.2).filled())))
+            .map_err(err)?;
+        // a lone point's band is a bar with caps
+        if piece.len() == 1 {
+            let (t, lo, hi) = piece[0];
+            chart
+                .draw_series(std::iter::once(
+                    EmptyElement::at((t, lo))
+                        + PathElement::new(vec![(-5, 0), (5, 0)], blue.stroke_width(1)),
+                ))
+                .map_err(err)?;
+            chart
+                .draw_series(std::iter::once(
+                    EmptyElement::at((t, hi))
+                        + PathElement::new(vec![(-5, 0), (5, 0)], blue.stroke_width(1)),
+                ))
+                .map_err(err)?;
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    vec![(t, lo), (t, hi)],
+                    blue.stroke_width(1),
+                )))
+                .map_err(err)?;
+        }
+        any_band = true;
+    }
     chart
         .draw_series(LineSeries::new(
             pts.iter()
                 .map(|r| (xr.to_plot(r.point.tau), yr.to_plot(r.point.dev))),
             blue.stroke_width(2),
         ))
-        .map_err(err)?
-        .label(kind.name())
-        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], blue.stroke_width(3)));
+        .map_err(err)?;
     chart
         .draw_series(pts.iter().map(|r| {
             Circle::new(
@@ -913,23 +1611,10 @@ where
             )
         }))
         .map_err(err)?;
-    chart
-        .draw_series(
-            pts.iter()
-                .filter(|r| r.lo > 0.0 && r.lo.is_finite() && r.hi.is_finite())
-                .map(|r| {
-                    let t = xr.to_plot(r.point.tau);
-                    PathElement::new(
-                        vec![(t, yr.to_plot(r.lo)), (t, yr.to_plot(r.hi))],
-                        blue.mix(0.6).stroke_width(1),
-                    )
-                }),
-        )
-        .map_err(err)?
-        .label(format!("{pct} % confidence bounds"))
-        .legend(move |(x, y)| {
-            PathElement::new(vec![(x + 10, y - 6), (x + 10, y + 6)], blue.stroke_width(1))
-        });
+    legend.push((Swatch::LineMarker(blue), kind.name().to_string()));
+    if any_band {
+        legend.push((Swatch::Band(blue), format!("{pct} % confidence bounds")));
+    }
     // whether data point (tau, value) is inside the plot
     let in_view = |t: f64, v: f64| xr.contains(xr.to_plot(t)) && yr.contains(yr.to_plot(v));
     if let (Some(f), true) = (fit, drawn) {
@@ -957,11 +1642,8 @@ where
             };
             chart
                 .draw_series(DashedLineSeries::new(pts, 8, 5, c.stroke_width(width)))
-                .map_err(err)?
-                .label(label)
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(width))
-                });
+                .map_err(err)?;
+            legend.push((Swatch::Line(c, 1.0, width, Stroke::Dashed), label));
         }
         // N at 1 s and K at 3 s on their lines; "0.664·B" on the floor
         let font = ("sans-serif", 16).into_font();
@@ -1004,14 +1686,7 @@ where
             }
         }
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 15))
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()
-        .map_err(err)?;
+    draw_legend(&strip, 105, &legend, "")?;
 
     // the values box
     let (pw, ph) = panel.dim_in_pixel();
@@ -1388,7 +2063,7 @@ mod tests {
                     .filter(|&v| v.log10() + k.log10() >= hi.log10() + k.log10() - 200.0)
                     .collect();
                 check_range(r, &shown, true);
-                assert!(!r.sci_label(r.lo, 1).contains("inf"));
+                assert!(!log_tick_label(r.lo, r.exp).contains("inf"));
             }
         }
         // no positive data
@@ -1400,14 +2075,45 @@ mod tests {
     fn log_range_labels_in_data_units() {
         let r = AxisRange::log(1e-2, 25.0, 1.0, 1.5);
         assert_eq!(r.exp, 0);
-        assert_eq!(r.sci_label(0.1, 0), format!("{:.0e}", 0.1));
-        assert_eq!(r.sci_label(0.5, 1), format!("{:.1e}", 0.5));
+        assert_eq!(log_tick_label(0.1, r.exp), "10⁻¹");
+        assert_eq!(log_tick_label(1.0, r.exp), "10⁰");
+        assert_eq!(log_tick_label(1000.0, r.exp), "10³");
+        assert_eq!(log_tick_label(0.5, r.exp), "5×10⁻¹");
         let r = AxisRange::log(100.0, 1e4, 3.6e306, 2.0);
         assert_ne!(r.exp, 0);
         let p = r.to_plot(100.0);
         assert!(p.is_finite());
         // 100 × 3.6e306 = 3.6e308, beyond f64: the label still says so
-        assert_eq!(r.sci_label(p, 1), "3.6e308");
+        assert_eq!(log_tick_label(p, r.exp), "4×10³⁰⁸");
+        assert_eq!(log_tick_label(r.to_plot(1e-306 / 3.6), r.exp), "10⁰");
+    }
+
+    #[test]
+    fn tick_labels_have_one_format() {
+        // a linear axis: the decimals its step needs, the same on every tick
+        let t = LinearTicks::of(&AxisRange::linear(0.0, 1000.0, 0.0), 8);
+        assert_eq!(
+            (t.label(1000.0), t.label(0.0), t.suffix()),
+            ("1000".into(), "0".into(), String::new())
+        );
+        let t = LinearTicks::of(&AxisRange::linear(-1.0, 1.0, 0.0), 8);
+        assert_eq!(
+            (t.label(0.5), t.label(-0.0), t.label(1.0)),
+            ("0.5".into(), "0".into(), "1.0".into())
+        );
+        // tiny and huge: a power of ten in the axis label
+        let t = LinearTicks::of(&AxisRange::linear(1e-6, 5e-6, 0.0), 8);
+        assert_eq!(t.suffix(), " × 10⁻⁶");
+        assert_eq!(t.label(2e-6), "2.0");
+        let t = LinearTicks::of(&AxisRange::linear(-1e308, 1e308, 0.0), 8);
+        assert_eq!(t.suffix(), " × 10³⁰⁸");
+        // figure numbers: %g-like, exponents as 10ⁿ
+        assert_eq!(fmt_sig(90.0, 3), "90");
+        assert_eq!(fmt_sig(0.002, 3), "0.002");
+        assert_eq!(fmt_sig(-9.69e-4, 3), "-9.69×10⁻⁴");
+        assert_eq!(fmt_sig(2.5e7, 3), "2.5×10⁷");
+        assert_eq!(fmt_sig(f64::INFINITY, 3), "∞");
+        assert_eq!(superscript(-12), "⁻¹²");
     }
 
     #[test]

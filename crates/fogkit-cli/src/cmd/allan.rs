@@ -5,7 +5,7 @@ use crate::error::{CliError, CliResult};
 use crate::input::{InputArgs, Opened};
 use crate::output::Output;
 use fogkit::allan::checks::RecordChecks;
-use fogkit::allan::curve::{allan_curve, allan_curve_with_progress, fit_record};
+use fogkit::allan::curve::{allan_curve, allan_curve_with_progress, fit_record, BoundedPoint};
 use fogkit::allan::dev::try_rate_to_phase;
 use fogkit::allan::taus::phase_len;
 use fogkit::allan::{DataKind, DevKind, TauGrid};
@@ -103,9 +103,6 @@ pub enum DataArg {
     Angle,
 }
 
-/// One point of the curve with its bounds.
-pub use fogkit::allan::curve::BoundedPoint as CurveRow;
-
 /// Compute a curve with bounds on phase data, with a progress bar over
 /// the taus when the job is large (`quiet`: never).
 fn curve(
@@ -115,7 +112,7 @@ fn curve(
     ms: &[usize],
     level: f64,
     quiet: bool,
-) -> Result<Vec<CurveRow>, fogkit::allan::AllanError> {
+) -> Result<Vec<BoundedPoint>, fogkit::allan::AllanError> {
     // work in sample passes: one per tau
     let big = ms.len() as f64 * phase.len() as f64 > 2e9;
     if !big {
@@ -338,15 +335,20 @@ pub fn run(args: Args) -> CliResult {
     }
     if let Some(p) = plot_out.as_mut() {
         // the deviation is in the rate unit for angle data too (angle/τ)
-        crate::plot::allan_plot(
-            p,
-            args.dev,
-            &rows,
-            terms.as_ref(),
-            &unit.to_string(),
+        let name = opened.name();
+        let unit = unit.to_string();
+        let fig = crate::plot::AllanFigure {
+            kind: args.dev,
+            rows: &rows,
+            fit: terms.as_ref(),
+            unit: &unit,
             to_deg_h,
-            args.ci,
-        )?;
+            level: args.ci,
+            file: &name,
+            samples: n,
+            sample_rate_hz: fs,
+        };
+        crate::plot::allan_plot(p, &fig)?;
     }
     // every output is finished before any is renamed into place
     let mut pending = crate::output::Pending::default();

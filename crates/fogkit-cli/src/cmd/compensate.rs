@@ -3,16 +3,15 @@
 use crate::error::{CliError, CliResult};
 use crate::input::{InputArgs, Opened};
 use crate::output::{self, Output, Pending};
-use crate::plot::{Envelope, Figure, Line};
+use crate::plot::{CompensateContext, CompensatePlots};
 use fogkit::despike::HampelConfig;
-use fogkit::detrend::{DetrendMethod, Segment};
+use fogkit::detrend::DetrendMethod;
 use fogkit::pipeline::{Pipeline, PipelineConfig, PipelineError, Row};
 use fogkit::savgol::SavGol;
 use fogkit::stats::Summary;
 use fogkit::Stage;
-use plotters::style::RGBColor;
 use serde_json::json;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 const AFTER_HELP: &str = "\
 Stages, in this fixed order (spikes first: a spike biases the group means of the slope):
@@ -52,9 +51,17 @@ pub struct Args {
     /// Write the report (the paper's Table 1, slopes, outliers) as JSON here.
     #[arg(long, value_name = "REPORT.json")]
     pub report: Option<PathBuf>,
-    /// Write the figures (PNG and SVG) into this directory.
+    /// Write the figures (PNG and SVG) into this directory: fig1_raw,
+    /// fig2_trend, fig3_compensated, fig4_overlay (a name ending in .png or
+    /// .svg is refused: this is a directory).
     #[arg(long, value_name = "DIR")]
     pub plot: Option<PathBuf>,
+    /// The simulator's truth file (`t,true_rate,bias,trend,...`, one row
+    /// per sample): the true signal true_rate + bias + trend is drawn
+    /// dashed on the trend figure. Its length and its `trend` column are
+    /// checked.
+    #[arg(long, value_name = "TRUTH.csv")]
+    pub truth: Option<PathBuf>,
     /// `csv`: all columns; `f64le`: only `compensated`, raw little-endian f64.
     #[arg(long, value_enum, default_value = "csv")]
     pub output_format: OutputFormat,
@@ -197,10 +204,11 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
     // create every output before the work, so an unwritable path fails at once
     let mut out = Output::create(&args.output)?;
     let mut report_out = args.report.as_deref().map(Output::create).transpose()?;
-    let plot_dir = args
-        .plot
+    let plot_dir = args.plot.as_deref().map(check_plot_dir).transpose()?;
+    let truth = args
+        .truth
         .as_deref()
-        .map(output::OutDir::check)
+        .map(crate::truth::read_truth)
         .transpose()?;
     if report_out.is_some() || plot_dir.is_some() {
         // a reader closing standard output early must not cost the side
@@ -223,7 +231,14 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
     let mut raw_sum = Summary::default();
     let mut comp_sum = Summary::default();
     let mut outliers: u64 = 0;
-    let mut plots = args.plot.as_ref().map(|_| Plots::new());
+    let mut plots = args.plot.as_ref().map(|_| {
+        let x_is_time = has_time || args.input.sample_rate.is_some();
+        CompensatePlots::new(
+            x_is_time,
+            args.input.sample_rate,
+            truth.as_ref().map(|t| t.signal.clone()),
+        )
+    });
     let mut rows: Vec<Row> = Vec::with_capacity(1 << 16);
     let mut times = std::collections::VecDeque::<f64>::new();
     let mut tbuf: Vec<f64> = Vec::new();
@@ -300,12 +315,28 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
         "stages": pipeline.labels(),
         "input_report": summary,
     });
+    if let (Some(t), Some(path)) = (&truth, args.truth.as_deref()) {
+        t.check_len(path, samples, &opened.name())?;
+    }
     // every output is finished before any is renamed into place
     let mut pending = Pending::default();
     if let (Some(dir), Some(p)) = (&plot_dir, plots.as_ref()) {
         let (path, made) = dir.create()?;
         pending.add_dirs(made);
-        pending.add(p.write(path, &segments, &cfg, fs, has_time, &opened.unit_label())?);
+        let name = opened.name();
+        let unit = opened.unit_label();
+        let stages = pipeline.labels();
+        let ctx = CompensateContext {
+            file: &name,
+            unit: &unit,
+            to_deg_h: opened.unit().to_deg_h(),
+            sample_rate_hz: fs,
+            x_is_time: has_time || fs.is_some(),
+            segments: &segments,
+            detrend: cfg.detrend,
+            stages: &stages,
+        };
+        pending.add(crate::plot::write_compensate_figures(path, p, &ctx)?);
     }
     if let Some(mut r) = report_out.take() {
         let mut s = serde_json::to_string_pretty(&report).expect("report serialises");
@@ -357,142 +388,19 @@ fn write_row(buf: &mut Vec<u8>, r: &Row, t: Option<f64>) {
     buf.push(b'\n');
 }
 
-/// Streaming plot data for the four figures.
-struct Plots {
-    raw: Envelope,
-    comp: Envelope,
-    /// x of sample index i, for the trend lines: (index, x) at each bucket
-    /// start is enough since x is monotonic; keep the mapping of segment
-    /// starts lazily through the sample rate or a sparse table.
-    xmap: Vec<(u64, f64)>,
-    next_mark: u64,
-}
-
-impl Plots {
-    fn new() -> Self {
-        Plots {
-            raw: Envelope::new(2000),
-            comp: Envelope::new(2000),
-            xmap: Vec::new(),
-            next_mark: 0,
-        }
+/// `--plot DIR`: a directory; a name ending in `.png` or `.svg` is a
+/// mistake for `allan --plot FILE` and refused before any work.
+fn check_plot_dir(dir: &std::path::Path) -> CliResult<output::OutDir> {
+    let ext = dir
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    if matches!(ext.as_deref(), Some("png" | "svg")) && !dir.is_dir() {
+        return Err(CliError::input(format!(
+            "{}: --plot takes a directory (the figures fig1_raw … fig4_overlay are written into it as .png and .svg), not a file name ending in .{}",
+            dir.display(),
+            ext.unwrap_or_default()
+        )));
     }
-
-    fn push(&mut self, x: f64, r: &Row) {
-        self.raw.push(x, r.raw);
-        self.comp.push(x, r.compensated);
-        if r.index >= self.next_mark {
-            self.xmap.push((r.index, x));
-            self.next_mark = r.index + 256;
-        }
-    }
-
-    /// x of sample `i`, interpolated from the sparse map.
-    fn x_of(&self, i: f64) -> f64 {
-        let k = self.xmap.partition_point(|&(j, _)| (j as f64) <= i);
-        match (
-            k.checked_sub(1).and_then(|a| self.xmap.get(a)),
-            self.xmap.get(k),
-        ) {
-            (Some(&(ja, xa)), Some(&(jb, xb))) => {
-                xa + (xb - xa) * (i - ja as f64) / (jb - ja) as f64
-            }
-            (Some(&(ja, xa)), None) => {
-                // past the last mark: extrapolate with the last interval
-                let n = self.xmap.len();
-                if n >= 2 {
-                    let (j0, x0) = self.xmap[n - 2];
-                    xa + (xa - x0) * (i - ja as f64) / (ja - j0) as f64
-                } else {
-                    xa + (i - ja as f64)
-                }
-            }
-            _ => i,
-        }
-    }
-
-    fn write(
-        &self,
-        dir: &Path,
-        segments: &[Segment],
-        cfg: &PipelineConfig,
-        fs: Option<f64>,
-        has_time: bool,
-        unit: &str,
-    ) -> CliResult<Pending> {
-        let x_label = if has_time || fs.is_some() {
-            "time (s)".to_string()
-        } else {
-            "sample index".to_string()
-        };
-        let y_label = format!("rate ({unit})");
-        let blue = RGBColor(31, 119, 180);
-        let red = RGBColor(214, 39, 40);
-        let green = RGBColor(44, 160, 44);
-        let gray = RGBColor(150, 150, 150);
-        let line = |label: &str, color, points, width| Line {
-            label: label.into(),
-            color,
-            points,
-            width,
-        };
-        let method = match cfg.detrend {
-            Some(DetrendMethod::Classic) => "classic average-point trend (one line)".to_string(),
-            Some(DetrendMethod::Segmented(n)) => {
-                format!("segmented average-point trend ({n}-sample segments)")
-            }
-            Some(DetrendMethod::LeastSquares(n)) => {
-                format!("least-squares trend ({n}-sample segments)")
-            }
-            None => "no detrending".to_string(),
-        };
-        let trend_lines: Vec<Line> = segments
-            .iter()
-            .enumerate()
-            .map(|(k, s)| {
-                let a = s.start as f64;
-                let b = (s.start + s.len - 1) as f64;
-                let ya = s.mean + s.slope * (a - s.centre);
-                let yb = s.mean + s.slope * (b - s.centre);
-                let label = if k == 0 {
-                    "trend (segment mean + K(i - c))"
-                } else {
-                    ""
-                };
-                line(label, red, vec![(self.x_of(a), ya), (self.x_of(b), yb)], 3)
-            })
-            .collect();
-        let figs = [
-            (
-                "fig1_raw",
-                "Raw gyro output".to_string(),
-                vec![line("raw", blue, self.raw.path(), 1)],
-            ),
-            ("fig2_trend", format!("Fitted trend: {method}"), trend_lines),
-            (
-                "fig3_compensated",
-                "Compensated output (despiked, detrended, smoothed)".to_string(),
-                vec![line("compensated", green, self.comp.path(), 1)],
-            ),
-            (
-                "fig4_overlay",
-                "Raw vs compensated".to_string(),
-                vec![
-                    line("raw", gray, self.raw.path(), 1),
-                    line("compensated", green, self.comp.path(), 1),
-                ],
-            ),
-        ];
-        let mut pending = Pending::default();
-        for (name, title, lines) in figs {
-            let fig = Figure {
-                title,
-                x_label: x_label.clone(),
-                y_label: y_label.clone(),
-                lines,
-            };
-            pending.add(fig.write(&dir.join(name))?);
-        }
-        Ok(pending)
-    }
+    output::OutDir::check(dir)
 }

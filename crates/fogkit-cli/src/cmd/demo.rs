@@ -77,6 +77,7 @@ pub fn run(args: Args) -> CliResult {
         output: dir.join("compensated.csv"),
         report: Some(dir.join("report.json")),
         plot: Some(dir.to_path_buf()),
+        truth: Some(staged(&truth, &pending)),
         output_format: OutputFormat::Csv,
         despike: DespikeMethod::Hampel,
         despike_window: HampelConfig::default().window,
