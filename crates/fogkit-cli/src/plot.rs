@@ -653,7 +653,7 @@ impl Figure {
     /// references), e.g. to inline in an HTML page.
     pub fn svg_string(&self) -> CliResult<String> {
         init_font();
-        let bytes = svg_bytes(self.size, |root| self.draw(root))
+        let bytes = svg_bytes(self.size, |root| self.draw(root, true))
             .map_err(|e| CliError::input(format!("cannot draw figure '{}': {e}", self.title)))?;
         Ok(String::from_utf8(bytes).expect("plotters writes UTF-8"))
     }
@@ -661,7 +661,7 @@ impl Figure {
     /// The figure as PNG bytes.
     pub fn png_bytes(&self) -> CliResult<Vec<u8>> {
         init_font();
-        png_bytes(self.size, |root| self.draw(root))
+        png_bytes(self.size, |root| self.draw(root, false))
             .map_err(|e| CliError::input(format!("cannot draw figure '{}': {e}", self.title)))
     }
 
@@ -676,7 +676,14 @@ impl Figure {
         Ok(pending)
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>
+    /// Draw on `root`; `svg`: the backend joins thick lines itself (the
+    /// bitmap backend's miter joins spike at sharp turns, so there thick
+    /// lines are drawn segment by segment).
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        svg: bool,
+    ) -> Result<(), String>
     where
         DB::ErrorType: 'static,
     {
@@ -694,7 +701,7 @@ impl Figure {
                 all * p.weight.max(1) / total.max(1)
             };
             let (area, below) = rest.split_vertically(ph);
-            draw_panel(&area, p)?;
+            draw_panel(&area, p, svg)?;
             rest = below;
             left = left.saturating_sub(ph);
         }
@@ -828,7 +835,11 @@ fn clamped_pieces(
     pieces
 }
 
-fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> Result<(), String>
+fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    p: &Panel,
+    svg: bool,
+) -> Result<(), String>
 where
     DB::ErrorType: 'static,
 {
@@ -907,6 +918,14 @@ where
                 if pieces.is_empty() {
                     continue;
                 }
+                let pieces = if *width >= 2 && !svg && *stroke == Stroke::Solid {
+                    pieces
+                        .iter()
+                        .flat_map(|q| q.windows(2).map(<[(f64, f64)]>::to_vec))
+                        .collect()
+                } else {
+                    pieces
+                };
                 for piece in pieces {
                     match stroke.dash() {
                         None => chart
@@ -2086,6 +2105,46 @@ mod tests {
         // 100 × 3.6e306 = 3.6e308, beyond f64: the label still says so
         assert_eq!(log_tick_label(p, r.exp), "4×10³⁰⁸");
         assert_eq!(log_tick_label(r.to_plot(1e-306 / 3.6), r.exp), "10⁰");
+    }
+
+    #[test]
+    fn figure_renders_to_a_self_contained_svg_string() {
+        let mut p = Panel::new("time (s)", "rate (LSB)");
+        p.secondary = Some(SecondaryAxis {
+            factor: 3600.0 / 34000.0,
+            label: "rate (deg/h)".into(),
+        });
+        p.series.push(Series::Line {
+            label: "truth".into(),
+            color: palette::BLACK,
+            alpha: 1.0,
+            width: 2,
+            stroke: Stroke::Dashed,
+            points: (0..100).map(|i| (i as f64, (i % 7) as f64)).collect(),
+        });
+        p.series.push(Series::Markers {
+            label: "beyond".into(),
+            color: palette::VERMILLION,
+            size: 4,
+            points: vec![(50.0, 1e9)],
+        });
+        p.y_range = Some((0.0, 10.0));
+        let f = Figure {
+            title: "a title".into(),
+            subtitle: "a subtitle".into(),
+            size: (800, 500),
+            panels: vec![p],
+        };
+        let svg = f.svg_string().expect("drawn");
+        assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+        assert!(!svg.contains("href") && !svg.contains("url("));
+        for t in ["a title", "rate (deg/h)", "truth", "beyond"] {
+            assert!(svg.contains(&format!(">{t}<")) || svg.contains(t), "{t}");
+        }
+        // the marker beyond the range is a triangle at the edge
+        assert!(svg.contains("<polygon"));
+        let png = f.png_bytes().expect("drawn");
+        assert!(png.starts_with(b"\x89PNG"));
     }
 
     #[test]

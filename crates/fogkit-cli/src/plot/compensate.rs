@@ -39,6 +39,8 @@ const MEANS_CAP: usize = 2_000;
 const SAMPLE_CAP: usize = 1 << 16;
 /// Segments labelled with their K at most.
 const MAX_K_LABELS: usize = 8;
+/// Segment boundaries drawn at most.
+const MAX_BOUNDARIES: usize = 60;
 /// Half-width of the robust range, robust standard deviations.
 const ROBUST_SIGMAS: f64 = 12.0;
 
@@ -794,7 +796,8 @@ fn trend_figure(
         stroke: Stroke::Solid,
         points: desp_means.to_vec(),
     }];
-    if segs.len() > 1 {
+    let many = segs.len() > MAX_BOUNDARIES;
+    if segs.len() > 1 && !many {
         series.push(Series::VLines {
             label: "segment boundaries".into(),
             color: GREY,
@@ -811,7 +814,7 @@ fn trend_figure(
             label: "fitted trend, segment mean + K·(i − c)".into(),
             color: super::palette::VERMILLION,
             alpha: 1.0,
-            width: 3,
+            width: if many { 1 } else { 3 },
             stroke: Stroke::Solid,
             points: vec![(xa, ya), (xb, yb)],
         });
@@ -854,8 +857,9 @@ fn trend_figure(
         });
     } else {
         note = format!(
-            "{} segments: K not labelled (see the report's segments)",
-            segs.len()
+            "{} segments: K{} not labelled (see the report's segments)",
+            segs.len(),
+            if many { " and boundaries" } else { "" }
         );
     }
     // y: the means, the trend and the truth, with room for the K labels

@@ -810,7 +810,7 @@ fn plot_png_and_svg() {
     assert!(svg.trim_end().ends_with("</svg>"));
     let texts = svg_texts(&svg);
     assert!(
-        texts.iter().any(|t| t.contains("tau") && t.contains("(s)")),
+        texts.iter().any(|t| t.contains("averaging time τ (s)")),
         "x label with seconds: {texts:?}"
     );
     assert!(
@@ -832,6 +832,87 @@ fn plot_png_and_svg() {
             .iter()
             .any(|t| t.contains("mdev") && t.contains("LSB")),
         "y label with LSB: {texts:?}"
+    );
+}
+
+/// Issue 9, figures: the title names the file, its duration and rate;
+/// the bounds are a shaded band; the legend's term samples are dashed like
+/// their lines; ticks read 10ⁿ; a right axis in deg/h when the unit is
+/// known (none for deg/h input); colours from the Okabe–Ito palette.
+#[test]
+fn plot_title_band_dashed_legend_and_deg_h_axis() {
+    let d = tmp();
+    simulate(
+        d.path(),
+        "rec.csv",
+        None,
+        &[
+            "--duration",
+            "3600",
+            "--sample-rate",
+            "10",
+            "--arw",
+            "0.01",
+            "--bias-instability",
+            "0.05",
+            "--scale",
+            "34000",
+            "--seed",
+            "2",
+        ],
+    );
+    ok(
+        d.path(),
+        &[
+            "allan", "rec.csv", "--scale", "34000", "--plot", "a.svg", "-o", "c.csv",
+        ],
+    );
+    let svg = fs::read_to_string(d.path().join("a.svg")).expect("a.svg");
+    let texts = svg_texts(&svg);
+    let has = |t: &str| texts.iter().any(|x| x == t);
+    assert!(
+        has("oadev of rec.csv: 3600 s at 10 Hz (36000 samples)"),
+        "{texts:?}"
+    );
+    assert!(
+        has("oadev (LSB)") && has("oadev (deg/h)"),
+        "both axes: {texts:?}"
+    );
+    assert!(has("10⁰") && has("10¹"), "10ⁿ ticks: {texts:?}");
+    for t in &texts {
+        let c: Vec<char> = t.chars().collect();
+        let e_form = c.windows(3).any(|w| {
+            w[0].is_ascii_digit() && w[1] == 'e' && (w[2].is_ascii_digit() || w[2] == '-')
+        });
+        assert!(!e_form, "no 1.0e-1 labels: {t:?}");
+    }
+    assert!(
+        svg.contains("<polygon opacity=\"0.2\" fill=\"#0072B2\""),
+        "the bounds as a shaded band"
+    );
+    assert!(has("68.3 % confidence bounds"), "{texts:?}");
+    // the ARW line and its legend sample are dashes: many short pieces in
+    // vermillion (the line's dashes plus at least three in the legend)
+    let arw = svg.matches("stroke=\"#D55E00\" stroke-width=\"2\"").count();
+    assert!(arw > 10, "dashed ARW line: {arw}");
+    assert!(
+        !svg.contains("href") && !svg.contains("url("),
+        "self-contained"
+    );
+    // deg/h input: the left axis is deg/h already, no right axis
+    let csv = fs::read_to_string(d.path().join("rec.csv")).expect("rec.csv");
+    let mut degh = String::from("t,rate\n");
+    for line in csv.lines().skip(1) {
+        let (t, v) = line.split_once(',').expect("t,rate");
+        let v: f64 = v.parse().expect("f64");
+        degh.push_str(&format!("{t},{}\n", v * 3600.0 / 34000.0));
+    }
+    fs::write(d.path().join("degh.csv"), degh).expect("degh.csv");
+    let texts = plot_texts(d.path(), "degh.csv", &["--unit", "deg/h"]);
+    assert_eq!(
+        texts.iter().filter(|t| t.contains("(deg/h)")).count(),
+        1,
+        "one axis in deg/h: {texts:?}"
     );
 }
 
@@ -880,11 +961,17 @@ fn plot_of_a_curve_near_the_largest_f64_ends() {
     assert!(png.starts_with(b"\x89PNG\r\n\x1a\n"));
     let texts = svg_texts(&fs::read_to_string(d.path().join("a.svg")).expect("a.svg"));
     assert!(
-        texts.iter().any(|t| t == "1.0e307" || t == "1.0e308"),
-        "y ticks in deg/h near 1e307: {texts:?}"
+        texts
+            .iter()
+            .any(|t| ["10³⁰⁵", "10³⁰⁶", "10³⁰⁷", "10³⁰⁸"].contains(&t.as_str())),
+        "right axis ticks in deg/h near 1e307: {texts:?}"
     );
     assert!(
-        texts.iter().any(|t| t == "1e0"),
+        texts.iter().any(|t| t == "oadev (deg/h)"),
+        "the right axis in deg/h: {texts:?}"
+    );
+    assert!(
+        texts.iter().any(|t| t == "10⁰"),
         "x ticks unchanged: {texts:?}"
     );
     assert!(!texts.iter().any(|t| t.contains("inf") || t.contains("NaN")));

@@ -1031,9 +1031,10 @@ fn gaps_in_the_time_column_are_reported() {
 
 // ------------------------------------------------------------------ plot
 
-/// Trend lines in fig2 are drawn in red.
+/// Trend lines in fig2 are drawn in vermillion, 3 px wide (one per
+/// segment, and the legend's sample).
 pub fn red_lines(svg: &str) -> usize {
-    svg.matches("stroke=\"#D62728\"").count()
+    svg.matches("stroke=\"#D55E00\" stroke-width=\"3\"").count()
 }
 
 #[test]
@@ -1097,7 +1098,7 @@ fn plot_of_values_whose_range_overflows_ends() {
         &["max.csv", "sample 0", "not finite", "1e300"],
     );
     assert!(!d.path().join("o.csv").exists() && !d.path().join("figs-max").exists());
-    for (rec, exp) in [("huge.csv", "1e308"), ("tiny.csv", "1e-310")] {
+    for (rec, exp) in [("huge.csv", "10³⁰⁸"), ("tiny.csv", "10⁻³¹⁰")] {
         let figs = format!("figs-{rec}");
         ok_within(
             d.path(),
@@ -1117,6 +1118,212 @@ fn plot_of_values_whose_range_overflows_ends() {
             "{rec}: the y label carries the power of ten"
         );
     }
+}
+
+/// The texts of an SVG (plotters writes each as one `<text>` element).
+fn svg_texts(svg: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut rest = svg;
+    while let Some(i) = rest.find("<text") {
+        let after = &rest[i..];
+        let (Some(open_end), Some(close)) = (after.find('>'), after.find("</text>")) else {
+            break;
+        };
+        out.push(after[open_end + 1..close].trim().to_string());
+        rest = &after[close + 7..];
+    }
+    out
+}
+
+/// Polylines of `color` (e.g. `#000000`) `width` px wide.
+fn polylines(svg: &str, color: &str, width: u32) -> usize {
+    svg.matches(&format!("stroke=\"{color}\" stroke-width=\"{width}\""))
+        .count()
+}
+
+/// A paper-like record with its truth file, compensated with `--plot`.
+fn paper_figures(d: &std::path::Path, extra: &[&str]) -> std::path::PathBuf {
+    ok(
+        d,
+        &[
+            "simulate",
+            "-q",
+            "--preset",
+            "paper",
+            "--seed",
+            "4",
+            "-o",
+            "rec.csv",
+            "--truth",
+            "truth.csv",
+        ],
+    );
+    let mut args = vec!["compensate", "rec.csv", "-o", "out.csv", "--plot", "figs"];
+    args.extend(extra);
+    ok(d, &args);
+    d.join("figs")
+}
+
+/// Issue 9, figures: the data behind the trend (moving means), the segment
+/// boundaries, each K labelled, the true signal dashed with `--truth`, a
+/// right axis in deg/h with `--scale`, the outliers marked, the zoom, tick
+/// labels without `1000.0` or `1.0e-1`, titles naming the file.
+#[test]
+fn plot_figures_show_the_data_the_truth_and_deg_h() {
+    let d = tmp();
+    let figs = paper_figures(d.path(), &["--scale", "34000", "--truth", "truth.csv"]);
+    let svg = |name: &str| fs::read_to_string(figs.join(format!("{name}.svg"))).expect(name);
+    let all: Vec<(String, String)> = ["fig1_raw", "fig2_trend", "fig3_compensated", "fig4_overlay"]
+        .iter()
+        .map(|n| (n.to_string(), svg(n)))
+        .collect();
+    for (name, s) in &all {
+        let texts = svg_texts(s);
+        let has = |t: &str| texts.iter().any(|x| x.contains(t));
+        assert!(
+            has("rec.csv") && has("90 s at 100 Hz"),
+            "{name}: title: {texts:?}"
+        );
+        assert!(
+            has("rate (LSB)") && has("rate (deg/h)"),
+            "{name}: both axes: {texts:?}"
+        );
+        for t in &texts {
+            assert!(
+                !t.ends_with(".0") || t.contains('.') && t.len() <= 4,
+                "{name}: {t:?}"
+            );
+            let c: Vec<char> = t.chars().collect();
+            let e_form = c.windows(3).any(|w| {
+                w[0].is_ascii_digit()
+                    && w[1] == 'e'
+                    && (w[2].is_ascii_digit() || "+-".contains(w[2]))
+            });
+            assert!(!e_form, "{name}: {t:?}");
+            assert!(!t.contains("1000.0") && !t.contains("NaN"), "{name}: {t:?}");
+        }
+        // self-contained: nothing the SVG would fetch
+        assert!(!s.contains("href") && !s.contains("url("), "{name}");
+    }
+    let trend = &all[1].1;
+    let texts = svg_texts(trend);
+    let ks = texts.iter().filter(|t| t.starts_with("K = ")).count();
+    assert_eq!(ks, 6, "one K per segment: {texts:?}");
+    assert!(texts.iter().any(|t| t.ends_with(" deg/h/h")), "{texts:?}");
+    assert!(texts.iter().any(|t| t == "segment boundaries"), "{texts:?}");
+    assert!(
+        texts.iter().any(|t| t.starts_with("true signal (truth")),
+        "{texts:?}"
+    );
+    assert!(
+        texts.iter().any(|t| t.starts_with("despiked, moving mean")),
+        "{texts:?}"
+    );
+    // dotted boundaries (5 lines of many dots) and the dashed truth (many dashes)
+    assert!(polylines(trend, "#787878", 1) > 5 * 20, "dotted boundaries");
+    assert!(polylines(trend, "#000000", 2) > 50, "the dashed truth line");
+    assert_eq!(red_lines(trend), 7, "six segments and the legend's sample");
+    // without --truth: no true signal
+    let d2 = tmp();
+    let figs2 = paper_figures(d2.path(), &[]);
+    let t2 = svg_texts(&fs::read_to_string(figs2.join("fig2_trend.svg")).unwrap());
+    assert!(!t2.iter().any(|t| t.starts_with("true signal")), "{t2:?}");
+    assert!(
+        !t2.iter().any(|t| t == "rate (deg/h)"),
+        "no unit, no right axis: {t2:?}"
+    );
+    // the overlay: variance reduction in the subtitle, outliers, the zoom
+    let texts = svg_texts(&all[3].1);
+    let has = |t: &str| texts.iter().any(|x| x.contains(t));
+    assert!(has("variance ") && has("(reduced "), "{texts:?}");
+    assert!(
+        has("flagged outliers (") && has("zoom: 2 s around the first flagged outlier"),
+        "{texts:?}"
+    );
+    let raw = svg_texts(&all[0].1);
+    assert!(
+        raw.iter().any(|t| t.starts_with("moving mean (1 s)")),
+        "{raw:?}"
+    );
+}
+
+/// Issue 9: `--plot figs.png` (a file name for a directory option) is an
+/// error that says so, before any work: exit 2, one line, nothing written.
+#[test]
+fn plot_with_a_figure_file_name_is_refused() {
+    let d = tmp();
+    write_rate_csv(d.path(), "rec.csv", &signal(100, 3, &[]));
+    for p in ["figs.png", "figs.SVG"] {
+        bad(
+            d.path(),
+            &["compensate", "rec.csv", "-o", "o.csv", "--plot", p],
+            &[p, "--plot takes a directory", "not a file name ending in"],
+        );
+        assert_eq!(listing(d.path()), ["rec.csv".to_string()].into());
+    }
+}
+
+/// Issue 9: `--truth` is checked: a missing `trend` column, a wrong length
+/// or a bad number is exit 2 with a line naming the truth file; nothing is
+/// written.
+#[test]
+fn truth_file_is_validated() {
+    let d = tmp();
+    write_rate_csv(d.path(), "rec.csv", &signal(50, 3, &[]));
+    let rows = |n: usize| {
+        let mut s = String::from("t,true_rate,bias,trend,noise,spike\n");
+        for i in 0..n {
+            s.push_str(&format!("{i},1,2,0.5,0,0\n"));
+        }
+        s
+    };
+    write(d.path(), "short.csv", rows(49));
+    write(d.path(), "notrend.csv", "t,true_rate,bias\n0,1,2\n");
+    write(d.path(), "badnum.csv", rows(3).replace("0.5", "x"));
+    write(d.path(), "good.csv", rows(50));
+    let before = listing(d.path());
+    for (t, needles) in [
+        (
+            "short.csv",
+            vec!["short.csv", "--truth", "49 rows", "50 samples"],
+        ),
+        ("notrend.csv", vec!["notrend.csv", "no column 'trend'"]),
+        (
+            "badnum.csv",
+            vec!["badnum.csv:2", "column 'trend'", "\"x\""],
+        ),
+        ("missing.csv", vec!["missing.csv", "--truth", "cannot read"]),
+    ] {
+        bad(
+            d.path(),
+            &[
+                "compensate",
+                "rec.csv",
+                "-o",
+                "o.csv",
+                "--plot",
+                "figs",
+                "--truth",
+                t,
+            ],
+            &needles,
+        );
+        assert_eq!(listing(d.path()), before, "{t}: nothing written");
+    }
+    ok(
+        d.path(),
+        &[
+            "compensate",
+            "rec.csv",
+            "-o",
+            "o.csv",
+            "--plot",
+            "figs",
+            "--truth",
+            "good.csv",
+        ],
+    );
+    assert_eq!(listing(&d.path().join("figs")).len(), 8);
 }
 
 // ------------------------------------------------------------ odds and ends

@@ -8,7 +8,9 @@ use super::noise_id::{carry_forward, identify_alpha, smooth_alphas};
 use super::{ci, edf, fit, AllanError, DataKind, DevKind, TauGrid};
 use rayon::prelude::*;
 
-/// One point of a curve with its bounds.
+/// One point of a curve with its bounds: a row of `fogkit allan`'s curve
+/// CSV (`tau,m,n,alpha,dev,lo,hi`) and a point of its figure, the type
+/// the CLI's command and its plotting share.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BoundedPoint {
     /// The deviation point (τ, m, number of terms, deviation).
