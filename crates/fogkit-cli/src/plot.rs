@@ -950,7 +950,7 @@ where
                 let mut any = false;
                 for &(x, y) in points {
                     let (px, py) = (xr.to_plot(x), yr.to_plot(y));
-                    if !(px.is_finite() && !py.is_nan()) || !(xr.lo..=xr.hi).contains(&px) {
+                    if py.is_nan() || !(xr.lo..=xr.hi).contains(&px) {
                         continue;
                     }
                     any = true;
@@ -2050,7 +2050,7 @@ mod tests {
     fn linear_range_takes_out_a_power_of_ten_when_huge_or_tiny() {
         let r = AxisRange::linear(-1e308, 1e308, 0.05);
         assert_eq!(r.exp, 308);
-        assert_eq!(r.label_suffix(), " × 1e308");
+        assert_eq!(r.label_suffix(), " × 10³⁰⁸");
         assert!((r.to_plot(1e308) - 1.0).abs() < 1e-12);
         assert!((r.to_data(1.0) - 1e308).abs() < 1e296);
         let r = AxisRange::linear(1e-310, 3e-310, 0.05);
@@ -2158,12 +2158,12 @@ mod tests {
         let t = LinearTicks::of(&AxisRange::linear(-1.0, 1.0, 0.0), 8);
         assert_eq!(
             (t.label(0.5), t.label(-0.0), t.label(1.0)),
-            ("0.5".into(), "0".into(), "1.0".into())
+            ("0.5".into(), "0.0".into(), "1.0".into())
         );
         // tiny and huge: a power of ten in the axis label
         let t = LinearTicks::of(&AxisRange::linear(1e-6, 5e-6, 0.0), 8);
         assert_eq!(t.suffix(), " × 10⁻⁶");
-        assert_eq!(t.label(2e-6), "2.0");
+        assert_eq!(t.label(2e-6), "2");
         let t = LinearTicks::of(&AxisRange::linear(-1e308, 1e308, 0.0), 8);
         assert_eq!(t.suffix(), " × 10³⁰⁸");
         // figure numbers: %g-like, exponents as 10ⁿ

@@ -4,7 +4,7 @@
 //!
 //! How they are drawn, and why:
 //! * raw, compensated and the overlay share one y range, robust: the
-//!   despiked data's extent, at most 12 robust σ (1.4826·MAD) about their
+//!   despiked data's extent, at most 6 robust σ (1.4826·MAD) about their
 //!   median, so the noise fills the panel and the variance reduction shows
 //!   as a narrower band; samples beyond it are marked ▲/▼ at the edge
 //!   (flagged outliers in vermillion, others in grey), never stretched to;
@@ -42,7 +42,7 @@ const MAX_K_LABELS: usize = 8;
 /// Segment boundaries drawn at most.
 const MAX_BOUNDARIES: usize = 60;
 /// Half-width of the robust range, robust standard deviations.
-const ROBUST_SIGMAS: f64 = 12.0;
+const ROBUST_SIGMAS: f64 = 6.0;
 
 /// Means of consecutive blocks of samples, the block doubling (pairs of
 /// blocks merged) when there are more than `2·cap`.
@@ -399,7 +399,7 @@ impl CompensatePlots {
     }
 
     /// The shared y range of the raw, compensated and overlay panels (data
-    /// units): the despiked data's extent, at most 12 robust σ about their
+    /// units): the despiked data's extent, at most 6 robust σ about their
     /// median, padded 5 %.
     fn robust_range(&self) -> (f64, f64) {
         let (mut lo, mut hi) = (self.desp_lo, self.desp_hi);
@@ -532,7 +532,9 @@ pub fn compensate_figures(
         .stages
         .iter()
         .find(|s| s.starts_with("despike"))
-        .map_or("no despiking".to_string(), |s| s.clone());
+        .map_or("no despiking: no outliers flagged".to_string(), |s| {
+            format!("outliers flagged by {s}")
+        });
 
     // fig1: the raw rate
     let mut s1 = vec![Series::Line {
@@ -555,9 +557,7 @@ pub fn compensate_figures(
     s1.push(outliers(&flagged));
     let fig1 = Figure {
         title: format!("Raw rate: {}", ctx.file),
-        subtitle: format!(
-            "{record}; outliers flagged by {despike}; y range: the despiked data's, as in fig3 and fig4"
-        ),
+        subtitle: format!("{record}; {despike}; y range: the despiked data's, as in fig3 and fig4"),
         size: (1200, 650),
         panels: vec![Panel {
             note: clip_note(&p.raw),

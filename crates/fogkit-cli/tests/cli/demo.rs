@@ -45,7 +45,9 @@ fn demo_prints_table_1_and_writes_its_files() {
         assert!(svg.contains("time (s)"), "{name}.svg: x axis in seconds");
     }
     let fig2 = fs::read_to_string(dir.join("fig2_trend.svg")).unwrap();
-    let red = fig2.matches("stroke=\"#D62728\"").count();
+    let red = fig2
+        .matches("stroke=\"#D55E00\" stroke-width=\"3\"")
+        .count();
     assert!(
         (6..=7).contains(&red),
         "fig2: one trend line per segment: {red}"
