@@ -176,14 +176,17 @@ fn error_bad_number_with_line_and_column() {
     let e = err_bytes(s.as_bytes(), "rec.csv", &opts());
     assert_eq!(
         e.to_string(),
-        "rec.csv:1042: column 'rate': expected a number, found \"12,5\""
+        "rec.csv:1042: column 'rate': expected a number, found \"12,5\" \
+         (numbers written with a decimal comma? give --decimal-comma with the file's \
+         delimiter, e.g. --delimiter ';')"
     );
     assert_eq!(e.location(), Some(Location::Line(1042)));
     // The same in a whitespace file, where 12,5 is one field.
     let e = err_bytes(b"rate\n1\n12,5\n", "rec.tsv", &opts());
     assert_eq!(
         e.to_string(),
-        "rec.tsv:3: column 'rate': expected a number, found \"12,5\""
+        "rec.tsv:3: column 'rate': expected a number, found \"12,5\" \
+         (numbers written with a decimal comma? give --decimal-comma)"
     );
     // Headerless: the column is named by its number.
     let e = err_bytes(
@@ -678,8 +681,14 @@ fn time_column_default_off_and_explicit() {
     )
     .unwrap();
     assert_eq!(rec.times, Some(vec![10.0, 20.0]));
-    // No `t`: no time column, and no time checks.
-    let rec = read_bytes(b"time,rate\n5,1\n4,2\n", "rec.csv", &opts()).unwrap();
+    // No `t`, but `time`: found by its name (issue 9), and checked.
+    let e = err_bytes(b"time,rate\n5,1\n4,2\n", "rec.csv", &opts());
+    assert_eq!(
+        e.to_string(),
+        "rec.csv:3: time column 'time' is not increasing: 4 after 5"
+    );
+    // None of the names: no time column, and no time checks.
+    let rec = read_bytes(b"T,rate\n5,1\n4,2\n", "rec.csv", &opts()).unwrap();
     assert_eq!(rec.times, None);
     // Headerless: no default time column, but one can be asked for.
     let rec = read_bytes(

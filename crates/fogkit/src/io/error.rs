@@ -3,7 +3,7 @@
 use std::fmt;
 use std::io;
 
-use super::{BinaryFormat, ColumnSel};
+use super::{BinaryFormat, ColumnSel, TimeUnit};
 
 /// Where in the input something happened: a 1-based line of a text file or
 /// a 0-based byte offset of a binary one.
@@ -72,6 +72,21 @@ pub enum ReadError {
         file: String,
         /// Line of the header.
         line: u64,
+        /// What the header suggests, e.g. another delimiter.
+        hint: Option<&'static str>,
+    },
+    /// Input read as text that is not text: it starts with a UTF-16
+    /// byte-order mark, has a NUL byte, or is mostly control bytes and
+    /// invalid UTF-8 (in its first 4 KiB): most likely a binary file.
+    NotText {
+        /// File name as given.
+        file: String,
+        /// Offset of the first offending byte (0 when it is the whole start).
+        offset: u64,
+        /// Whether it is UTF-16 text (a byte-order mark FF FE or FE FF).
+        utf16: bool,
+        /// What was found, e.g. "a NUL byte".
+        reason: &'static str,
     },
     /// A row with a different number of fields than the first row.
     Ragged {
@@ -83,6 +98,8 @@ pub enum ReadError {
         expected: usize,
         /// Number of fields found.
         found: usize,
+        /// What the first line suggests, e.g. another delimiter.
+        hint: Option<&'static str>,
     },
     /// A cell of a selected column that is neither empty nor a number.
     BadNumber {
@@ -94,6 +111,8 @@ pub enum ReadError {
         column: ColumnSel,
         /// The cell's text (escaped and capped when shown).
         found: String,
+        /// What the cell suggests (another delimiter, a decimal comma).
+        hint: Option<&'static str>,
     },
     /// A non-finite rate value (NaN, ±inf, empty cell) with
     /// [`Missing::Error`](super::Missing::Error).
@@ -115,6 +134,8 @@ pub enum ReadError {
         column: ColumnSel,
         /// The file's columns (header names, or `1`, `2`, ... without one).
         columns: Vec<String>,
+        /// What the header suggests, e.g. another delimiter.
+        hint: Option<&'static str>,
     },
     /// No rate column was asked for, there is no column named `rate` and
     /// more than one column to choose from.
@@ -123,6 +144,8 @@ pub enum ReadError {
         file: String,
         /// The file's columns.
         columns: Vec<String>,
+        /// What the header suggests, e.g. another delimiter.
+        hint: Option<&'static str>,
     },
     /// A time cell that is empty, not finite, or not a number.
     BadTime {
@@ -187,6 +210,8 @@ pub enum ReadError {
         given_hz: f64,
         /// The tolerance exceeded, relative (0.01 is 1 %).
         tolerance: f64,
+        /// The unit the timestamps were read in.
+        time_unit: TimeUnit,
     },
     /// A long time column whose nominal interval (the median of its first
     /// intervals) turns out to fit fewer than half of all its intervals.
@@ -404,6 +429,28 @@ pub(crate) fn sig(x: f64, digits: i32) -> String {
     }
 }
 
+/// A hint for a message: `; HINT` or nothing.
+struct Hint<'a>(&'a Option<&'static str>);
+
+impl fmt::Display for Hint<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.0 {
+            Some(h) => write!(f, " ({h})"),
+            None => Ok(()),
+        }
+    }
+}
+
+/// A time unit in words, for messages.
+pub(crate) fn unit_words(u: TimeUnit) -> &'static str {
+    match u {
+        TimeUnit::S => "seconds",
+        TimeUnit::Ms => "milliseconds",
+        TimeUnit::Us => "microseconds",
+        TimeUnit::Ns => "nanoseconds",
+    }
+}
+
 fn column_prefix(column: &Option<ColumnSel>) -> String {
     match column {
         Some(c) => format!(" column {c}:"),
@@ -422,28 +469,56 @@ impl fmt::Display for ReadError {
                 f,
                 "{file}:{line}: lines end in a lone CR (carriage return, classic Mac OS): expected LF or CRLF line endings; convert the file first, e.g. tr '\\r' '\\n' < IN > OUT"
             ),
-            HeaderOnly { file, line } => write!(
+            HeaderOnly { file, line, hint } => write!(
                 f,
-                "{file}:{line}: header only: expected at least one sample after it"
+                "{file}:{line}: header only: expected at least one sample after it{}",
+                Hint(hint)
+            ),
+            NotText {
+                file,
+                offset,
+                utf16: true,
+                ..
+            } => write!(
+                f,
+                "{file}: byte {offset}: UTF-16 text (byte-order mark {}): expected UTF-8 \
+                 or ASCII text; save it as UTF-8 (Excel: CSV UTF-8), or convert it, \
+                 e.g. iconv -f UTF-16 -t UTF-8 IN > OUT",
+                "FF FE or FE FF"
+            ),
+            NotText {
+                file,
+                offset,
+                reason,
+                ..
+            } => write!(
+                f,
+                "{file}: byte {offset}: expected text, found {reason}: is it binary? \
+                 give its --format (f64le|f32le|i32le|i16le|f64be|f32be|i32be|i16be), \
+                 or name it .f64, .f32, .i32 or .i16 (little-endian)"
             ),
             Ragged {
                 file,
                 line,
                 expected,
                 found,
+                hint,
             } => write!(
                 f,
-                "{file}:{line}: expected {expected} fields, found {found}"
+                "{file}:{line}: expected {expected} fields, found {found}{}",
+                Hint(hint)
             ),
             BadNumber {
                 file,
                 line,
                 column,
                 found,
+                hint,
             } => write!(
                 f,
-                "{file}:{line}: column {column}: expected a number, found {}",
-                quote_input(found)
+                "{file}:{line}: column {column}: expected a number, found {}{}",
+                quote_input(found),
+                Hint(hint)
             ),
             NonFinite {
                 file,
@@ -458,6 +533,13 @@ impl fmt::Display for ReadError {
                         "{file}{at}:{col} empty cell, expected a number \
                          (use --missing skip|interpolate)"
                     )
+                } else if super::is_missing_token(found.as_bytes()) {
+                    write!(
+                        f,
+                        "{file}{at}:{col} missing value {}, expected a number \
+                         (use --missing skip|interpolate)",
+                        quote_input(found)
+                    )
                 } else {
                     write!(
                         f,
@@ -471,17 +553,24 @@ impl fmt::Display for ReadError {
                 file,
                 column,
                 columns,
+                hint,
             } => write!(
                 f,
-                "{file}: no column {column}; columns are: {}",
-                list_columns(columns)
+                "{file}: no column {column}; columns are: {}{}",
+                list_columns(columns),
+                Hint(hint)
             ),
-            NoRateColumn { file, columns } => write!(
+            NoRateColumn {
+                file,
+                columns,
+                hint,
+            } => write!(
                 f,
                 "{file}: no column 'rate' and {} columns to choose from \
-                 (pick one with --column NAME|N); columns are: {}",
+                 (pick one with --column NAME|N); columns are: {}{}",
                 columns.len(),
-                list_columns(columns)
+                list_columns(columns),
+                Hint(hint)
             ),
             BadTime {
                 file,
@@ -489,20 +578,16 @@ impl fmt::Display for ReadError {
                 column,
                 found,
             } => {
-                if found.is_empty() {
-                    write!(
-                        f,
-                        "{file}:{line}: time column {column}: expected a finite timestamp, \
-                         found an empty cell"
-                    )
+                let shown = if found.is_empty() {
+                    "an empty cell".to_string()
                 } else {
-                    write!(
-                        f,
-                        "{file}:{line}: time column {column}: expected a finite timestamp, \
-                         found {}",
-                        quote_input(found)
-                    )
-                }
+                    quote_input(found)
+                };
+                write!(
+                    f,
+                    "{file}:{line}: time column {column}: expected a finite timestamp, \
+                     found {shown}"
+                )
             }
             NotIncreasing {
                 file,
@@ -547,18 +632,36 @@ impl fmt::Display for ReadError {
                 time_hz,
                 given_hz,
                 tolerance,
-            } => write!(
-                f,
-                "{file}:{line}: time column {column} gives {} Hz (median interval {} s), \
-                 but --sample-rate gives {} Hz ({} % apart, more than {} %): \
-                 drop --sample-rate to use the time column, or fix it \
-                 (--time-column none ignores the timestamps)",
-                sig(*time_hz, 6),
-                sig(1.0 / time_hz, 6),
-                sig(*given_hz, 6),
-                sig((given_hz / time_hz - 1.0).abs() * 100.0, 3),
-                sig(tolerance * 100.0, 6)
-            ),
+                time_unit,
+            } => {
+                write!(
+                    f,
+                    "{file}:{line}: time column {column} gives {} Hz (median interval {} s), \
+                     but --sample-rate gives {} Hz ({} % apart, more than {} %): ",
+                    sig(*time_hz, 6),
+                    sig(1.0 / time_hz, 6),
+                    sig(*given_hz, 6),
+                    sig((given_hz / time_hz - 1.0).abs() * 100.0, 3),
+                    sig(tolerance * 100.0, 6)
+                )?;
+                // timestamps in another unit: the rates are 10^3k apart
+                let want = time_unit.per_second() * given_hz / time_hz;
+                match TimeUnit::ALL
+                    .into_iter()
+                    .find(|u| (u.per_second() / want - 1.0).abs() < 0.01)
+                {
+                    Some(u) if u != *time_unit => write!(
+                        f,
+                        "are the timestamps in {}? give --time-unit {u}",
+                        unit_words(u)
+                    ),
+                    _ => write!(
+                        f,
+                        "drop --sample-rate to use the time column, or fix it \
+                         (--time-column none ignores the timestamps)"
+                    ),
+                }
+            }
             IrregularTime {
                 file,
                 line,
@@ -598,7 +701,7 @@ impl ReadError {
     /// # Examples
     /// ```
     /// use fogkit::io::ReadError;
-    /// let e = ReadError::HeaderOnly { file: "rec.csv".into(), line: 1 };
+    /// let e = ReadError::HeaderOnly { file: "rec.csv".into(), line: 1, hint: None };
     /// assert_eq!(e.file(), "rec.csv");
     /// assert_eq!(e.line(), Some(1));
     /// ```
@@ -609,6 +712,7 @@ impl ReadError {
             | Io { file, .. }
             | Empty { file, .. }
             | HeaderOnly { file, .. }
+            | NotText { file, .. }
             | CrLineEndings { file, .. }
             | Ragged { file, .. }
             | BadNumber { file, .. }
@@ -639,7 +743,9 @@ impl ReadError {
             | NotIncreasing { line, .. }
             | RateMismatch { line, .. }
             | IrregularTime { line, .. } => Some(Location::Line(*line)),
-            TrailingBytes { offset, .. } => Some(Location::Byte(*offset)),
+            TrailingBytes { offset, .. } | NotText { offset, .. } => {
+                Some(Location::Byte(*offset))
+            }
             _ => None,
         }
     }

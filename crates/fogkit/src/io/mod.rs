@@ -70,7 +70,7 @@ pub use error::{
 };
 pub use number::parse_f64;
 pub use recording::{read_all, Gap, ReadSummary, Recording, RecordingReader, MEDIAN_INTERVALS};
-pub use text::{Row, TextRows};
+pub use text::{is_missing_token, Row, TextRows};
 
 /// The relative tolerance the CLI allows between `--sample-rate` and the
 /// rate a time column implies (1 %; see [`ReadOptions::rate_tolerance`]).
@@ -172,15 +172,17 @@ pub enum Format {
 }
 
 impl Format {
-    /// The format implied by a path's extension: `.csv` → CSV; `.tsv`,
-    /// `.txt`, `.dat` → whitespace ([`Format::Tsv`]); standard input (`-`)
-    /// and anything else → CSV. Binary formats are never guessed.
+    /// The format implied by a path's extension (case-insensitive):
+    /// `.csv` → CSV; `.tsv`, `.txt`, `.dat` → whitespace ([`Format::Tsv`]);
+    /// `.f64`, `.f32`, `.i32`, `.i16` → little-endian binary of that type;
+    /// standard input (`-`) and anything else → CSV.
     ///
     /// # Examples
     /// ```
-    /// use fogkit::io::Format;
+    /// use fogkit::io::{BinaryFormat, Format};
     /// assert_eq!(Format::from_path("run1.DAT"), Format::Tsv);
     /// assert_eq!(Format::from_path("run1.csv"), Format::Csv);
+    /// assert_eq!(Format::from_path("run1.i16"), Format::Binary(BinaryFormat::I16Le));
     /// assert_eq!(Format::from_path("-"), Format::Csv);
     /// assert_eq!(Format::from_path("run1"), Format::Csv);
     /// ```
@@ -191,6 +193,10 @@ impl Format {
             .map(|e| e.to_ascii_lowercase());
         match ext.as_deref() {
             Some("tsv" | "txt" | "dat") => Format::Tsv,
+            Some("f64") => Format::Binary(BinaryFormat::F64Le),
+            Some("f32") => Format::Binary(BinaryFormat::F32Le),
+            Some("i32") => Format::Binary(BinaryFormat::I32Le),
+            Some("i16") => Format::Binary(BinaryFormat::I16Le),
             _ => Format::Csv,
         }
     }
@@ -293,14 +299,143 @@ impl FromStr for ColumnSel {
 /// Which column holds timestamps.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub enum TimeColumn {
-    /// The column named `t`, if the header has one (and it is not the rate
-    /// column); otherwise none.
+    /// The first of [`TIME_COLUMN_NAMES`] that the header has (and that is
+    /// not the rate column); otherwise none.
     #[default]
     Auto,
     /// No time column, even if there is a `t`.
     Off,
     /// This column; an error if it does not exist.
     Column(ColumnSel),
+}
+
+/// The header names a time column is found by without a flag
+/// ([`TimeColumn::Auto`]), in order of preference: the first that the
+/// header has is taken. `t` must be lower-case (a capital `T` is more often
+/// a temperature); the others match in any case (`Time`, `TIMESTAMP`).
+pub const TIME_COLUMN_NAMES: [&str; 4] = ["t", "time", "timestamp", "t_s"];
+
+/// Whether a header name is the automatic time column name `want` (one of
+/// [`TIME_COLUMN_NAMES`]).
+pub(crate) fn is_time_name(name: &str, want: &str) -> bool {
+    if want == "t" {
+        name == "t"
+    } else {
+        name.eq_ignore_ascii_case(want)
+    }
+}
+
+/// The unit of a time column's timestamps; they are converted to seconds
+/// as they are read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum TimeUnit {
+    /// Seconds (the default).
+    #[default]
+    S,
+    /// Milliseconds.
+    Ms,
+    /// Microseconds.
+    Us,
+    /// Nanoseconds.
+    Ns,
+}
+
+impl TimeUnit {
+    /// Every unit, largest first.
+    pub const ALL: [TimeUnit; 4] = [TimeUnit::S, TimeUnit::Ms, TimeUnit::Us, TimeUnit::Ns];
+
+    /// How many of this unit make a second (1, 10³, 10⁶, 10⁹): a timestamp
+    /// in seconds is the value divided by this (one correctly rounded
+    /// division, so `10` ms is exactly the f64 nearest 0.01 s).
+    pub fn per_second(self) -> f64 {
+        match self {
+            TimeUnit::S => 1.0,
+            TimeUnit::Ms => 1e3,
+            TimeUnit::Us => 1e6,
+            TimeUnit::Ns => 1e9,
+        }
+    }
+
+    /// The name used on the command line: `s`, `ms`, `us`, `ns`.
+    pub fn name(self) -> &'static str {
+        match self {
+            TimeUnit::S => "s",
+            TimeUnit::Ms => "ms",
+            TimeUnit::Us => "us",
+            TimeUnit::Ns => "ns",
+        }
+    }
+}
+
+impl fmt::Display for TimeUnit {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for TimeUnit {
+    type Err = String;
+    /// `s`, `ms`, `us` (also `µs`) or `ns`, case-insensitively.
+    ///
+    /// ```
+    /// use fogkit::io::TimeUnit;
+    /// assert_eq!("MS".parse::<TimeUnit>(), Ok(TimeUnit::Ms));
+    /// assert!("min".parse::<TimeUnit>().is_err());
+    /// ```
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.trim().to_lowercase().as_str() {
+            "s" => Ok(TimeUnit::S),
+            "ms" => Ok(TimeUnit::Ms),
+            "us" | "µs" | "μs" => Ok(TimeUnit::Us),
+            "ns" => Ok(TimeUnit::Ns),
+            _ => Err(format!(
+                "unknown time unit '{}': expected s, ms, us or ns",
+                escape_input(s)
+            )),
+        }
+    }
+}
+
+/// Parse a field delimiter as the command line gives it: one ASCII
+/// character, or `tab` / `\t` for a tab. Refused: letters, digits and
+/// the characters of numbers (`.`, `+`, `-`), the double quote, `#`
+/// (comments), a space (use [`Format::Tsv`] for whitespace-separated
+/// text), control characters other than tab, and anything longer.
+///
+/// # Examples
+/// ```
+/// use fogkit::io::parse_delimiter;
+/// assert_eq!(parse_delimiter(";"), Ok(b';'));
+/// assert_eq!(parse_delimiter("tab"), Ok(b'\t'));
+/// assert_eq!(parse_delimiter("\\t"), Ok(b'\t'));
+/// assert!(parse_delimiter(";;").is_err());
+/// assert!(parse_delimiter("5").is_err());
+/// ```
+pub fn parse_delimiter(s: &str) -> Result<u8, String> {
+    let shown = escape_input(s);
+    let c = match s {
+        "tab" | "TAB" | "\\t" | "\t" => return Ok(b'\t'),
+        _ if s.chars().count() != 1 => {
+            return Err(format!(
+                "delimiter '{shown}': expected one character, e.g. ';' (or tab)"
+            ))
+        }
+        _ => s.as_bytes()[0],
+    };
+    if !s.is_ascii() {
+        return Err(format!("delimiter '{shown}': expected an ASCII character"));
+    }
+    let why = match c {
+        b'\t' => return Ok(c),
+        b' ' => "a space: use --format tsv for text separated by spaces",
+        b'0'..=b'9' | b'.' | b'+' | b'-' => "it is part of numbers",
+        b'a'..=b'z' | b'A'..=b'Z' => "letters are part of numbers (1e5, nan) and names",
+        b'"' => "the double quote quotes fields",
+        b'#' => "# starts a comment line",
+        _ if c.is_ascii_control() => "a control character",
+        _ => return Ok(c),
+    };
+    Err(format!("delimiter '{shown}' cannot be used: {why}"))
 }
 
 /// What to do with non-finite rate values (NaN, ±inf, empty cells).
@@ -366,6 +501,18 @@ pub struct ReadOptions {
     pub missing: Missing,
     /// An interval longer than `gap_factor` × nominal is a gap (default 1.5).
     pub gap_factor: f64,
+    /// The field delimiter of text input; `None`: the format's (a comma
+    /// for CSV, runs of tabs and spaces for TSV). A delimiter splits like
+    /// CSV does (fields may be empty or double-quoted), whatever the text
+    /// format. See [`parse_delimiter`] for the characters allowed.
+    pub delimiter: Option<u8>,
+    /// Read numbers written with a decimal comma (`0,5` is 0.5; a point is
+    /// still read as a decimal point, and there are no thousands
+    /// separators). Needs a delimiter other than a comma
+    /// ([`delimiter`](Self::delimiter), or TSV).
+    pub decimal_comma: bool,
+    /// The unit of the time column (converted to seconds as it is read).
+    pub time_unit: TimeUnit,
 }
 
 impl Default for ReadOptions {
@@ -378,6 +525,65 @@ impl Default for ReadOptions {
             rate_tolerance: None,
             missing: Missing::Error,
             gap_factor: 1.5,
+            delimiter: None,
+            decimal_comma: false,
+            time_unit: TimeUnit::S,
+        }
+    }
+}
+
+/// The separator of a text format with options: a byte, or runs of blanks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Sep {
+    /// Fields separated by this byte (CSV-style: empty and quoted fields).
+    Byte(u8),
+    /// Fields separated by runs of tabs and spaces.
+    Blanks,
+}
+
+/// How the lines of a text recording are split and its cells read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Dialect {
+    pub sep: Sep,
+    pub decimal_comma: bool,
+}
+
+impl Dialect {
+    /// The dialect of a text `format` with `opts`, or the message of a bad
+    /// combination (a delimiter for binary input, a decimal comma with a
+    /// comma delimiter).
+    pub(crate) fn new(format: Format, opts: &ReadOptions) -> Result<Dialect, String> {
+        let sep = match (format, opts.delimiter) {
+            (Format::Binary(b), Some(_)) => {
+                return Err(format!("--delimiter is for text input, not {b}"))
+            }
+            (Format::Binary(b), None) if opts.decimal_comma => {
+                return Err(format!("--decimal-comma is for text input, not {b}"))
+            }
+            (_, Some(d)) => Sep::Byte(d),
+            (Format::Tsv, None) => Sep::Blanks,
+            _ => Sep::Byte(b','),
+        };
+        if opts.decimal_comma && sep == Sep::Byte(b',') {
+            return Err("--decimal-comma needs a delimiter other than ',' \
+                 (e.g. --delimiter ';', as a European Excel writes CSV)"
+                .into());
+        }
+        Ok(Dialect {
+            sep,
+            decimal_comma: opts.decimal_comma,
+        })
+    }
+
+    /// The default dialect of a text format.
+    pub(crate) fn of(format: Format) -> Dialect {
+        Dialect {
+            sep: if format == Format::Tsv {
+                Sep::Blanks
+            } else {
+                Sep::Byte(b',')
+            },
+            decimal_comma: false,
         }
     }
 }

@@ -7,7 +7,12 @@ use super::binary::BinarySource;
 use super::error::{cell_text, sig};
 use super::source::{open_input, DynRead};
 use super::text::{Cell, TextRows};
-use super::{ColumnSel, Format, Location, Missing, ReadError, ReadOptions, TimeColumn};
+use super::error::unit_words;
+use super::text::{text_dialect, HINT_AUTO_TIME};
+use super::{
+    is_time_name, ColumnSel, Format, Location, Missing, ReadError, ReadOptions, TimeColumn,
+    TimeUnit, TIME_COLUMN_NAMES,
+};
 
 /// Most raw binary elements decoded at once when they are filtered.
 const RAW_CHUNK: usize = 1 << 16;
@@ -81,7 +86,22 @@ pub struct ReadSummary {
     pub first_time_s: Option<f64>,
     /// Last timestamp, s (with a time column).
     pub last_time_s: Option<f64>,
+    /// The unit the timestamps were read in.
+    pub time_unit: TimeUnit,
+    /// The time column's name, when there is one (for messages).
+    pub time_column: Option<String>,
 }
+
+/// The shortest plausible sample interval of a gyro recording, s
+/// (1 MHz): a median interval below it suggests the timestamps are in a
+/// larger unit than the one they are read in
+/// ([`ReadSummary::time_unit_warning`]).
+pub const MIN_PLAUSIBLE_INTERVAL_S: f64 = 1e-6;
+
+/// The longest plausible sample interval of a gyro recording, s (0.1 Hz):
+/// a median interval of this or more suggests the timestamps are in a
+/// smaller unit (10 ms timestamps written in ms read as seconds give 10).
+pub const MAX_PLAUSIBLE_INTERVAL_S: f64 = 10.0;
 
 impl ReadSummary {
     /// The sample period the time column implies, s: (last − first) /
@@ -161,6 +181,60 @@ impl ReadSummary {
             (Some(a), Some(b)) if self.rows > 1 => Some((b - a) / (self.rows - 1) as f64),
             _ => None,
         }
+    }
+
+    /// A one-line warning when the median interval of the time column is
+    /// implausible for a gyro in the unit it was read in: at least
+    /// [`MAX_PLAUSIBLE_INTERVAL_S`] or below [`MIN_PLAUSIBLE_INTERVAL_S`].
+    /// It names the unit that brings the interval nearest to 10 ms (100 Hz)
+    /// among those that make it plausible. `None` when it is plausible (or
+    /// there is no time column).
+    ///
+    /// # Examples
+    /// ```
+    /// use fogkit::io::{ReadOptions, RecordingReader};
+    /// let data = b"t,rate\n0,1\n10,2\n20,3\n"; // ms read as s
+    /// let rec = RecordingReader::new(&data[..], "x.csv", &ReadOptions::default())?.read_all()?;
+    /// let w = rec.summary.time_unit_warning().unwrap();
+    /// assert!(w.contains("--time-unit ms"), "{w}");
+    /// # Ok::<(), fogkit::io::ReadError>(())
+    /// ```
+    pub fn time_unit_warning(&self) -> Option<String> {
+        let m = self.median_interval_s?;
+        if (MIN_PLAUSIBLE_INTERVAL_S..MAX_PLAUSIBLE_INTERVAL_S).contains(&m) {
+            return None;
+        }
+        let raw = m * self.time_unit.per_second();
+        let fits = |u: &TimeUnit| {
+            (MIN_PLAUSIBLE_INTERVAL_S..MAX_PLAUSIBLE_INTERVAL_S).contains(&(raw / u.per_second()))
+        };
+        let best = TimeUnit::ALL.into_iter().filter(fits).min_by(|a, b| {
+            let d = |u: &TimeUnit| (raw / u.per_second() / 0.01).log10().abs();
+            d(a).total_cmp(&d(b))
+        });
+        let col = self.time_column.as_deref().unwrap_or("t");
+        let what = if m >= MAX_PLAUSIBLE_INTERVAL_S {
+            format!(
+                "slower than {} Hz",
+                sig6(1.0 / MAX_PLAUSIBLE_INTERVAL_S)
+            )
+        } else {
+            format!("faster than {} MHz", sig6(1e-6 / MIN_PLAUSIBLE_INTERVAL_S))
+        };
+        let try_unit = match best {
+            Some(u) => format!(
+                "if the timestamps are in {}, give --time-unit {u}",
+                unit_words(u)
+            ),
+            None => "check the time column's unit (--time-unit s|ms|us|ns)".to_string(),
+        };
+        Some(format!(
+            "time column '{}': the median interval is {} s read as {} ({what}, unlikely \
+             for a gyro): {try_unit}",
+            super::escape_input(col),
+            sig6(m),
+            unit_words(self.time_unit)
+        ))
     }
 
     /// One-line notes for a report or standard error, one per thing worth
@@ -369,6 +443,10 @@ struct TextSide<R> {
     rate: usize,
     rate_label: ColumnSel,
     time: Option<(usize, ColumnSel)>,
+    /// Whether the time column was found by its name.
+    time_auto: bool,
+    /// Timestamps are divided by this (1 for seconds).
+    time_div: f64,
     prev_t: Option<f64>,
     prev_text: ShortText,
     tb: TimeBase,
@@ -382,6 +460,7 @@ struct TimeBase {
     given: Option<f64>,
     tolerance: Option<f64>,
     gap_factor: f64,
+    unit: TimeUnit,
     /// Line and timestamp of each row after the first until the median is
     /// known (at most [`MEDIAN_INTERVALS`]).
     pending: Vec<(u64, f64)>,
@@ -405,6 +484,7 @@ impl TimeBase {
             given: opts.sample_rate_hz.map(|hz| 1.0 / hz),
             tolerance: opts.rate_tolerance,
             gap_factor: opts.gap_factor,
+            unit: opts.time_unit,
             pending: Vec::new(),
             pending_from: 0.0,
             median: None,
@@ -476,6 +556,7 @@ impl TimeBase {
                     time_hz: 1.0 / m,
                     given_hz: 1.0 / g,
                     tolerance: tol,
+                    time_unit: self.unit,
                 });
             }
         }
@@ -637,6 +718,15 @@ fn check_options(file: &str, opts: &ReadOptions, format: Format) -> Result<(), R
             "time column {c} asked for, but {b} input has no time column"
         ));
     }
+    if let (Format::Binary(b), true) = (format, opts.time_unit != TimeUnit::S) {
+        return bad(format!(
+            "--time-unit {} given, but {b} input has no time column",
+            opts.time_unit
+        ));
+    }
+    if let Err(message) = super::Dialect::new(format, opts) {
+        return bad(message);
+    }
     Ok(())
 }
 
@@ -668,6 +758,7 @@ impl<R: Read> RecordingReader<R> {
                             file: name.to_string(),
                             column: c.clone(),
                             columns,
+                            hint: None,
                         })
                     }
                 }
@@ -675,7 +766,8 @@ impl<R: Read> RecordingReader<R> {
                 (Side::Binary(src), columns, false)
             }
             Format::Csv | Format::Tsv => {
-                let mut rows = TextRows::with_size(reader, name, format == Format::Csv, size);
+                let dialect = text_dialect(name, format, opts)?;
+                let mut rows = TextRows::with_size(reader, name, dialect, size);
                 rows.start_reading()?;
                 let rate = match &opts.column {
                     Some(c) => rows.find(c)?,
@@ -686,17 +778,22 @@ impl<R: Read> RecordingReader<R> {
                             return Err(ReadError::NoRateColumn {
                                 file: name.to_string(),
                                 columns: rows.columns().to_vec(),
+                                hint: rows.hint(),
                             })
                         }
                     },
                 };
                 let time = match &opts.time_column {
                     TimeColumn::Off => None,
-                    TimeColumn::Auto => rows
-                        .columns()
-                        .iter()
-                        .position(|c| c == "t")
-                        .filter(|&i| rows.has_header() && i != rate),
+                    TimeColumn::Auto if rows.has_header() => {
+                        TIME_COLUMN_NAMES.iter().find_map(|want| {
+                            rows.columns()
+                                .iter()
+                                .enumerate()
+                                .position(|(i, c)| i != rate && is_time_name(c, want))
+                        })
+                    }
+                    TimeColumn::Auto => None,
                     TimeColumn::Column(c) => {
                         let i = rows.find(c)?;
                         if i == rate {
@@ -715,6 +812,8 @@ impl<R: Read> RecordingReader<R> {
                 let side = TextSide {
                     rate_label: rows.label(rate),
                     time: time.map(|i| (i, rows.label(i))),
+                    time_auto: opts.time_column == TimeColumn::Auto,
+                    time_div: opts.time_unit.per_second(),
                     rows,
                     rate,
                     prev_t: None,
@@ -726,6 +825,11 @@ impl<R: Read> RecordingReader<R> {
         };
         let summary = ReadSummary {
             gap_factor: opts.gap_factor,
+            time_unit: opts.time_unit,
+            time_column: match &side {
+                Side::Text(t) => t.time.as_ref().map(|(i, _)| columns[*i].clone()),
+                Side::Binary(_) => None,
+            },
             nominal_interval_s: match &side {
                 Side::Text(t) if t.time.is_some() => t.tb.given,
                 _ => None,
@@ -1012,6 +1116,8 @@ fn fill_text<R: Read>(
         rate,
         rate_label,
         time,
+        time_auto,
+        time_div,
         prev_t,
         prev_text,
         tb,
@@ -1030,7 +1136,13 @@ fn fill_text<R: Read>(
             let cell = row.field(*ti).unwrap_or_default();
             t = match row.cell(*ti) {
                 Cell::Num(v) if v.is_finite() => v,
-                Cell::Bad => return Err(row.bad_number(*ti)),
+                Cell::Bad => {
+                    let mut e = row.bad_number(*ti);
+                    if let (ReadError::BadNumber { hint, .. }, true) = (&mut e, *time_auto) {
+                        hint.get_or_insert(HINT_AUTO_TIME);
+                    }
+                    return Err(e);
+                }
                 _ => {
                     return Err(ReadError::BadTime {
                         file: row.file().to_string(),
@@ -1040,6 +1152,9 @@ fn fill_text<R: Read>(
                     })
                 }
             };
+            if *time_div != 1.0 {
+                t /= *time_div;
+            }
             if let Some(p) = *prev_t {
                 if t <= p {
                     return Err(ReadError::NotIncreasing {

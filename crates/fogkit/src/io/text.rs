@@ -6,7 +6,7 @@ use std::io::{self, Read};
 use super::error::cell_text;
 use super::number::parse_f64;
 use super::source::{open_input, read_some, DynRead, BUF_SIZE};
-use super::{ColumnSel, Format, Location, ReadError};
+use super::{ColumnSel, Dialect, Format, Location, ReadError, ReadOptions, Sep};
 
 /// Lines longer than this are refused (most likely a binary file read as
 /// text), so a missing newline cannot make the buffer grow without bound.
@@ -48,7 +48,10 @@ const SLACK: usize = 16;
 pub struct TextRows<R = DynRead> {
     file: String,
     inner: R,
-    csv: bool,
+    dialect: Dialect,
+    /// What the first line suggests when the file does not split as
+    /// expected (another delimiter), for the messages.
+    hint: Option<&'static str>,
     buf: Vec<u8>,
     /// Start of the unread bytes in `buf`.
     start: usize,
@@ -78,6 +81,8 @@ pub struct Row<'a> {
     spans: &'a [(usize, usize)],
     columns: &'a [String],
     has_header: bool,
+    dialect: Dialect,
+    hint: Option<&'static str>,
 }
 
 impl<'a> Row<'a> {
@@ -109,8 +114,9 @@ impl<'a> Row<'a> {
 
     /// Field `i` (0-based) as a number: `None` for an empty cell (or `i`
     /// past the last field), an error naming the line and column for text
-    /// that is not a number. `nan` and `inf` are numbers here; checking
-    /// finiteness is the caller's business.
+    /// that is not a number. `nan` and `inf` are numbers here, and so are
+    /// the missing-value words of [`is_missing_token`] (`NA`, `N/A`, ...),
+    /// read as NaN; checking finiteness is the caller's business.
     #[inline]
     pub fn number(&self, i: usize) -> Result<Option<f64>, ReadError> {
         match self.cell(i) {
@@ -129,9 +135,13 @@ impl<'a> Row<'a> {
         if a == b {
             return Cell::Empty;
         }
-        match parse_f64(&self.buf[a..b]) {
+        let s = &self.buf[a..b];
+        if self.dialect.decimal_comma {
+            return cell_decimal_comma(s);
+        }
+        match parse_f64(s) {
             Some(v) => Cell::Num(v),
-            None => Cell::Bad,
+            None => cell_not_number(s),
         }
     }
 
@@ -139,13 +149,155 @@ impl<'a> Row<'a> {
     #[cold]
     #[inline(never)]
     pub(crate) fn bad_number(&self, i: usize) -> ReadError {
+        let found = self.field(i).unwrap_or_default();
         ReadError::BadNumber {
             file: self.file.to_string(),
             line: self.line,
             column: label(self.columns, self.has_header, i),
-            found: cell_text(self.field(i).unwrap_or_default()),
+            found: cell_text(found),
+            hint: cell_hint(found, self.dialect).or(self.hint),
         }
     }
+}
+
+/// The words read as a missing value (NaN), besides an empty cell and
+/// `nan` (which is a number): `NA`, `N/A`, `#N/A` (what Excel writes for
+/// a failed formula) and `NULL`, in any case.
+///
+/// # Examples
+/// ```
+/// use fogkit::io::is_missing_token;
+/// assert!(is_missing_token(b"NA") && is_missing_token(b"n/a") && is_missing_token(b"#N/A"));
+/// assert!(!is_missing_token(b"nan") && !is_missing_token(b"") && !is_missing_token(b"NAB"));
+/// ```
+pub fn is_missing_token(s: &[u8]) -> bool {
+    const WORDS: [&[u8]; 4] = [b"na", b"n/a", b"#n/a", b"null"];
+    s.len() <= 4 && WORDS.iter().any(|w| w.eq_ignore_ascii_case(s))
+}
+
+/// A cell that the number parser refused: a missing-value word, or bad.
+#[cold]
+#[inline(never)]
+fn cell_not_number(s: &[u8]) -> Cell {
+    if is_missing_token(s) {
+        Cell::Num(f64::NAN)
+    } else {
+        Cell::Bad
+    }
+}
+
+/// The longest number read with a decimal comma (longer is not a number).
+const MAX_DECIMAL_COMMA: usize = 64;
+
+/// A cell read with a decimal comma: `0,5` as `0.5` (a point is still a
+/// decimal point). The separate path of `--decimal-comma`, so that the
+/// default one does not pay for it.
+#[inline(never)]
+fn cell_decimal_comma(s: &[u8]) -> Cell {
+    match parse_decimal_comma(s) {
+        Some(v) => Cell::Num(v),
+        None => cell_not_number(s),
+    }
+}
+
+/// `s` as a number with `,` read as `.` (at most one of either).
+fn parse_decimal_comma(s: &[u8]) -> Option<f64> {
+    if s.len() > MAX_DECIMAL_COMMA {
+        return None;
+    }
+    let mut b = [0u8; MAX_DECIMAL_COMMA];
+    let mut points = 0;
+    for (d, &c) in b.iter_mut().zip(s) {
+        *d = if c == b',' { b'.' } else { c };
+        points += usize::from(*d == b'.');
+    }
+    if points > 1 {
+        return None;
+    }
+    parse_f64(&b[..s.len()])
+}
+
+/// Hint: another delimiter.
+pub(crate) const HINT_SEMICOLON: &str =
+    "is the file ';'-separated? give --delimiter ';' (and --decimal-comma for numbers written 0,5)";
+/// Hint: a time column found by its name that does not hold numbers.
+pub(crate) const HINT_AUTO_TIME: &str =
+    "taken as the time column by its name: give --time-column none to ignore it";
+/// Hint: tabs.
+pub(crate) const HINT_TAB: &str =
+    "is the file tab-separated? give --format tsv (or --delimiter tab)";
+/// Hint: a decimal comma with another delimiter.
+pub(crate) const HINT_DECIMAL_COMMA: &str = "numbers written with a decimal comma? give --decimal-comma";
+/// Hint: a decimal comma in a comma-separated file (only quoted).
+pub(crate) const HINT_COMMA_CSV: &str =
+    "numbers written with a decimal comma? give --decimal-comma with the file's delimiter, e.g. --delimiter ';'";
+
+/// What a cell that is not a number suggests about the reading options.
+fn cell_hint(cell: &[u8], d: Dialect) -> Option<&'static str> {
+    if d.sep != Sep::Byte(b';') && cell.contains(&b';') {
+        return Some(HINT_SEMICOLON);
+    }
+    if matches!(d.sep, Sep::Byte(c) if c != b'\t') && cell.contains(&b'\t') {
+        return Some(HINT_TAB);
+    }
+    if !d.decimal_comma && cell.contains(&b',') && parse_decimal_comma(cell).is_some() {
+        return Some(if d.sep == Sep::Byte(b',') {
+            HINT_COMMA_CSV
+        } else {
+            HINT_DECIMAL_COMMA
+        });
+    }
+    None
+}
+
+/// What the first line suggests: a line that splits into more fields by
+/// `;` or a tab than by the delimiter in use.
+fn line_hint(line: &[u8], d: Dialect) -> Option<&'static str> {
+    let fields = |sep: Sep| {
+        let mut v = Vec::new();
+        split(line, 0, line.len(), sep, &mut v);
+        v.len()
+    };
+    let now = fields(d.sep);
+    if d.sep != Sep::Byte(b';') && line.contains(&b';') && fields(Sep::Byte(b';')) > now {
+        return Some(HINT_SEMICOLON);
+    }
+    if matches!(d.sep, Sep::Byte(c) if c != b'\t')
+        && line.contains(&b'\t')
+        && fields(Sep::Blanks) > now
+    {
+        return Some(HINT_TAB);
+    }
+    None
+}
+
+/// Bytes at the start of a text input that are checked for binary data.
+const SNIFF: usize = 4096;
+
+/// Why the start of an input is not text, if it is not: a UTF-16
+/// byte-order mark, a NUL byte, or more than a quarter of control bytes
+/// (other than tab, CR, LF) and invalid UTF-8. Returns the offset and the
+/// reason.
+fn not_text(head: &[u8]) -> Option<(u64, &'static str)> {
+    if head.starts_with(b"\xFF\xFE") || head.starts_with(b"\xFE\xFF") {
+        return Some((0, "utf16"));
+    }
+    if let Some(p) = head.iter().position(|&b| b == 0) {
+        return Some((p as u64, "a NUL byte"));
+    }
+    if head.len() < 16 {
+        return None;
+    }
+    let control = head
+        .iter()
+        .filter(|&&b| (b < 0x20 && !matches!(b, b'\t' | b'\n' | b'\r')) || b == 0x7F)
+        .count();
+    let invalid = String::from_utf8_lossy(head)
+        .chars()
+        .filter(|&c| c == char::REPLACEMENT_CHARACTER)
+        .count();
+    (4 * (control + invalid) > head.len())
+        .then_some((0, "mostly control bytes and invalid UTF-8"))
 }
 
 /// A parsed cell.
@@ -208,12 +360,31 @@ fn skippable(line: &[u8]) -> bool {
     }
 }
 
+/// Split a line `buf[s..e]` into field spans with separator `sep`.
+#[inline]
+fn split(buf: &[u8], s: usize, e: usize, sep: Sep, spans: &mut Vec<(usize, usize)>) {
+    match sep {
+        Sep::Byte(b',') => split_csv(buf, s, e, spans),
+        Sep::Byte(d) => split_delim(buf, s, e, d, spans),
+        Sep::Blanks => split_ws(buf, s, e, spans),
+    }
+}
+
 /// Split a CSV line `buf[s..e]` into field spans (trimmed, unquoted).
 fn split_csv(buf: &[u8], s: usize, e: usize, spans: &mut Vec<(usize, usize)>) {
+    split_delim(buf, s, e, b',', spans)
+}
+
+/// Split a line `buf[s..e]` separated by `delim` into field spans
+/// (trimmed of spaces, and of tabs unless the delimiter is a tab;
+/// unquoted), CSV-style.
+#[inline(always)]
+fn split_delim(buf: &[u8], s: usize, e: usize, delim: u8, spans: &mut Vec<(usize, usize)>) {
+    let pad = |b: u8| b == b' ' || (b == b'\t' && delim != b'\t');
     spans.clear();
     let mut i = s;
     loop {
-        while i < e && is_blank(buf[i]) {
+        while i < e && pad(buf[i]) {
             i += 1;
         }
         if i < e && buf[i] == b'"' {
@@ -240,16 +411,16 @@ fn split_csv(buf: &[u8], s: usize, e: usize, spans: &mut Vec<(usize, usize)>) {
                     }
                 }
             }
-            while j < e && buf[j] != b',' {
+            while j < e && buf[j] != delim {
                 j += 1;
             }
             spans.push((fs, fe));
             i = j;
         } else {
             let fs = i;
-            i = find_byte(&buf[i..e], b',').map_or(e, |p| i + p);
+            i = find_byte(&buf[i..e], delim).map_or(e, |p| i + p);
             let mut fe = i;
-            while fe > fs && is_blank(buf[fe - 1]) {
+            while fe > fs && pad(buf[fe - 1]) {
                 fe -= 1;
             }
             spans.push((fs, fe));
@@ -257,7 +428,7 @@ fn split_csv(buf: &[u8], s: usize, e: usize, spans: &mut Vec<(usize, usize)>) {
         if i >= e {
             break;
         }
-        i += 1; // the comma
+        i += 1; // the delimiter
     }
 }
 
@@ -301,10 +472,46 @@ impl TextRows<DynRead> {
             });
         }
         let o = open_input(path)?;
-        let mut r = Self::with_size(o.reader, &o.name, format == Format::Csv, o.size);
+        let mut r = Self::with_size(o.reader, &o.name, Dialect::of(format), o.size);
         r.start_reading()?;
         Ok(r)
     }
+
+    /// Open a text recording with the text options of `opts`: its format
+    /// (`None`: by extension), [`delimiter`](ReadOptions::delimiter) and
+    /// [`decimal_comma`](ReadOptions::decimal_comma) (the other options
+    /// are the [`RecordingReader`](super::RecordingReader)'s).
+    ///
+    /// # Errors
+    /// As [`open`](Self::open), and [`ReadError::BadOption`] for a binary
+    /// format or a decimal comma with a comma delimiter.
+    pub fn open_with(path: &str, opts: &ReadOptions) -> Result<Self, ReadError> {
+        let format = opts.format.unwrap_or_else(|| Format::from_path(path));
+        let dialect = text_dialect(&super::display_name(path), format, opts)?;
+        let o = open_input(path)?;
+        let mut r = Self::with_size(o.reader, &o.name, dialect, o.size);
+        r.start_reading()?;
+        Ok(r)
+    }
+}
+
+/// The dialect of a text format, or the error for a binary one or a bad
+/// combination of options.
+pub(crate) fn text_dialect(
+    file: &str,
+    format: Format,
+    opts: &ReadOptions,
+) -> Result<Dialect, ReadError> {
+    if let Format::Binary(b) = format {
+        return Err(ReadError::BadOption {
+            file: file.to_string(),
+            message: format!("expected a text format (csv or tsv), got {b}"),
+        });
+    }
+    Dialect::new(format, opts).map_err(|message| ReadError::BadOption {
+        file: file.to_string(),
+        message,
+    })
 }
 
 impl<R: Read> TextRows<R> {
@@ -320,16 +527,38 @@ impl<R: Read> TextRows<R> {
                 message: format!("expected a text format (csv or tsv), got {b}"),
             });
         }
-        let mut r = Self::with_size(reader, name, format == Format::Csv, None);
+        let mut r = Self::with_size(reader, name, Dialect::of(format), None);
         r.start_reading()?;
         Ok(r)
     }
 
-    pub(crate) fn with_size(reader: R, name: &str, csv: bool, total: Option<u64>) -> Self {
+    /// [`new`](Self::new) with the text options of `opts` (see
+    /// [`open_with`](TextRows::open_with)); without `opts.format` the
+    /// format comes from `name`'s extension.
+    ///
+    /// # Examples
+    /// ```
+    /// use fogkit::io::{ReadOptions, TextRows};
+    /// let opts = ReadOptions { delimiter: Some(b';'), decimal_comma: true, ..Default::default() };
+    /// let mut rows = TextRows::new_with(&b"t;rate\n0;228,5\n"[..], "x.csv", &opts)?;
+    /// assert_eq!(rows.columns(), ["t", "rate"]);
+    /// assert_eq!(rows.next_row()?.unwrap().number(1)?, Some(228.5));
+    /// # Ok::<(), fogkit::io::ReadError>(())
+    /// ```
+    pub fn new_with(reader: R, name: &str, opts: &ReadOptions) -> Result<Self, ReadError> {
+        let format = opts.format.unwrap_or_else(|| Format::from_path(name));
+        let dialect = text_dialect(name, format, opts)?;
+        let mut r = Self::with_size(reader, name, dialect, None);
+        r.start_reading()?;
+        Ok(r)
+    }
+
+    pub(crate) fn with_size(reader: R, name: &str, dialect: Dialect, total: Option<u64>) -> Self {
         TextRows {
             file: name.to_string(),
             inner: reader,
-            csv,
+            dialect,
+            hint: None,
             buf: vec![0; BUF_SIZE + SLACK],
             start: 0,
             end: 0,
@@ -347,6 +576,19 @@ impl<R: Read> TextRows<R> {
 
     /// Read the header (if any) and the first data row.
     pub(crate) fn start_reading(&mut self) -> Result<(), ReadError> {
+        // what the first read gives (a whole buffer for a file), not more:
+        // reading ahead would move a read error before the first line
+        if self.end == 0 && !self.eof {
+            self.refill()?;
+        }
+        if let Some((offset, why)) = not_text(&self.buf[..self.end.min(SNIFF)]) {
+            return Err(ReadError::NotText {
+                file: self.file.clone(),
+                offset,
+                utf16: why == "utf16",
+                reason: why,
+            });
+        }
         let (s, e) = loop {
             match self.next_line()? {
                 None => {
@@ -368,10 +610,18 @@ impl<R: Read> TextRows<R> {
             }
         };
         self.split(s, e);
-        let header = self
-            .spans
-            .iter()
-            .any(|&(a, b)| a < b && parse_f64(&self.buf[a..b]).is_none());
+        self.hint = line_hint(&self.buf[s..e], self.dialect);
+        let dc = self.dialect.decimal_comma;
+        let header = self.spans.iter().any(|&(a, b)| {
+            let f = &self.buf[a..b];
+            a < b
+                && !is_missing_token(f)
+                && if dc {
+                    parse_decimal_comma(f).is_none()
+                } else {
+                    parse_f64(f).is_none()
+                }
+        });
         if !header {
             self.columns = (1..=self.spans.len()).map(|i| i.to_string()).collect();
             self.pending = true;
@@ -400,6 +650,7 @@ impl<R: Read> TextRows<R> {
             Err(ReadError::HeaderOnly {
                 file: self.file.clone(),
                 line: header_line,
+                hint: self.hint,
             })
         }
     }
@@ -417,6 +668,12 @@ impl<R: Read> TextRows<R> {
     /// Whether the file has a header line.
     pub fn has_header(&self) -> bool {
         self.has_header
+    }
+
+    /// What the first line suggests when the file does not split as
+    /// expected (e.g. `;` in a file read as CSV), for messages.
+    pub(crate) fn hint(&self) -> Option<&'static str> {
+        self.hint
     }
 
     /// Bytes read from the input so far (for progress).
@@ -442,6 +699,7 @@ impl<R: Read> TextRows<R> {
             file: self.file.clone(),
             column: sel.clone(),
             columns: self.columns.clone(),
+            hint: self.hint,
         })
     }
 
@@ -469,6 +727,8 @@ impl<R: Read> TextRows<R> {
             spans: &self.spans,
             columns: &self.columns,
             has_header: self.has_header,
+            dialect: self.dialect,
+            hint: self.hint,
         }))
     }
 
@@ -488,18 +748,16 @@ impl<R: Read> TextRows<R> {
                     line: self.line_no,
                     expected: self.columns.len(),
                     found: self.spans.len(),
+                    hint: self.hint,
                 });
             }
             return Ok(true);
         }
     }
 
+    #[inline]
     fn split(&mut self, s: usize, e: usize) {
-        if self.csv {
-            split_csv(&self.buf, s, e, &mut self.spans);
-        } else {
-            split_ws(&self.buf, s, e, &mut self.spans);
-        }
+        split(&self.buf, s, e, self.dialect.sep, &mut self.spans);
     }
 
     /// The next physical line as a range of `buf` (without `\n`, `\r\n`
