@@ -443,7 +443,8 @@ struct TextSide<R> {
     rate: usize,
     rate_label: ColumnSel,
     time: Option<(usize, ColumnSel)>,
-    /// Whether the time column was found by its name.
+    /// Whether the time column was found by a name other than `t` (its
+    /// bad cells then say how to ignore it).
     time_auto: bool,
     /// Timestamps are divided by this (1 for seconds).
     time_div: f64,
@@ -812,7 +813,10 @@ impl<R: Read> RecordingReader<R> {
                 let side = TextSide {
                     rate_label: rows.label(rate),
                     time: time.map(|i| (i, rows.label(i))),
-                    time_auto: opts.time_column == TimeColumn::Auto,
+                    // `t` was the only name before the others (issue 9): its
+                    // messages stay as they were
+                    time_auto: opts.time_column == TimeColumn::Auto
+                        && time.is_some_and(|i| rows.columns()[i] != "t"),
                     time_div: opts.time_unit.per_second(),
                     rows,
                     rate,
@@ -1189,4 +1193,229 @@ fn fill_text<R: Read>(
         filler.push(v, t, values, times, summary);
     }
     Ok(false)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::io::{BinaryFormat, TimeUnit};
+
+    fn read(data: &[u8], name: &str, opts: &ReadOptions) -> Result<Recording, ReadError> {
+        RecordingReader::new(data, name, opts)?.read_all()
+    }
+
+    fn euro() -> ReadOptions {
+        ReadOptions {
+            delimiter: Some(b';'),
+            decimal_comma: true,
+            ..ReadOptions::default()
+        }
+    }
+
+    #[test]
+    fn european_csv() {
+        let data = b"t;rate;temp\n0;228,5;25,1\n0,01;229;25\n0,02;-0,25;25\n";
+        let rec = read(data, "x.csv", &euro()).unwrap();
+        assert_eq!(rec.values, [228.5, 229.0, -0.25]);
+        assert_eq!(rec.times, Some(vec![0.0, 0.01, 0.02]));
+        // --column NAME, quoted names and cells, headerless
+        let o = ReadOptions {
+            column: Some(ColumnSel::Name("temp C".into())),
+            ..euro()
+        };
+        let rec = read(b"\"t\";rate;\"temp C\"\n0;1;\"25,5\"\n", "x.csv", &o).unwrap();
+        assert_eq!(rec.values, [25.5]);
+        let o = ReadOptions {
+            column: Some(ColumnSel::Index(2)),
+            ..euro()
+        };
+        let rec = read(b"0;228,5\n1;229,5\n", "x.csv", &o).unwrap();
+        assert_eq!(rec.values, [228.5, 229.5]);
+        // whitespace-separated with a decimal comma needs no delimiter
+        let o = ReadOptions {
+            decimal_comma: true,
+            ..ReadOptions::default()
+        };
+        let rec = read(b"rate\n0,5\n1,5\n", "x.txt", &o).unwrap();
+        assert_eq!(rec.values, [0.5, 1.5]);
+        // a tab delimiter keeps empty cells
+        let o = ReadOptions {
+            delimiter: Some(b'\t'),
+            missing: Missing::Skip,
+            ..ReadOptions::default()
+        };
+        let rec = read(b"t\trate\n0\t1\n1\t\n2\t3\n", "x.tsv", &o).unwrap();
+        assert_eq!(rec.values, [1.0, 3.0]);
+        assert_eq!(rec.summary.skipped, 1);
+    }
+
+    #[test]
+    fn european_csv_read_as_csv_suggests_the_options() {
+        for data in [
+            &b"0;228;25\n1;229;25\n"[..],
+            b"t;rate;temp\n0;228,5;25\n",
+            b"0;228,5;25\n",
+            b"t;rate\n",
+        ] {
+            let e = read(data, "x.csv", &ReadOptions::default()).unwrap_err();
+            let m = e.to_string();
+            assert!(m.contains("--delimiter ';'"), "{m}");
+            assert!(m.contains("--decimal-comma"), "{m}");
+        }
+        let o = ReadOptions {
+            delimiter: Some(b';'),
+            ..ReadOptions::default()
+        };
+        let e = read(b"t;rate\n0;228,5\n", "x.csv", &o).unwrap_err();
+        assert!(e.to_string().ends_with("(numbers written with a decimal comma? give --decimal-comma)"), "{e}");
+    }
+
+    #[test]
+    fn text_options_that_cannot_work() {
+        let o = ReadOptions {
+            decimal_comma: true,
+            ..ReadOptions::default()
+        };
+        let e = read(b"rate\n1\n", "x.csv", &o).unwrap_err();
+        assert!(matches!(e, ReadError::BadOption { .. }), "{e}");
+        assert!(e.to_string().contains("other than ','"), "{e}");
+        let o = ReadOptions {
+            delimiter: Some(b','),
+            ..o
+        };
+        assert!(read(b"rate\n1\n", "x.txt", &o).is_err());
+        for o in [
+            ReadOptions {
+                delimiter: Some(b';'),
+                ..ReadOptions::default()
+            },
+            ReadOptions {
+                time_unit: TimeUnit::Ms,
+                ..ReadOptions::default()
+            },
+        ] {
+            let e = read(&[0; 16], "x.f64", &o).unwrap_err();
+            assert!(matches!(e, ReadError::BadOption { .. }), "{e}");
+        }
+    }
+
+    #[test]
+    fn binary_by_extension_and_binary_read_as_text() {
+        let mut bytes = Vec::new();
+        for v in [1.5f64, -2.0, 3.25] {
+            bytes.extend_from_slice(&v.to_le_bytes());
+        }
+        let rec = read(&bytes, "x.F64", &ReadOptions::default()).unwrap();
+        assert_eq!(rec.values, [1.5, -2.0, 3.25]);
+        let rec = read(&[1, 0, 0xFF, 0xFF], "x.i16", &ReadOptions::default()).unwrap();
+        assert_eq!(rec.values, [1.0, -1.0]);
+        // --format wins over the extension
+        let o = ReadOptions {
+            format: Some(Format::Binary(BinaryFormat::I16Be)),
+            ..ReadOptions::default()
+        };
+        assert_eq!(read(&[1, 0], "x.f64", &o).unwrap().values, [256.0]);
+        // the same bytes named .csv
+        let e = read(&bytes, "x.csv", &ReadOptions::default()).unwrap_err();
+        assert!(matches!(e, ReadError::NotText { .. }), "{e}");
+        let m = e.to_string();
+        assert!(m.starts_with("x.csv: byte "), "{m}");
+        assert!(m.contains("--format"), "{m}");
+        let e = read(b"\xFF\xFEr\x00a\x00", "x.csv", &ReadOptions::default()).unwrap_err();
+        assert!(e.to_string().contains("UTF-16"), "{e}");
+    }
+
+    #[test]
+    fn time_column_names_in_order() {
+        let rec = read(b"timestamp,time,rate\n5,0,1\n4,1,2\n", "x.csv", &ReadOptions::default())
+            .unwrap();
+        assert_eq!(rec.times, Some(vec![0.0, 1.0]));
+        for name in ["t", "time", "Time", "TIMESTAMP", "t_s"] {
+            let data = format!("rate,{name}\n1,0\n2,0.5\n");
+            let r = RecordingReader::new(data.as_bytes(), "x.csv", &ReadOptions::default())
+                .unwrap();
+            assert_eq!(r.time_column(), Some(name), "{name}");
+        }
+        // `T` is not `t` (a temperature, more often), and none disables
+        let rec = read(b"T,rate\n25,1\n24,2\n", "x.csv", &ReadOptions::default()).unwrap();
+        assert_eq!(rec.times, None);
+        let o = ReadOptions {
+            time_column: TimeColumn::Off,
+            ..ReadOptions::default()
+        };
+        assert_eq!(read(b"time,rate\n5,1\n4,2\n", "x.csv", &o).unwrap().times, None);
+        // a time-of-day column found by its name says how to ignore it
+        let e = read(b"time,rate\n12:00:00,1\n", "x.csv", &ReadOptions::default())
+            .unwrap_err();
+        assert!(e.to_string().contains("--time-column none"), "{e}");
+    }
+
+    #[test]
+    fn time_units_convert_and_warn() {
+        let ms = ReadOptions {
+            time_unit: TimeUnit::Ms,
+            ..ReadOptions::default()
+        };
+        let rec = read(b"t,rate\n0,1\n10,2\n20,3\n", "x.csv", &ms).unwrap();
+        assert_eq!(rec.times, Some(vec![0.0, 0.01, 0.02]));
+        assert_eq!(rec.summary.time_rate_hz(), Some(100.0));
+        assert_eq!(rec.summary.time_unit_warning(), None);
+        let w = |data: &[u8], o: &ReadOptions| {
+            read(data, "x.csv", o).unwrap().summary.time_unit_warning()
+        };
+        let s = ReadOptions::default();
+        let m = w(b"t,rate\n0,1\n10,2\n20,3\n", &s).unwrap();
+        assert!(m.contains("time column 't'") && m.contains("--time-unit ms"), "{m}");
+        let m = w(b"t,rate\n0,1\n10000,2\n", &s).unwrap();
+        assert!(m.contains("--time-unit us"), "{m}");
+        let m = w(b"time,rate\n0,1\n10000000,2\n", &s).unwrap();
+        assert!(m.contains("time column 'time'") && m.contains("--time-unit ns"), "{m}");
+        // too fast for the unit given: seconds read as ns
+        let ns = ReadOptions {
+            time_unit: TimeUnit::Ns,
+            ..ReadOptions::default()
+        };
+        let m = w(b"t,rate\n0,1\n0.01,2\n", &ns).unwrap();
+        assert!(m.contains("faster than") && m.contains("--time-unit s"), "{m}");
+        // the thresholds: 1 Hz is fine, 0.1 Hz is not
+        assert_eq!(w(b"t,rate\n0,1\n1,2\n", &s), None);
+        assert!(w(b"t,rate\n0,1\n10,2\n", &s).is_some());
+        // no time column: nothing to say
+        assert_eq!(w(b"rate\n1\n2\n", &s), None);
+        // a --sample-rate 1000 times the time column's names the unit
+        let o = ReadOptions {
+            sample_rate_hz: Some(100.0),
+            rate_tolerance: Some(0.01),
+            ..ReadOptions::default()
+        };
+        let e = read(b"t,rate\n0,1\n10,2\n20,3\n", "x.csv", &o).unwrap_err();
+        assert!(e.to_string().ends_with("are the timestamps in milliseconds? give --time-unit ms"), "{e}");
+    }
+
+    #[test]
+    fn missing_words_are_missing_values() {
+        let data = b"t,rate\n0,1\n1,NA\n2,\n3,NaN\n4,n/a\n5,6\n";
+        let e = read(data, "x.csv", &ReadOptions::default()).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "x.csv:3: column 'rate': missing value \"NA\", expected a number \
+             (use --missing skip|interpolate)"
+        );
+        let o = |m| ReadOptions {
+            missing: m,
+            ..ReadOptions::default()
+        };
+        let rec = read(data, "x.csv", &o(Missing::Skip)).unwrap();
+        assert_eq!(rec.values, [1.0, 6.0]);
+        assert_eq!(rec.summary.skipped, 4);
+        let rec = read(data, "x.csv", &o(Missing::Interpolate)).unwrap();
+        assert_eq!(rec.values, [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]);
+        assert_eq!(rec.summary.interpolated, 4);
+        // a first line of missing words is data, not a header
+        let rec = read(b"NA\n2\n", "x.csv", &o(Missing::Skip)).unwrap();
+        assert_eq!(rec.values, [2.0]);
+        // and a timestamp must still be a number
+        let e = read(b"t,rate\n0,1\nNA,2\n", "x.csv", &o(Missing::Skip)).unwrap_err();
+        assert!(matches!(e, ReadError::BadTime { line: 3, .. }), "{e}");
+    }
 }

@@ -891,6 +891,103 @@ mod tests {
         assert_eq!(csv("\"\""), [""]);
     }
 
+    fn delim(line: &str, d: u8) -> Vec<String> {
+        let mut spans = Vec::new();
+        let b = line.as_bytes();
+        split(b, 0, b.len(), Sep::Byte(d), &mut spans);
+        spans.iter().map(|&(a, e)| line[a..e].to_string()).collect()
+    }
+
+    #[test]
+    fn delimiter_splitting() {
+        assert_eq!(delim("0;228,5;25", b';'), ["0", "228,5", "25"]);
+        assert_eq!(delim(" 0 ;\t1 ;", b';'), ["0", "1", ""]);
+        assert_eq!(delim("\"a;b\";c", b';'), ["a;b", "c"]);
+        assert_eq!(delim("1|2", b'|'), ["1", "2"]);
+        // a tab delimiter: tabs separate (empty cells), spaces pad
+        assert_eq!(delim("1\t\t 3 ", b'\t'), ["1", "", "3"]);
+        assert_eq!(delim("t\trate", b'\t'), ["t", "rate"]);
+    }
+
+    #[test]
+    fn decimal_comma_numbers() {
+        assert_eq!(parse_decimal_comma(b"0,5"), Some(0.5));
+        assert_eq!(parse_decimal_comma(b"-228,25"), Some(-228.25));
+        assert_eq!(parse_decimal_comma(b"1,5e3"), Some(1500.0));
+        assert_eq!(parse_decimal_comma(b"2.5"), Some(2.5));
+        assert_eq!(parse_decimal_comma(b"12"), Some(12.0));
+        assert_eq!(parse_decimal_comma(b"1.234,5"), None);
+        assert_eq!(parse_decimal_comma(b"1,2,3"), None);
+        assert_eq!(parse_decimal_comma(b","), None);
+        assert_eq!(parse_decimal_comma("9".repeat(65).as_bytes()), None);
+        // the same bits as the point
+        for s in ["0,1", "236,2571", "-0,000135", "1,7976931348623157e308"] {
+            let p = s.replace(',', ".");
+            assert_eq!(
+                parse_decimal_comma(s.as_bytes()).map(f64::to_bits),
+                p.parse::<f64>().ok().map(f64::to_bits),
+                "{s}"
+            );
+        }
+        assert!(matches!(cell_decimal_comma(b"NA"), Cell::Num(v) if v.is_nan()));
+        assert_eq!(cell_decimal_comma(b"x,5"), Cell::Bad);
+    }
+
+    #[test]
+    fn missing_words() {
+        for w in ["NA", "na", "N/A", "n/a", "#N/A", "NULL", "null"] {
+            assert!(is_missing_token(w.as_bytes()), "{w}");
+            assert!(matches!(cell_not_number(w.as_bytes()), Cell::Num(v) if v.is_nan()));
+        }
+        for w in ["", "nan", "N", "NAN", "none", "NA1", "#NA", "-"] {
+            assert!(!is_missing_token(w.as_bytes()), "{w}");
+        }
+    }
+
+    #[test]
+    fn binary_is_not_text() {
+        assert_eq!(not_text(b"t,rate\n0,1\n"), None);
+        // Latin-1 in a header (one invalid byte) is still text
+        assert_eq!(not_text(b"t,rate,temp \xB0C\n0,1,25\n"), None);
+        assert_eq!(not_text(b"1\n2\x00\n").map(|x| x.0), Some(3));
+        assert_eq!(not_text(b"\xFF\xFEt\x00,\x00").map(|x| x.1), Some("utf16"));
+        // f64le of 1.5, 2.5, ... has NULs; random bytes without NULs are
+        // mostly invalid UTF-8 and control bytes
+        let mut x: u32 = 7;
+        let noise: Vec<u8> = (0..512)
+            .map(|_| {
+                x = x.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+                ((x >> 24) as u8).max(1)
+            })
+            .collect();
+        assert!(not_text(&noise).is_some());
+        let mut bytes = Vec::new();
+        for i in 0..64 {
+            bytes.extend_from_slice(&(i as f64 + 0.5).to_le_bytes());
+        }
+        assert!(not_text(&bytes).is_some());
+    }
+
+    #[test]
+    fn first_line_hints() {
+        let csv = Dialect::of(Format::Csv);
+        let ws = Dialect::of(Format::Tsv);
+        assert_eq!(line_hint(b"t;rate;temp", csv), Some(HINT_SEMICOLON));
+        assert_eq!(line_hint(b"0;228,5;25", csv), Some(HINT_SEMICOLON));
+        assert_eq!(line_hint(b"t\trate", csv), Some(HINT_TAB));
+        assert_eq!(line_hint(b"t,rate", csv), None);
+        assert_eq!(line_hint(b"t;rate", ws), Some(HINT_SEMICOLON));
+        assert_eq!(line_hint(b"a;b,c;d,e", csv), None);
+        assert_eq!(cell_hint(b"0;228;25", csv), Some(HINT_SEMICOLON));
+        assert_eq!(cell_hint(b"12,5", csv), Some(HINT_COMMA_CSV));
+        let semi = Dialect {
+            sep: Sep::Byte(b';'),
+            decimal_comma: false,
+        };
+        assert_eq!(cell_hint(b"12,5", semi), Some(HINT_DECIMAL_COMMA));
+        assert_eq!(cell_hint(b"x", semi), None);
+    }
+
     #[test]
     fn whitespace_splitting() {
         assert_eq!(ws("1 2\t3"), ["1", "2", "3"]);
