@@ -2,7 +2,9 @@
 //! reads one, and an opened recording with its progress bar.
 
 use crate::error::{CliError, CliResult};
-use fogkit::io::{ColumnSel, Format, Missing, ReadOptions, RecordingReader, TimeColumn};
+use fogkit::io::{
+    parse_delimiter, ColumnSel, Format, Missing, ReadOptions, RecordingReader, TimeColumn, TimeUnit,
+};
 use fogkit::units::RateUnit;
 use indicatif::ProgressBar;
 use std::path::PathBuf;
@@ -14,15 +16,30 @@ pub struct InputArgs {
     #[arg(value_name = "INPUT")]
     pub input: PathBuf,
     /// Input format: csv, tsv (whitespace), or binary f64le|f32le|i32le|i16le|f64be|f32be|i32be|i16be
-    /// (default: by extension; CSV for standard input).
+    /// (default: by extension: .csv csv; .tsv .txt .dat tsv; .f64 .f32 .i32 .i16 little-endian
+    /// binary of that type; anything else and standard input csv).
     #[arg(long, value_name = "FORMAT")]
     pub format: Option<Format>,
+    /// Field delimiter of text input: one character, e.g. ';' (the CSV a European Excel
+    /// writes) or `tab` (default: ',' for csv, runs of blanks for tsv). Not a letter, digit,
+    /// '.', '+', '-', '"', '#' or space.
+    #[arg(long, value_name = "C")]
+    pub delimiter: Option<String>,
+    /// Read numbers written with a decimal comma: `0,5` is 0.5 (a point still reads as a
+    /// decimal point). Needs a delimiter other than ',' (e.g. --delimiter ';') or tsv input.
+    #[arg(long)]
+    pub decimal_comma: bool,
     /// The rate column: a header name or a 1-based index (default `rate`, or the only column).
     #[arg(long, value_name = "NAME|N")]
     pub column: Option<ColumnSel>,
-    /// Timestamp column, seconds (default `t` if present); `none` ignores it.
+    /// Timestamp column (default: the first of `t`, `time`, `timestamp`, `t_s` in the header;
+    /// `Time`, `TIMESTAMP` match too, `T` does not); `none` ignores it.
     #[arg(long, value_name = "NAME")]
     pub time_column: Option<String>,
+    /// Unit of the timestamps, converted to seconds [default: s]. A median interval of 10 s
+    /// or more, or below 1 us, gets a warning naming the unit to try.
+    #[arg(long, value_name = "s|ms|us|ns")]
+    pub time_unit: Option<TimeUnit>,
     /// Sample rate, Hz: needed without a time column. With one it must agree with the
     /// time column's nominal (median) interval within 1 % (else an error) and is then the
     /// rate used.
@@ -34,7 +51,8 @@ pub struct InputArgs {
     /// Scale factor D for `lsb` input, LSB per deg/s (the paper's gyro: 34000).
     #[arg(long, value_name = "LSB_PER_DEG_S", allow_negative_numbers = true)]
     pub scale: Option<f64>,
-    /// Non-finite values (NaN, inf, empty cells): an error by default; or skip or interpolate them.
+    /// Missing values (empty cells, NaN, inf, and the words NA, N/A, #N/A, NULL in any case):
+    /// an error by default, naming the first; or skip or interpolate them (counted).
     #[arg(long, value_name = "skip|interpolate")]
     pub missing: Option<Missing>,
     /// Read the content from this file instead, still named `input` (the
@@ -62,7 +80,46 @@ impl InputArgs {
                 ))
             })?),
         };
+        let delimiter = self
+            .delimiter
+            .as_deref()
+            .map(parse_delimiter)
+            .transpose()
+            .map_err(|e| CliError::input(format!("--delimiter: {e}")))?;
+        let format = self
+            .format
+            .unwrap_or_else(|| Format::from_path(&self.path()));
+        if let Format::Binary(b) = format {
+            for (given, flag) in [
+                (delimiter.is_some(), "--delimiter"),
+                (self.decimal_comma, "--decimal-comma"),
+                (self.time_unit.is_some(), "--time-unit"),
+            ] {
+                if given {
+                    return Err(CliError::input(format!(
+                        "{flag} is for text input, but {} is read as {b} binary \
+                         (give --format csv|tsv if it is text)",
+                        self.path()
+                    )));
+                }
+            }
+        }
+        if self.decimal_comma {
+            let comma = match delimiter {
+                Some(d) => d == b',',
+                None => format == Format::Csv,
+            };
+            if comma {
+                return Err(CliError::input(
+                    "--decimal-comma needs a delimiter other than ',': give --delimiter ';' \
+                     (as a European Excel writes CSV), or --format tsv for whitespace-separated text",
+                ));
+            }
+        }
         Ok(ReadOptions {
+            delimiter,
+            decimal_comma: self.decimal_comma,
+            time_unit: self.time_unit.unwrap_or_default(),
             format: self.format,
             column: self.column.clone(),
             time_column,
@@ -248,8 +305,13 @@ impl Opened {
         for n in &notes {
             eprintln!("note: {}: {n}", self.name());
         }
+        let warnings: Vec<String> = s.time_unit_warning().into_iter().collect();
+        for w in &warnings {
+            eprintln!("warning: {}: {w}", self.name());
+        }
         serde_json::json!({
             "rows": s.rows,
+            "warnings": warnings,
             "skipped": s.skipped,
             "interpolated": s.interpolated,
             "gaps": s.gaps,

@@ -53,8 +53,13 @@ pub struct Args {
     /// What the samples are.
     #[arg(long, value_enum, default_value = "rate")]
     pub data: DataArg,
-    /// Which deviation.
-    #[arg(long, value_name = "KIND", default_value = "oadev")]
+    /// Which deviation (any case): oadev overlapping Allan, adev Allan, mdev modified Allan,
+    /// hdev Hadamard, ohdev overlapping Hadamard, tdev time deviation, totdev total.
+    #[arg(
+        long,
+        value_name = "oadev|adev|mdev|hdev|ohdev|tdev|totdev",
+        default_value = "oadev"
+    )]
     pub dev: DevKind,
     /// Tau grid: octave, decade, all, log:N, or taus in seconds T1,T2,...
     #[arg(long, value_name = "GRID", default_value = "octave")]

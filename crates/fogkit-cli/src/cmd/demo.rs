@@ -64,8 +64,11 @@ pub fn run(args: Args) -> CliResult {
         input: InputArgs {
             input: rec.clone(),
             format: None,
+            delimiter: None,
+            decimal_comma: false,
             column: None,
             time_column: None,
+            time_unit: None,
             sample_rate: None,
             unit: RateUnit::Lsb {
                 scale_lsb_per_deg_s: None,

@@ -8,8 +8,16 @@ use std::path::{Path, PathBuf};
 
 const AFTER_HELP: &str = "\
 The model is the paper's eq. 1 in LSB: rate = D*w_ie*cos(L)*cos(heading + pos) + bias
-+ trend + noise + spike, quantised to whole LSB with --preset paper|fog or --quantize
-(the rounding error is put into `noise`). TRUTH.csv has every component
++ trend + noise + spike, quantised to whole LSB (without a preset, with --preset paper|fog,
+or with --quantize; the rounding error is put into `noise`).
+
+Without --preset: the paper's gyro at rest in a quiet lab, the defaults shown with each
+flag: 34000 LSB/(deg/s), bias 11.98 deg/h, ARW 0.004 deg/sqrt(h), bias instability
+0.02 deg/h, no rate random walk, whole LSB, at 30.25 deg N with the axis north, 100 Hz;
+no temperature drift and no spikes (add --drift 20 --spikes-per-min 24 --spike-amplitude
+500, or use --preset paper for the paper's disturbed record). --duration is required.
+Preset `ideal`: the Earth rate alone (no bias, noise, drift, spikes or quantisation),
+90 s, to see what one flag adds. TRUTH.csv has every component
 (t,true_rate,bias,trend,noise,spike, in LSB). The same seed gives the same file on
 every machine. Preset `paper`: 34000 LSB/(deg/s), bias stability 0.08 deg/h (std of
 10 s means), temperature drift with alternating slopes, disturbance spikes, 100 Hz,
@@ -49,7 +57,7 @@ pub struct Args {
     /// Record length, seconds (default: the preset's, or the positions' total).
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub duration: Option<f64>,
-    /// Sample rate, Hz (default 100).
+    /// Sample rate, Hz [default: 100].
     #[arg(long, value_name = "HZ", allow_negative_numbers = true)]
     pub sample_rate: Option<f64>,
     /// PRNG seed.
@@ -64,37 +72,38 @@ pub struct Args {
     /// `csv`, or `f64le`: only the rate column as raw little-endian f64.
     #[arg(long, value_enum, default_value = "csv")]
     pub output_format: SimFormat,
-    /// Latitude, degrees.
+    /// Latitude, degrees [default: 30.25, Hangzhou].
     #[arg(long, value_name = "DEG", allow_hyphen_values = true)]
     pub lat: Option<f64>,
-    /// Heading of the sensitive axis from north, degrees.
+    /// Heading of the sensitive axis from north, degrees [default: 0].
     #[arg(long, value_name = "DEG", allow_hyphen_values = true)]
     pub heading: Option<f64>,
-    /// Scale factor D, LSB per deg/s.
+    /// Scale factor D, LSB per deg/s [default: 34000].
     #[arg(long, value_name = "LSB_PER_DEG_S", allow_negative_numbers = true)]
     pub scale: Option<f64>,
-    /// Constant bias (zero offset), deg/h.
+    /// Constant bias (zero offset), deg/h [default: 11.98; ideal: 0].
     #[arg(long, value_name = "DEG_H", allow_hyphen_values = true)]
     pub bias: Option<f64>,
-    /// Angle random walk N, deg/sqrt(h).
+    /// Angle random walk N, deg/sqrt(h) [default: 0.004; ideal: 0].
     #[arg(long, value_name = "DEG_SQRT_H", allow_negative_numbers = true)]
     pub arw: Option<f64>,
-    /// Bias instability B (IEEE 952; the Allan floor is 0.664 B), deg/h.
+    /// Bias instability B (IEEE 952; the Allan floor is 0.664 B), deg/h [default: 0.02;
+    /// ideal: 0].
     #[arg(long, value_name = "DEG_H", allow_negative_numbers = true)]
     pub bias_instability: Option<f64>,
-    /// Rate random walk K, deg/h/sqrt(h).
+    /// Rate random walk K, deg/h/sqrt(h) [default: 0].
     #[arg(long, value_name = "DEG_H_SQRT_H", allow_negative_numbers = true)]
     pub rrw: Option<f64>,
-    /// Peak slope of the temperature drift, deg/h per hour.
+    /// Peak slope of the temperature drift, deg/h per hour [default: 0; paper: 20].
     #[arg(long, value_name = "DEG_H_PER_H", allow_hyphen_values = true)]
     pub drift: Option<f64>,
-    /// Period of the temperature cycle that drives the drift, seconds.
+    /// Period of the temperature cycle that drives the drift, seconds [default: 30].
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub drift_period: Option<f64>,
-    /// Disturbance spikes per minute.
+    /// Disturbance spikes per minute [default: 0; paper: 24].
     #[arg(long, value_name = "R", allow_negative_numbers = true)]
     pub spikes_per_min: Option<f64>,
-    /// Typical spike height, LSB.
+    /// Typical spike height, LSB [default: 0; paper: 500].
     #[arg(long, value_name = "LSB", allow_negative_numbers = true)]
     pub spike_amplitude: Option<f64>,
     /// Turntable positions, degrees (comma-separated).
@@ -127,8 +136,8 @@ pub struct Args {
     /// Do not quantise the output (neither whole LSB nor a --quantum).
     #[arg(long, conflicts_with = "quantize")]
     pub no_quantize: bool,
-    /// Quantise the output to whole LSB (the paper and fog presets do);
-    /// replaces a preset's --quantum.
+    /// Quantise the output to whole LSB (the default, and the paper and fog
+    /// presets do); replaces a preset's --quantum.
     #[arg(long)]
     pub quantize: bool,
     /// Output step, deg/s: round the output to multiples of DEG_S*scale LSB
@@ -153,8 +162,10 @@ pub struct Args {
 /// Presets.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Preset {
-    /// The paper's gyro and record (PAPER.md §5).
+    /// The paper's gyro and record (docs/METHOD.md): drift and spikes, 90 s.
     Paper,
+    /// The Earth rate alone: no bias, noise, drift, spikes or quantisation.
+    Ideal,
     /// A MEMS-like gyro in deg/s: filtered, 0.05 deg/s steps, 10^4 s.
     Mems,
     /// A FOG-like gyro: the paper's scale, mild filter, whole LSB, 3 h.
@@ -177,7 +188,8 @@ impl Args {
             Some(Preset::Paper) => SimConfig::paper(),
             Some(Preset::Mems) => SimConfig::mems(),
             Some(Preset::Fog) => SimConfig::fog(),
-            None => SimConfig::default(),
+            Some(Preset::Ideal) => SimConfig::default(),
+            None => default_gyro(),
         };
         c.seed = self.seed;
         if let Some(v) = self.sample_rate {
@@ -235,6 +247,22 @@ impl Args {
         c.validate()
             .map_err(|e| CliError::input(flag_names(&e.to_string())))?;
         Ok(c)
+    }
+}
+
+/// The gyro without a preset: the paper's, as a sensor at rest in a quiet
+/// lab (its scale, bias, ARW, bias instability and whole-LSB output), with
+/// no temperature drift and no disturbance spikes.
+pub fn default_gyro() -> SimConfig {
+    let p = SimConfig::paper();
+    SimConfig {
+        scale_lsb_per_deg_s: p.scale_lsb_per_deg_s,
+        bias_deg_h: p.bias_deg_h,
+        arw_deg_sqrt_h: p.arw_deg_sqrt_h,
+        bias_instability_deg_h: p.bias_instability_deg_h,
+        rrw_deg_h_sqrt_h: p.rrw_deg_h_sqrt_h,
+        quantize: p.quantize,
+        ..SimConfig::default()
     }
 }
 

@@ -132,9 +132,13 @@ fn loglog_slope(c: &Csv, keep: impl Fn(usize) -> bool) -> f64 {
     sxy / sxx
 }
 
-/// `fogkit simulate ARGS -o NAME` (with `--truth TRUTH` when given).
+/// `fogkit simulate ARGS -o NAME` (with `--truth TRUTH` when given);
+/// without a preset in `args`, the `ideal` one (only the noise asked for).
 fn simulate(d: &Path, name: &str, truth: Option<&str>, args: &[&str]) {
     let mut v = vec!["simulate", "-q", "-o", name];
+    if !args.contains(&"--preset") {
+        v.extend(["--preset", "ideal"]);
+    }
     if let Some(t) = truth {
         v.extend(["--truth", t]);
     }

@@ -6,8 +6,13 @@ use std::fs;
 use std::path::Path;
 
 /// Simulate with `args` into `out.csv` and `truth.csv` in `d`.
+/// Without a preset in `args`, the `ideal` one (the Earth rate alone), so
+/// that each test sees what its flags add.
 fn sim(d: &Path, args: &[&str]) -> (Csv, Csv) {
     let mut v = vec!["simulate", "-o", "out.csv", "--truth", "truth.csv"];
+    if !args.contains(&"--preset") {
+        v.extend(["--preset", "ideal"]);
+    }
     v.extend(args);
     ok(d, &v);
     (

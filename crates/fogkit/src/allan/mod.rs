@@ -67,11 +67,19 @@ impl fmt::Display for DevKind {
 
 impl FromStr for DevKind {
     type Err = String;
+    /// A [`name`](DevKind::name), in any case (`OADEV`, `Oadev`).
+    ///
+    /// ```
+    /// use fogkit::allan::DevKind;
+    /// assert_eq!("Oadev".parse::<DevKind>(), "oadev".parse::<DevKind>());
+    /// assert!("OADEV".parse::<DevKind>().is_ok());
+    /// assert!("allan".parse::<DevKind>().is_err());
+    /// ```
     fn from_str(s: &str) -> Result<Self, String> {
         DevKind::ALL
             .iter()
             .copied()
-            .find(|k| k.name() == s)
+            .find(|k| k.name().eq_ignore_ascii_case(s.trim()))
             .ok_or_else(|| format!("unknown deviation '{s}': expected one of oadev, adev, mdev, hdev, ohdev, tdev, totdev"))
     }
 }
