@@ -39,7 +39,7 @@ pub struct InputArgs {
     /// Unit of the timestamps, converted to seconds [default: s]. A median interval of 10 s
     /// or more, or below 1 us, gets a warning naming the unit to try.
     #[arg(long, value_name = "s|ms|us|ns")]
-    pub time_unit: Option<TimeUnit>,
+    pub time_unit: Option<String>,
     /// Sample rate, Hz: needed without a time column. With one it must agree with the
     /// time column's nominal (median) interval within 1 % (else an error) and is then the
     /// rate used.
@@ -86,6 +86,12 @@ impl InputArgs {
             .map(parse_delimiter)
             .transpose()
             .map_err(|e| CliError::input(format!("--delimiter: {e}")))?;
+        let time_unit = self
+            .time_unit
+            .as_deref()
+            .map(str::parse::<TimeUnit>)
+            .transpose()
+            .map_err(|e| CliError::input(format!("--time-unit: {e}")))?;
         let format = self
             .format
             .unwrap_or_else(|| Format::from_path(&self.path()));
@@ -119,7 +125,7 @@ impl InputArgs {
         Ok(ReadOptions {
             delimiter,
             decimal_comma: self.decimal_comma,
-            time_unit: self.time_unit.unwrap_or_default(),
+            time_unit: time_unit.unwrap_or_default(),
             format: self.format,
             column: self.column.clone(),
             time_column,

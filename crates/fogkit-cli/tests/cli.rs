@@ -19,6 +19,7 @@ mod cli {
     mod help;
     mod northfind;
     mod outputs;
+    mod reading;
     mod simulate;
     mod stats;
 }

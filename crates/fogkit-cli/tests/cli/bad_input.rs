@@ -849,3 +849,72 @@ fn input_text_in_errors_is_escaped_and_capped() {
     );
     assert!(e.len() < 600, "{} bytes", e.len());
 }
+
+/// Issue 9: every new reading flag's bad values are exit 2 with one line
+/// naming the flag, and no output.
+#[test]
+fn bad_reading_flags() {
+    let d = tmp();
+    good(d.path());
+    write(d.path(), "semi.csv", "t;rate\n0;1,5\n1;2,5\n");
+    write(d.path(), "rec.f64", 1.5f64.to_le_bytes());
+    for (extra, needles) in [
+        (
+            vec!["--delimiter", ";;"],
+            vec!["--delimiter", "one character"],
+        ),
+        (
+            vec!["--delimiter", ""],
+            vec!["--delimiter", "one character"],
+        ),
+        (
+            vec!["--delimiter", "5"],
+            vec!["--delimiter", "part of numbers"],
+        ),
+        (
+            vec!["--delimiter", "."],
+            vec!["--delimiter", "part of numbers"],
+        ),
+        (vec!["--delimiter", "e"], vec!["--delimiter", "letters"]),
+        (
+            vec!["--delimiter", " "],
+            vec!["--delimiter", "--format tsv"],
+        ),
+        (vec!["--delimiter", "\""], vec!["--delimiter", "quote"]),
+        (vec!["--delimiter", "#"], vec!["--delimiter", "comment"]),
+        (vec!["--delimiter", "é"], vec!["--delimiter", "ASCII"]),
+        (
+            vec!["--decimal-comma"],
+            vec!["--decimal-comma", "other than ','"],
+        ),
+        (
+            vec!["--decimal-comma", "--delimiter", ","],
+            vec!["--decimal-comma", "--delimiter ';'"],
+        ),
+        (
+            vec!["--time-unit", "min"],
+            vec!["--time-unit", "s, ms, us or ns"],
+        ),
+        (vec!["--time-unit", ""], vec!["--time-unit"]),
+    ] {
+        let e = bad(d.path(), &comp("good.csv", &extra), &needles);
+        assert_eq!(e.lines().count(), 1, "{extra:?}: {e}");
+    }
+    // text-only flags on binary input
+    for extra in [
+        vec!["--delimiter", ";"],
+        vec!["--decimal-comma", "--format", "f64le"],
+        vec!["--time-unit", "ms"],
+    ] {
+        bad(
+            d.path(),
+            &comp("rec.f64", &extra),
+            &[extra[0], "text input", "f64le"],
+        );
+    }
+    // the semicolon file itself reads fine with the flags
+    ok(
+        d.path(),
+        &["stats", "semi.csv", "--delimiter", ";", "--decimal-comma"],
+    );
+}

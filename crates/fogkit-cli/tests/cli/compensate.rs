@@ -778,10 +778,20 @@ fn time_column_by_name_is_echoed_as_t() {
     assert_eq!(f(&report(d.path(), "r.json")["sample_rate_hz"]), 2.0);
     // without --time-column the `time` column is found by its name (issue 9)
     ok(d.path(), &["compensate", "rec.csv", "-o", "out2.csv"]);
-    assert_eq!(Csv::read(&d.path().join("out2.csv")).header[..3], ["index", "t", "raw"]);
+    assert_eq!(
+        Csv::read(&d.path().join("out2.csv")).header[..3],
+        ["index", "t", "raw"]
+    );
     ok(
         d.path(),
-        &["compensate", "rec.csv", "--time-column", "none", "-o", "out3.csv"],
+        &[
+            "compensate",
+            "rec.csv",
+            "--time-column",
+            "none",
+            "-o",
+            "out3.csv",
+        ],
     );
     assert_eq!(Csv::read(&d.path().join("out3.csv")).header, OUT_COLUMNS);
     // and `--time-column none` ignores a `t` column

@@ -743,9 +743,7 @@ impl ReadError {
             | NotIncreasing { line, .. }
             | RateMismatch { line, .. }
             | IrregularTime { line, .. } => Some(Location::Line(*line)),
-            TrailingBytes { offset, .. } | NotText { offset, .. } => {
-                Some(Location::Byte(*offset))
-            }
+            TrailingBytes { offset, .. } | NotText { offset, .. } => Some(Location::Byte(*offset)),
             _ => None,
         }
     }

@@ -4,11 +4,11 @@
 use std::io::Read;
 
 use super::binary::BinarySource;
+use super::error::unit_words;
 use super::error::{cell_text, sig};
 use super::source::{open_input, DynRead};
-use super::text::{Cell, TextRows};
-use super::error::unit_words;
 use super::text::{text_dialect, HINT_AUTO_TIME};
+use super::text::{Cell, TextRows};
 use super::{
     is_time_name, ColumnSel, Format, Location, Missing, ReadError, ReadOptions, TimeColumn,
     TimeUnit, TIME_COLUMN_NAMES,
@@ -214,10 +214,7 @@ impl ReadSummary {
         });
         let col = self.time_column.as_deref().unwrap_or("t");
         let what = if m >= MAX_PLAUSIBLE_INTERVAL_S {
-            format!(
-                "slower than {} Hz",
-                sig6(1.0 / MAX_PLAUSIBLE_INTERVAL_S)
-            )
+            format!("slower than {} Hz", sig6(1.0 / MAX_PLAUSIBLE_INTERVAL_S))
         } else {
             format!("faster than {} MHz", sig6(1e-6 / MIN_PLAUSIBLE_INTERVAL_S))
         };
@@ -1267,7 +1264,11 @@ mod tests {
             ..ReadOptions::default()
         };
         let e = read(b"t;rate\n0;228,5\n", "x.csv", &o).unwrap_err();
-        assert!(e.to_string().ends_with("(numbers written with a decimal comma? give --decimal-comma)"), "{e}");
+        assert!(
+            e.to_string()
+                .ends_with("(numbers written with a decimal comma? give --decimal-comma)"),
+            "{e}"
+        );
     }
 
     #[test]
@@ -1327,13 +1328,17 @@ mod tests {
 
     #[test]
     fn time_column_names_in_order() {
-        let rec = read(b"timestamp,time,rate\n5,0,1\n4,1,2\n", "x.csv", &ReadOptions::default())
-            .unwrap();
+        let rec = read(
+            b"timestamp,time,rate\n5,0,1\n4,1,2\n",
+            "x.csv",
+            &ReadOptions::default(),
+        )
+        .unwrap();
         assert_eq!(rec.times, Some(vec![0.0, 1.0]));
         for name in ["t", "time", "Time", "TIMESTAMP", "t_s"] {
             let data = format!("rate,{name}\n1,0\n2,0.5\n");
-            let r = RecordingReader::new(data.as_bytes(), "x.csv", &ReadOptions::default())
-                .unwrap();
+            let r =
+                RecordingReader::new(data.as_bytes(), "x.csv", &ReadOptions::default()).unwrap();
             assert_eq!(r.time_column(), Some(name), "{name}");
         }
         // `T` is not `t` (a temperature, more often), and none disables
@@ -1343,10 +1348,12 @@ mod tests {
             time_column: TimeColumn::Off,
             ..ReadOptions::default()
         };
-        assert_eq!(read(b"time,rate\n5,1\n4,2\n", "x.csv", &o).unwrap().times, None);
+        assert_eq!(
+            read(b"time,rate\n5,1\n4,2\n", "x.csv", &o).unwrap().times,
+            None
+        );
         // a time-of-day column found by its name says how to ignore it
-        let e = read(b"time,rate\n12:00:00,1\n", "x.csv", &ReadOptions::default())
-            .unwrap_err();
+        let e = read(b"time,rate\n12:00:00,1\n", "x.csv", &ReadOptions::default()).unwrap_err();
         assert!(e.to_string().contains("--time-column none"), "{e}");
     }
 
@@ -1365,18 +1372,27 @@ mod tests {
         };
         let s = ReadOptions::default();
         let m = w(b"t,rate\n0,1\n10,2\n20,3\n", &s).unwrap();
-        assert!(m.contains("time column 't'") && m.contains("--time-unit ms"), "{m}");
+        assert!(
+            m.contains("time column 't'") && m.contains("--time-unit ms"),
+            "{m}"
+        );
         let m = w(b"t,rate\n0,1\n10000,2\n", &s).unwrap();
         assert!(m.contains("--time-unit us"), "{m}");
         let m = w(b"time,rate\n0,1\n10000000,2\n", &s).unwrap();
-        assert!(m.contains("time column 'time'") && m.contains("--time-unit ns"), "{m}");
+        assert!(
+            m.contains("time column 'time'") && m.contains("--time-unit ns"),
+            "{m}"
+        );
         // too fast for the unit given: seconds read as ns
         let ns = ReadOptions {
             time_unit: TimeUnit::Ns,
             ..ReadOptions::default()
         };
         let m = w(b"t,rate\n0,1\n0.01,2\n", &ns).unwrap();
-        assert!(m.contains("faster than") && m.contains("--time-unit s"), "{m}");
+        assert!(
+            m.contains("faster than") && m.contains("--time-unit s"),
+            "{m}"
+        );
         // the thresholds: 1 Hz is fine, 0.1 Hz is not
         assert_eq!(w(b"t,rate\n0,1\n1,2\n", &s), None);
         assert!(w(b"t,rate\n0,1\n10,2\n", &s).is_some());
@@ -1389,7 +1405,11 @@ mod tests {
             ..ReadOptions::default()
         };
         let e = read(b"t,rate\n0,1\n10,2\n20,3\n", "x.csv", &o).unwrap_err();
-        assert!(e.to_string().ends_with("are the timestamps in milliseconds? give --time-unit ms"), "{e}");
+        assert!(
+            e.to_string()
+                .ends_with("are the timestamps in milliseconds? give --time-unit ms"),
+            "{e}"
+        );
     }
 
     #[test]

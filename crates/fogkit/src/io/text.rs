@@ -227,7 +227,8 @@ pub(crate) const HINT_AUTO_TIME: &str =
 pub(crate) const HINT_TAB: &str =
     "is the file tab-separated? give --format tsv (or --delimiter tab)";
 /// Hint: a decimal comma with another delimiter.
-pub(crate) const HINT_DECIMAL_COMMA: &str = "numbers written with a decimal comma? give --decimal-comma";
+pub(crate) const HINT_DECIMAL_COMMA: &str =
+    "numbers written with a decimal comma? give --decimal-comma";
 /// Hint: a decimal comma in a comma-separated file (only quoted).
 pub(crate) const HINT_COMMA_CSV: &str =
     "numbers written with a decimal comma? give --decimal-comma with the file's delimiter, e.g. --delimiter ';'";
@@ -296,8 +297,7 @@ fn not_text(head: &[u8]) -> Option<(u64, &'static str)> {
         .chars()
         .filter(|&c| c == char::REPLACEMENT_CHARACTER)
         .count();
-    (4 * (control + invalid) > head.len())
-        .then_some((0, "mostly control bytes and invalid UTF-8"))
+    (4 * (control + invalid) > head.len()).then_some((0, "mostly control bytes and invalid UTF-8"))
 }
 
 /// A parsed cell.
