@@ -6,7 +6,7 @@
 //! multi-line message is a failure.
 
 use fogkit::io::{
-    BinaryFormat, ColumnSel, Format, Missing, ReadOptions, RecordingReader, TimeColumn,
+    BinaryFormat, ColumnSel, Format, Missing, ReadOptions, RecordingReader, TimeColumn, TimeUnit,
 };
 
 /// The longest error message the harness accepts, in bytes.
@@ -116,4 +116,26 @@ pub fn binary(data: &[u8]) {
         ..ReadOptions::default()
     };
     read_through(rest, "fuzz.bin", &opts);
+}
+
+/// Text input with the text options of issue 9: the first byte chooses
+/// the options as for [`text`], the second the delimiter, the decimal comma
+/// and the time unit, the rest is the file. (Its own target, so that the
+/// corpus of `read_text` keeps its meaning; the replay test also runs that
+/// corpus through it.)
+pub fn text_dialect(data: &[u8]) {
+    let [sel, sel2, rest @ ..] = data else {
+        return;
+    };
+    let (mut opts, name) = text_options(*sel);
+    opts.delimiter = match sel2 & 3 {
+        0 => None,
+        1 => Some(b';'),
+        2 => Some(b'\t'),
+        _ => Some(b'|'),
+    };
+    // a decimal comma with a comma delimiter is an option error: fine too
+    opts.decimal_comma = sel2 & 4 != 0;
+    opts.time_unit = TimeUnit::ALL[((sel2 >> 3) & 3) as usize];
+    read_through(rest, name, &opts);
 }

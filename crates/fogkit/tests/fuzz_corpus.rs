@@ -35,6 +35,23 @@ fn text_corpus_replays() {
     replay("read_text", readers::text);
 }
 
+/// The text corpus again, through the harness with the text options of
+/// issue 9 (delimiter, decimal comma, time unit: the second byte picks
+/// them), and a few European files.
+#[test]
+fn text_corpus_replays_with_text_options() {
+    replay("read_text", readers::text_dialect);
+    for case in [
+        &b"\x00\x05t;rate\n0;1,5\n0,01;2,5\n"[..],
+        b"\x00\x01t;rate\n0;1,5\n",
+        b"\x00\x06t\trate\n0\t1,5\n\t\n",
+        b"\x60\x0ftime|rate\n0|NA\n10|2\n20|#N/A\n",
+        b"\x00\x18timestamp,rate\n0,1\n1e7,2\n",
+    ] {
+        readers::text_dialect(case);
+    }
+}
+
 #[test]
 fn binary_corpus_replays() {
     replay("read_binary", readers::binary);

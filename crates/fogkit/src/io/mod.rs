@@ -4,20 +4,36 @@
 //!
 //! * **Text**: CSV (comma) or TSV/whitespace (runs of tabs and spaces),
 //!   chosen by [`ReadOptions::format`] or by extension ([`Format::from_path`]:
-//!   `.csv` → CSV; `.tsv`, `.txt`, `.dat` → whitespace; standard input and
-//!   unknown extensions → CSV). Lines whose first non-blank character is `#`
+//!   `.csv` → CSV; `.tsv`, `.txt`, `.dat` → whitespace; `.f64`, `.f32`,
+//!   `.i32`, `.i16` → little-endian binary; standard input and unknown
+//!   extensions → CSV). Lines whose first non-blank character is `#`
 //!   and blank lines are skipped. A first line with a field that is neither
-//!   empty nor a number is a header; header names lose surrounding spaces
-//!   and double quotes. CRLF line ends and a UTF-8 byte-order mark are fine.
+//!   empty, nor a number, nor a missing-value word is a header; header
+//!   names lose surrounding spaces and double quotes. CRLF line ends and a
+//!   UTF-8 byte-order mark are fine.
 //!   CSV fields may be double-quoted (`"12,5"` is one field; a quoted
 //!   field cannot span lines). Whitespace-separated cells cannot be empty.
+//!   Input whose first read holds a NUL byte, starts with a UTF-16
+//!   byte-order mark, or is mostly control bytes and invalid UTF-8 is not
+//!   text ([`ReadError::NotText`], which suggests `--format`).
+//! * **Delimiter and decimal comma**: [`ReadOptions::delimiter`] splits
+//!   any text format at that byte, CSV-style (empty and quoted fields);
+//!   [`ReadOptions::decimal_comma`] reads `0,5` as 0.5, on its own path
+//!   (the default parser is not slowed), and needs a delimiter other than
+//!   a comma. The messages for a file that splits better at `;` or a tab,
+//!   or holds numbers with a decimal comma, say which options to give.
 //! * **Columns**: the rate column is [`ReadOptions::column`]; by default the
 //!   column named `rate`, else the only column, else an error listing the
-//!   columns. The time column is [`ReadOptions::time_column`]; by default `t`
-//!   when the header has it. Without a header the columns are called `1`,
-//!   `2`, ... and are picked by number.
+//!   columns. The time column is [`ReadOptions::time_column`]; by default
+//!   the first of [`TIME_COLUMN_NAMES`] (`t`, `time`, `timestamp`, `t_s`)
+//!   that the header has. Without a header the columns are called `1`,
+//!   `2`, ... and are picked by number. Timestamps are in
+//!   [`ReadOptions::time_unit`] (seconds by default) and converted to
+//!   seconds; [`ReadSummary::time_unit_warning`] says when their median
+//!   interval is implausible for that unit.
 //! * **Binary**: [`BinaryFormat`], one sample per element, no header.
-//! * **Missing values**: non-finite rate values (NaN, ±inf, empty cells)
+//! * **Missing values**: non-finite rate values (NaN, ±inf, empty cells,
+//!   and the words of [`is_missing_token`]: `NA`, `N/A`, `#N/A`, `NULL`)
 //!   are an error naming the first one unless [`Missing`] says to skip or
 //!   interpolate them; the counts are in [`ReadSummary`].
 //! * **Timestamps** must be finite and strictly increasing (else an error
@@ -69,7 +85,10 @@ pub use error::{
     MAX_LIST_BYTES, MAX_QUOTED_BYTES, MAX_QUOTED_CHARS,
 };
 pub use number::parse_f64;
-pub use recording::{read_all, Gap, ReadSummary, Recording, RecordingReader, MEDIAN_INTERVALS};
+pub use recording::{
+    read_all, Gap, ReadSummary, Recording, RecordingReader, MAX_PLAUSIBLE_INTERVAL_S,
+    MEDIAN_INTERVALS, MIN_PLAUSIBLE_INTERVAL_S,
+};
 pub use text::{is_missing_token, Row, TextRows};
 
 /// The relative tolerance the CLI allows between `--sample-rate` and the
