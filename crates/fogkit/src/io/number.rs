@@ -38,14 +38,14 @@ pub fn parse_f64(s: &[u8]) -> Option<f64> {
 }
 
 #[inline(never)]
-fn parse_slow(s: &[u8]) -> Option<f64> {
+pub(crate) fn parse_slow(s: &[u8]) -> Option<f64> {
     std::str::from_utf8(s).ok()?.parse::<f64>().ok()
 }
 
 /// Clinger's fast path; `None` means "not handled here" (which includes
 /// "not a number": the slow path then decides).
 #[inline]
-fn parse_fast(s: &[u8]) -> Option<f64> {
+pub(crate) fn parse_fast(s: &[u8]) -> Option<f64> {
     let n = s.len();
     let mut i = 0;
     let neg = match s.first()? {

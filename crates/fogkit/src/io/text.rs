@@ -4,7 +4,7 @@
 use std::io::{self, Read};
 
 use super::error::cell_text;
-use super::number::parse_f64;
+use super::number::{parse_f64, parse_fast, parse_slow};
 use super::source::{open_input, read_some, DynRead, BUF_SIZE};
 use super::{ColumnSel, Dialect, Format, Location, ReadError, ReadOptions, Sep};
 
@@ -136,12 +136,12 @@ impl<'a> Row<'a> {
             return Cell::Empty;
         }
         let s = &self.buf[a..b];
-        if self.dialect.decimal_comma {
-            return cell_decimal_comma(s);
-        }
-        match parse_f64(s) {
+        // the default path is the fast parser alone, as before issue 9;
+        // anything it does not take (long mantissas, `nan`, a decimal
+        // comma, `NA`, bad text) goes to one call out of the loop
+        match parse_fast(s) {
             Some(v) => Cell::Num(v),
-            None => cell_not_number(s),
+            None => cell_slow(s, self.dialect.decimal_comma),
         }
     }
 
@@ -175,6 +175,22 @@ pub fn is_missing_token(s: &[u8]) -> bool {
     s.len() <= 4 && WORDS.iter().any(|w| w.eq_ignore_ascii_case(s))
 }
 
+/// A cell that the fast parser did not take: the correctly rounded
+/// parser, a decimal comma, a missing-value word, or bad.
+#[inline(never)]
+fn cell_slow(s: &[u8], decimal_comma: bool) -> Cell {
+    let v = if decimal_comma {
+        parse_decimal_comma(s)
+    } else {
+        // the fast parser has said no already
+        parse_slow(s)
+    };
+    match v {
+        Some(v) => Cell::Num(v),
+        None => cell_not_number(s),
+    }
+}
+
 /// A cell that the number parser refused: a missing-value word, or bad.
 #[cold]
 #[inline(never)]
@@ -188,17 +204,6 @@ fn cell_not_number(s: &[u8]) -> Cell {
 
 /// The longest number read with a decimal comma (longer is not a number).
 const MAX_DECIMAL_COMMA: usize = 64;
-
-/// A cell read with a decimal comma: `0,5` as `0.5` (a point is still a
-/// decimal point). The separate path of `--decimal-comma`, so that the
-/// default one does not pay for it.
-#[inline(never)]
-fn cell_decimal_comma(s: &[u8]) -> Cell {
-    match parse_decimal_comma(s) {
-        Some(v) => Cell::Num(v),
-        None => cell_not_number(s),
-    }
-}
 
 /// `s` as a number with `,` read as `.` (at most one of either).
 fn parse_decimal_comma(s: &[u8]) -> Option<f64> {
@@ -360,19 +365,28 @@ fn skippable(line: &[u8]) -> bool {
     }
 }
 
-/// Split a line `buf[s..e]` into field spans with separator `sep`.
-#[inline]
+/// Split a line `buf[s..e]` into field spans with separator `sep`: a
+/// small dispatcher, inlined into the row loop, over one function per
+/// separator (so the comma's keeps its constant and its own frame).
+#[inline(always)]
 fn split(buf: &[u8], s: usize, e: usize, sep: Sep, spans: &mut Vec<(usize, usize)>) {
     match sep {
         Sep::Byte(b',') => split_csv(buf, s, e, spans),
-        Sep::Byte(d) => split_delim(buf, s, e, d, spans),
+        Sep::Byte(d) => split_other(buf, s, e, d, spans),
         Sep::Blanks => split_ws(buf, s, e, spans),
     }
 }
 
 /// Split a CSV line `buf[s..e]` into field spans (trimmed, unquoted).
+#[inline(never)]
 fn split_csv(buf: &[u8], s: usize, e: usize, spans: &mut Vec<(usize, usize)>) {
     split_delim(buf, s, e, b',', spans)
+}
+
+/// [`split_delim`] with another delimiter than the comma.
+#[inline(never)]
+fn split_other(buf: &[u8], s: usize, e: usize, delim: u8, spans: &mut Vec<(usize, usize)>) {
+    split_delim(buf, s, e, delim, spans)
 }
 
 /// Split a line `buf[s..e]` separated by `delim` into field spans
@@ -434,6 +448,7 @@ fn split_delim(buf: &[u8], s: usize, e: usize, delim: u8, spans: &mut Vec<(usize
 
 /// Split a whitespace-separated line `buf[s..e]` into field spans
 /// (surrounding double quotes removed).
+#[inline(never)]
 fn split_ws(buf: &[u8], s: usize, e: usize, spans: &mut Vec<(usize, usize)>) {
     spans.clear();
     let mut i = s;
@@ -929,8 +944,14 @@ mod tests {
                 "{s}"
             );
         }
-        assert!(matches!(cell_decimal_comma(b"NA"), Cell::Num(v) if v.is_nan()));
-        assert_eq!(cell_decimal_comma(b"x,5"), Cell::Bad);
+        assert!(matches!(cell_slow(b"NA", true), Cell::Num(v) if v.is_nan()));
+        assert_eq!(cell_slow(b"x,5", true), Cell::Bad);
+        assert_eq!(cell_slow(b"0,5", true), Cell::Num(0.5));
+        assert_eq!(cell_slow(b"0,5", false), Cell::Bad);
+        assert_eq!(
+            cell_slow(b"12345678901234567890", false),
+            Cell::Num(1.2345678901234567e19)
+        );
     }
 
     #[test]
