@@ -481,10 +481,9 @@ impl fmt::Display for ReadError {
                 ..
             } => write!(
                 f,
-                "{file}: byte {offset}: UTF-16 text (byte-order mark {}): expected UTF-8 \
-                 or ASCII text; save it as UTF-8 (Excel: CSV UTF-8), or convert it, \
-                 e.g. iconv -f UTF-16 -t UTF-8 IN > OUT",
-                "FF FE or FE FF"
+                "{file}: byte {offset}: UTF-16 text (byte-order mark FF FE or FE FF): \
+                 expected UTF-8 or ASCII text; save it as UTF-8 (Excel: CSV UTF-8), or \
+                 convert it, e.g. iconv -f UTF-16 -t UTF-8 IN > OUT"
             ),
             NotText {
                 file,
