@@ -51,7 +51,8 @@ Examples:
 #[derive(clap::Args, Debug)]
 #[command(after_help = AFTER_HELP)]
 pub struct Args {
-    /// Start from a preset (explicit flags override its values).
+    /// Start from a preset (explicit flags override its values). Without one: the paper's
+    /// gyro at rest, the [default: ...] shown with each flag.
     #[arg(long, value_enum)]
     pub preset: Option<Preset>,
     /// Record length, seconds (default: the preset's, or the positions' total).
