@@ -122,8 +122,10 @@ impl Args {
 
 /// Read the sparse position column with [`TextRows`]: one value per row
 /// (`None` for an empty cell).
-fn read_pos(path: &str, format: Format, col: &str) -> CliResult<Vec<Option<f64>>> {
-    let mut rows = TextRows::open(path, Some(format)).map_err(CliError::input)?;
+/// `opts` are the rate's reading options (their format, delimiter and
+/// decimal comma apply).
+fn read_pos(path: &str, opts: &fogkit::io::ReadOptions, col: &str) -> CliResult<Vec<Option<f64>>> {
+    let mut rows = TextRows::open_with(path, opts).map_err(CliError::input)?;
     let i = rows
         .find(&ColumnSel::Name(col.to_string()))
         .map_err(CliError::input)?;
@@ -157,13 +159,16 @@ pub fn run(args: Args) -> CliResult {
     let name = opened.name();
     let has_pos = opened.columns().contains(&args.pos_column)
         && !matches!(opened.format(), Format::Binary(_));
-    let format = opened.format();
+    let pos_opts = fogkit::io::ReadOptions {
+        format: Some(opened.format()),
+        ..args.input.read_options()?
+    };
     // the sparse position column is read by its own pass over the file, on
     // another thread while the rate is read (the two passes overlap)
     let path = args.input.path();
     let want_pos = positions.is_none() && has_pos && path != "-";
     let (read, mut pos_read) = std::thread::scope(|sc| {
-        let pos = want_pos.then(|| sc.spawn(|| read_pos(&path, format, &args.pos_column)));
+        let pos = want_pos.then(|| sc.spawn(|| read_pos(&path, &pos_opts, &args.pos_column)));
         let read = opened.read_all();
         let pos = pos.map(|h| match h.join() {
             Ok(r) => r,
@@ -221,7 +226,7 @@ pub fn run(args: Args) -> CliResult {
             }
             let pos = match pos_read.take() {
                 Some(r) => r?,
-                None => read_pos(&path, format, &args.pos_column)?,
+                None => read_pos(&path, &pos_opts, &args.pos_column)?,
             };
             if pos.len() != rate.len() {
                 return Err(CliError::input(format!(

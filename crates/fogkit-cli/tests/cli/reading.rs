@@ -247,3 +247,50 @@ fn simulate_without_preset_is_a_noisy_gyro() {
         assert!(help.contains(needle), "--help should show {needle:?}");
     }
 }
+
+/// northfind reads its `pos` column with the same delimiter and decimal
+/// comma as the rate.
+#[test]
+fn northfind_reads_a_european_csv_like_the_plain_one() {
+    let d = tmp();
+    ok(
+        d.path(),
+        &[
+            "simulate",
+            "--preset",
+            "paper",
+            "--positions",
+            "0,90,180,270",
+            "--dwell",
+            "20",
+            "--turn",
+            "5",
+            "-q",
+            "-o",
+            "4pos.csv",
+        ],
+    );
+    let text = std::fs::read_to_string(d.path().join("4pos.csv")).unwrap();
+    write(
+        d.path(),
+        "4pos_eu.csv",
+        text.replace(',', ";").replace('.', ","),
+    );
+    let base = ["northfind", "--lat", "30.25", "--scale", "34000", "--json"];
+    let plain = ok(d.path(), &[&base[..], &["4pos.csv"]].concat()).stdout;
+    let eu = ok(
+        d.path(),
+        &[
+            &base[..],
+            &["4pos_eu.csv", "--delimiter", ";", "--decimal-comma"],
+        ]
+        .concat(),
+    )
+    .stdout;
+    let (p, e): (Value, Value) = (
+        serde_json::from_slice(&plain).unwrap(),
+        serde_json::from_slice(&eu).unwrap(),
+    );
+    assert_eq!(p["heading_deg"], e["heading_deg"]);
+    assert_eq!(p["positions"], e["positions"]);
+}
