@@ -6,7 +6,7 @@
 
 use std::io::Read;
 
-use fogkit::io::{ColumnSel, Missing, ReadOptions, RecordingReader, TimeColumn};
+use fogkit::io::{ColumnSel, Missing, ReadOptions, RecordingReader, TimeColumn, TimeUnit};
 use proptest::prelude::*;
 
 /// A reader that hands out its bytes in reads of the given sizes, in turn.
@@ -34,6 +34,7 @@ enum Kind {
     Normal,
     EmptyRate,
     NanRate,
+    NaWord,
     BadRate,
     EmptyPos,
     NanPos,
@@ -50,6 +51,7 @@ fn kind() -> impl Strategy<Value = Kind> {
         4000 => Just(Kind::Normal),
         3 => Just(Kind::EmptyRate),
         2 => Just(Kind::NanRate),
+        2 => Just(Kind::NaWord),
         1 => Just(Kind::BadRate),
         200 => Just(Kind::EmptyPos),
         1 => Just(Kind::NanPos),
@@ -62,9 +64,30 @@ fn kind() -> impl Strategy<Value = Kind> {
     ]
 }
 
-/// A CSV (or whitespace) record with columns t, rate, pos.
-fn record(kinds: &[Kind], header: bool, csv: bool, trailing_newline: bool) -> Vec<u8> {
-    let sep = if csv { "," } else { " " };
+/// How a record is written: comma CSV, whitespace, or the European
+/// `;` with decimal commas.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Style {
+    Csv,
+    Blanks,
+    Euro,
+}
+
+/// A record with columns t, rate, pos in `style`.
+fn record(kinds: &[Kind], header: bool, style: Style, trailing_newline: bool) -> Vec<u8> {
+    let csv = style != Style::Blanks;
+    let sep = match style {
+        Style::Csv => ",",
+        Style::Blanks => " ",
+        Style::Euro => ";",
+    };
+    let num = |x: String| {
+        if style == Style::Euro {
+            x.replace('.', ",")
+        } else {
+            x
+        }
+    };
     let mut s = String::new();
     if header {
         s.push_str(&["t", "rate", "pos"].join(sep));
@@ -72,14 +95,15 @@ fn record(kinds: &[Kind], header: bool, csv: bool, trailing_newline: bool) -> Ve
     }
     let mut t = 0.0f64;
     for (i, k) in kinds.iter().enumerate() {
-        let rate = format!("{}", (i as f64 * 0.37).sin() * 100.0 + 12.5);
+        let rate = num(format!("{}", (i as f64 * 0.37).sin() * 100.0 + 12.5));
         let pos = format!("{}", (i / 500) * 90);
-        let (mut tt, mut r, mut p, mut end) = (format!("{t}"), rate, pos, "\n".to_string());
+        let (mut tt, mut r, mut p, mut end) = (num(format!("{t}")), rate, pos, "\n".to_string());
         match k {
             Kind::Normal => {}
             Kind::EmptyRate if csv => r.clear(),
             Kind::EmptyRate => r = "nan".into(),
             Kind::NanRate => r = "NaN".into(),
+            Kind::NaWord => r = "NA".into(),
             Kind::BadRate => r = "1.2.3".into(),
             Kind::EmptyPos if csv => p.clear(),
             Kind::EmptyPos => {}
@@ -93,10 +117,10 @@ fn record(kinds: &[Kind], header: bool, csv: bool, trailing_newline: bool) -> Ve
                 continue;
             }
             Kind::Ragged => p.push_str(&format!("{sep}7")),
-            Kind::RepeatTime => tt = format!("{}", t - 0.01),
+            Kind::RepeatTime => tt = num(format!("{}", t - 0.01)),
             Kind::Gap => {
                 t += 0.05;
-                tt = format!("{t}");
+                tt = num(format!("{t}"));
             }
             Kind::Crlf => end = "\r\n".into(),
         }
@@ -171,7 +195,8 @@ proptest! {
         mut kinds in proptest::collection::vec(kind(), 1..12000),
         quiet in 0.0f64..1.0,
         header in any::<bool>(),
-        csv in any::<bool>(),
+        style in prop_oneof![Just(Style::Csv), Just(Style::Blanks), Just(Style::Euro)],
+        ms in any::<bool>(),
         trailing in any::<bool>(),
         sizes in prop_oneof![
             proptest::collection::vec(1usize..400_000, 1..6),
@@ -188,9 +213,12 @@ proptest! {
         for k in &mut kinds[..q] {
             *k = Kind::Normal;
         }
-        let data = record(&kinds, header, csv, trailing);
+        let data = record(&kinds, header, style, trailing);
         let opts = ReadOptions {
             missing,
+            delimiter: (style == Style::Euro).then_some(b';'),
+            decimal_comma: style == Style::Euro,
+            time_unit: if ms { TimeUnit::Ms } else { TimeUnit::S },
             time_column: if time_off || !header { TimeColumn::Off } else { TimeColumn::Auto },
             ..ReadOptions::default()
         };
@@ -214,7 +242,7 @@ fn large_clean_record_same_both_ways() {
             }
         })
         .collect();
-    let data = record(&kinds, true, true, true);
+    let data = record(&kinds, true, Style::Csv, true);
     let opts = ReadOptions::default();
     let a = read(&data, &[1 << 20], &opts, true, true, 1 << 16).unwrap();
     let b = read(&data, &[1 << 20], &opts, true, false, 1 << 16).unwrap();

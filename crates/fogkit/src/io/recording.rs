@@ -4,10 +4,15 @@
 use std::io::Read;
 
 use super::binary::BinarySource;
+use super::error::unit_words;
 use super::error::{cell_text, sig};
 use super::source::{open_input, DynRead};
+use super::text::{text_dialect, HINT_AUTO_TIME};
 use super::text::{Block, Cell, Piece, TextRows, Want};
-use super::{ColumnSel, Format, Location, Missing, ReadError, ReadOptions, TimeColumn};
+use super::{
+    is_time_name, ColumnSel, Format, Location, Missing, ReadError, ReadOptions, TimeColumn,
+    TimeUnit, TIME_COLUMN_NAMES,
+};
 
 /// Most raw binary elements decoded at once when they are filtered.
 const RAW_CHUNK: usize = 1 << 16;
@@ -81,7 +86,22 @@ pub struct ReadSummary {
     pub first_time_s: Option<f64>,
     /// Last timestamp, s (with a time column).
     pub last_time_s: Option<f64>,
+    /// The unit the timestamps were read in.
+    pub time_unit: TimeUnit,
+    /// The time column's name, when there is one (for messages).
+    pub time_column: Option<String>,
 }
+
+/// The shortest plausible sample interval of a gyro recording, s
+/// (1 MHz): a median interval below it suggests the timestamps are in a
+/// larger unit than the one they are read in
+/// ([`ReadSummary::time_unit_warning`]).
+pub const MIN_PLAUSIBLE_INTERVAL_S: f64 = 1e-6;
+
+/// The longest plausible sample interval of a gyro recording, s (0.1 Hz):
+/// a median interval of this or more suggests the timestamps are in a
+/// smaller unit (10 ms timestamps written in ms read as seconds give 10).
+pub const MAX_PLAUSIBLE_INTERVAL_S: f64 = 10.0;
 
 impl ReadSummary {
     /// The sample period the time column implies, s: (last − first) /
@@ -161,6 +181,57 @@ impl ReadSummary {
             (Some(a), Some(b)) if self.rows > 1 => Some((b - a) / (self.rows - 1) as f64),
             _ => None,
         }
+    }
+
+    /// A one-line warning when the median interval of the time column is
+    /// implausible for a gyro in the unit it was read in: at least
+    /// [`MAX_PLAUSIBLE_INTERVAL_S`] or below [`MIN_PLAUSIBLE_INTERVAL_S`].
+    /// It names the unit that brings the interval nearest to 10 ms (100 Hz)
+    /// among those that make it plausible. `None` when it is plausible (or
+    /// there is no time column).
+    ///
+    /// # Examples
+    /// ```
+    /// use fogkit::io::{ReadOptions, RecordingReader};
+    /// let data = b"t,rate\n0,1\n10,2\n20,3\n"; // ms read as s
+    /// let rec = RecordingReader::new(&data[..], "x.csv", &ReadOptions::default())?.read_all()?;
+    /// let w = rec.summary.time_unit_warning().unwrap();
+    /// assert!(w.contains("--time-unit ms"), "{w}");
+    /// # Ok::<(), fogkit::io::ReadError>(())
+    /// ```
+    pub fn time_unit_warning(&self) -> Option<String> {
+        let m = self.median_interval_s?;
+        if (MIN_PLAUSIBLE_INTERVAL_S..MAX_PLAUSIBLE_INTERVAL_S).contains(&m) {
+            return None;
+        }
+        let raw = m * self.time_unit.per_second();
+        let fits = |u: &TimeUnit| {
+            (MIN_PLAUSIBLE_INTERVAL_S..MAX_PLAUSIBLE_INTERVAL_S).contains(&(raw / u.per_second()))
+        };
+        let best = TimeUnit::ALL.into_iter().filter(fits).min_by(|a, b| {
+            let d = |u: &TimeUnit| (raw / u.per_second() / 0.01).log10().abs();
+            d(a).total_cmp(&d(b))
+        });
+        let col = self.time_column.as_deref().unwrap_or("t");
+        let what = if m >= MAX_PLAUSIBLE_INTERVAL_S {
+            format!("slower than {} Hz", sig6(1.0 / MAX_PLAUSIBLE_INTERVAL_S))
+        } else {
+            format!("faster than {} MHz", sig6(1e-6 / MIN_PLAUSIBLE_INTERVAL_S))
+        };
+        let try_unit = match best {
+            Some(u) => format!(
+                "if the timestamps are in {}, give --time-unit {u}",
+                unit_words(u)
+            ),
+            None => "check the time column's unit (--time-unit s|ms|us|ns)".to_string(),
+        };
+        Some(format!(
+            "time column '{}': the median interval is {} s read as {} ({what}, unlikely \
+             for a gyro): {try_unit}",
+            super::escape_input(col),
+            sig6(m),
+            unit_words(self.time_unit)
+        ))
     }
 
     /// One-line notes for a report or standard error, one per thing worth
@@ -369,6 +440,11 @@ struct TextSide<R> {
     rate: usize,
     rate_label: ColumnSel,
     time: Option<(usize, ColumnSel)>,
+    /// Whether the time column was found by a name other than `t` (its
+    /// bad cells then say how to ignore it).
+    time_auto: bool,
+    /// Timestamps are divided by this (1 for seconds).
+    time_div: f64,
     prev_t: Option<f64>,
     prev_text: ShortText,
     tb: TimeBase,
@@ -412,6 +488,7 @@ struct TimeBase {
     given: Option<f64>,
     tolerance: Option<f64>,
     gap_factor: f64,
+    unit: TimeUnit,
     /// Line and timestamp of each row after the first until the median is
     /// known (at most [`MEDIAN_INTERVALS`]).
     pending: Vec<(u64, f64)>,
@@ -435,6 +512,7 @@ impl TimeBase {
             given: opts.sample_rate_hz.map(|hz| 1.0 / hz),
             tolerance: opts.rate_tolerance,
             gap_factor: opts.gap_factor,
+            unit: opts.time_unit,
             pending: Vec::new(),
             pending_from: 0.0,
             median: None,
@@ -506,6 +584,7 @@ impl TimeBase {
                     time_hz: 1.0 / m,
                     given_hz: 1.0 / g,
                     tolerance: tol,
+                    time_unit: self.unit,
                 });
             }
         }
@@ -669,6 +748,15 @@ fn check_options(file: &str, opts: &ReadOptions, format: Format) -> Result<(), R
             "time column {c} asked for, but {b} input has no time column"
         ));
     }
+    if let (Format::Binary(b), true) = (format, opts.time_unit != TimeUnit::S) {
+        return bad(format!(
+            "--time-unit {} given, but {b} input has no time column",
+            opts.time_unit
+        ));
+    }
+    if let Err(message) = super::Dialect::new(format, opts) {
+        return bad(message);
+    }
     Ok(())
 }
 
@@ -700,6 +788,7 @@ impl<R: Read> RecordingReader<R> {
                             file: name.to_string(),
                             column: c.clone(),
                             columns,
+                            hint: None,
                         })
                     }
                 }
@@ -707,7 +796,8 @@ impl<R: Read> RecordingReader<R> {
                 (Side::Binary(src), columns, false)
             }
             Format::Csv | Format::Tsv => {
-                let mut rows = TextRows::with_size(reader, name, format == Format::Csv, size);
+                let dialect = text_dialect(name, format, opts)?;
+                let mut rows = TextRows::with_size(reader, name, dialect, size);
                 rows.start_reading()?;
                 let rate = match &opts.column {
                     Some(c) => rows.find(c)?,
@@ -718,17 +808,22 @@ impl<R: Read> RecordingReader<R> {
                             return Err(ReadError::NoRateColumn {
                                 file: name.to_string(),
                                 columns: rows.columns().to_vec(),
+                                hint: rows.hint(),
                             })
                         }
                     },
                 };
                 let time = match &opts.time_column {
                     TimeColumn::Off => None,
-                    TimeColumn::Auto => rows
-                        .columns()
-                        .iter()
-                        .position(|c| c == "t")
-                        .filter(|&i| rows.has_header() && i != rate),
+                    TimeColumn::Auto if rows.has_header() => {
+                        TIME_COLUMN_NAMES.iter().find_map(|want| {
+                            rows.columns()
+                                .iter()
+                                .enumerate()
+                                .position(|(i, c)| i != rate && is_time_name(c, want))
+                        })
+                    }
+                    TimeColumn::Auto => None,
                     TimeColumn::Column(c) => {
                         let i = rows.find(c)?;
                         if i == rate {
@@ -747,6 +842,11 @@ impl<R: Read> RecordingReader<R> {
                 let side = TextSide {
                     rate_label: rows.label(rate),
                     time: time.map(|i| (i, rows.label(i))),
+                    // `t` was the only name before the others (issue 9): its
+                    // messages stay as they were
+                    time_auto: opts.time_column == TimeColumn::Auto
+                        && time.is_some_and(|i| rows.columns()[i] != "t"),
+                    time_div: opts.time_unit.per_second(),
                     rows,
                     rate,
                     prev_t: None,
@@ -763,6 +863,11 @@ impl<R: Read> RecordingReader<R> {
         };
         let summary = ReadSummary {
             gap_factor: opts.gap_factor,
+            time_unit: opts.time_unit,
+            time_column: match &side {
+                Side::Text(t) => t.time.as_ref().map(|(i, _)| columns[*i].clone()),
+                Side::Binary(_) => None,
+            },
             nominal_interval_s: match &side {
                 Side::Text(t) if t.time.is_some() => t.tb.given,
                 _ => None,
@@ -829,6 +934,7 @@ impl<R: Read> RecordingReader<R> {
                 file: self.file.clone(),
                 column: sel.clone(),
                 columns: self.columns.clone(),
+                hint: None,
             });
         };
         if self.summary.rows > 0 {
@@ -1128,6 +1234,8 @@ fn fill_text<R: Read>(
         rate,
         rate_label,
         time,
+        time_auto,
+        time_div,
         prev_t,
         prev_text,
         tb,
@@ -1139,7 +1247,7 @@ fn fill_text<R: Read>(
     } = ts;
     while values.len() < max {
         if *blocks && *block_at == block.len() {
-            rows.next_block(&want, inc, *prev_t, block, pieces)?;
+            rows.next_block(&want, (inc, *time_div), *prev_t, block, pieces)?;
             *block_at = 0;
         }
         if *block_at < block.len() {
@@ -1210,7 +1318,13 @@ fn fill_text<R: Read>(
             let cell = row.field(*ti).unwrap_or_default();
             t = match row.cell(*ti) {
                 Cell::Num(v) if v.is_finite() => v,
-                Cell::Bad => return Err(row.bad_number(*ti)),
+                Cell::Bad => {
+                    let mut e = row.bad_number(*ti);
+                    if let (ReadError::BadNumber { hint, .. }, true) = (&mut e, *time_auto) {
+                        hint.get_or_insert(HINT_AUTO_TIME);
+                    }
+                    return Err(e);
+                }
                 _ => {
                     return Err(ReadError::BadTime {
                         file: row.file().to_string(),
@@ -1220,6 +1334,9 @@ fn fill_text<R: Read>(
                     })
                 }
             };
+            if *time_div != 1.0 {
+                t /= *time_div;
+            }
             if let Some(p) = *prev_t {
                 if t <= p {
                     return Err(ReadError::NotIncreasing {
@@ -1273,4 +1390,252 @@ fn fill_text<R: Read>(
         filler.push(v, t, values, times, summary);
     }
     Ok(false)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::io::{BinaryFormat, TimeUnit};
+
+    fn read(data: &[u8], name: &str, opts: &ReadOptions) -> Result<Recording, ReadError> {
+        RecordingReader::new(data, name, opts)?.read_all()
+    }
+
+    fn euro() -> ReadOptions {
+        ReadOptions {
+            delimiter: Some(b';'),
+            decimal_comma: true,
+            ..ReadOptions::default()
+        }
+    }
+
+    #[test]
+    fn european_csv() {
+        let data = b"t;rate;temp\n0;228,5;25,1\n0,01;229;25\n0,02;-0,25;25\n";
+        let rec = read(data, "x.csv", &euro()).unwrap();
+        assert_eq!(rec.values, [228.5, 229.0, -0.25]);
+        assert_eq!(rec.times, Some(vec![0.0, 0.01, 0.02]));
+        // --column NAME, quoted names and cells, headerless
+        let o = ReadOptions {
+            column: Some(ColumnSel::Name("temp C".into())),
+            ..euro()
+        };
+        let rec = read(b"\"t\";rate;\"temp C\"\n0;1;\"25,5\"\n", "x.csv", &o).unwrap();
+        assert_eq!(rec.values, [25.5]);
+        let o = ReadOptions {
+            column: Some(ColumnSel::Index(2)),
+            ..euro()
+        };
+        let rec = read(b"0;228,5\n1;229,5\n", "x.csv", &o).unwrap();
+        assert_eq!(rec.values, [228.5, 229.5]);
+        // whitespace-separated with a decimal comma needs no delimiter
+        let o = ReadOptions {
+            decimal_comma: true,
+            ..ReadOptions::default()
+        };
+        let rec = read(b"rate\n0,5\n1,5\n", "x.txt", &o).unwrap();
+        assert_eq!(rec.values, [0.5, 1.5]);
+        // a tab delimiter keeps empty cells
+        let o = ReadOptions {
+            delimiter: Some(b'\t'),
+            missing: Missing::Skip,
+            ..ReadOptions::default()
+        };
+        let rec = read(b"t\trate\n0\t1\n1\t\n2\t3\n", "x.tsv", &o).unwrap();
+        assert_eq!(rec.values, [1.0, 3.0]);
+        assert_eq!(rec.summary.skipped, 1);
+    }
+
+    #[test]
+    fn european_csv_read_as_csv_suggests_the_options() {
+        for data in [
+            &b"0;228;25\n1;229;25\n"[..],
+            b"t;rate;temp\n0;228,5;25\n",
+            b"0;228,5;25\n",
+            b"t;rate\n",
+        ] {
+            let e = read(data, "x.csv", &ReadOptions::default()).unwrap_err();
+            let m = e.to_string();
+            assert!(m.contains("--delimiter ';'"), "{m}");
+            assert!(m.contains("--decimal-comma"), "{m}");
+        }
+        let o = ReadOptions {
+            delimiter: Some(b';'),
+            ..ReadOptions::default()
+        };
+        let e = read(b"t;rate\n0;228,5\n", "x.csv", &o).unwrap_err();
+        assert!(
+            e.to_string()
+                .ends_with("(numbers written with a decimal comma? give --decimal-comma)"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn text_options_that_cannot_work() {
+        let o = ReadOptions {
+            decimal_comma: true,
+            ..ReadOptions::default()
+        };
+        let e = read(b"rate\n1\n", "x.csv", &o).unwrap_err();
+        assert!(matches!(e, ReadError::BadOption { .. }), "{e}");
+        assert!(e.to_string().contains("other than ','"), "{e}");
+        let o = ReadOptions {
+            delimiter: Some(b','),
+            ..o
+        };
+        assert!(read(b"rate\n1\n", "x.txt", &o).is_err());
+        for o in [
+            ReadOptions {
+                delimiter: Some(b';'),
+                ..ReadOptions::default()
+            },
+            ReadOptions {
+                time_unit: TimeUnit::Ms,
+                ..ReadOptions::default()
+            },
+        ] {
+            let e = read(&[0; 16], "x.f64", &o).unwrap_err();
+            assert!(matches!(e, ReadError::BadOption { .. }), "{e}");
+        }
+    }
+
+    #[test]
+    fn binary_by_extension_and_binary_read_as_text() {
+        let mut bytes = Vec::new();
+        for v in [1.5f64, -2.0, 3.25] {
+            bytes.extend_from_slice(&v.to_le_bytes());
+        }
+        let rec = read(&bytes, "x.F64", &ReadOptions::default()).unwrap();
+        assert_eq!(rec.values, [1.5, -2.0, 3.25]);
+        let rec = read(&[1, 0, 0xFF, 0xFF], "x.i16", &ReadOptions::default()).unwrap();
+        assert_eq!(rec.values, [1.0, -1.0]);
+        // --format wins over the extension
+        let o = ReadOptions {
+            format: Some(Format::Binary(BinaryFormat::I16Be)),
+            ..ReadOptions::default()
+        };
+        assert_eq!(read(&[1, 0], "x.f64", &o).unwrap().values, [256.0]);
+        // the same bytes named .csv
+        let e = read(&bytes, "x.csv", &ReadOptions::default()).unwrap_err();
+        assert!(matches!(e, ReadError::NotText { .. }), "{e}");
+        let m = e.to_string();
+        assert!(m.starts_with("x.csv: byte "), "{m}");
+        assert!(m.contains("--format"), "{m}");
+        let e = read(b"\xFF\xFEr\x00a\x00", "x.csv", &ReadOptions::default()).unwrap_err();
+        assert!(e.to_string().contains("UTF-16"), "{e}");
+    }
+
+    #[test]
+    fn time_column_names_in_order() {
+        let rec = read(
+            b"timestamp,time,rate\n5,0,1\n4,1,2\n",
+            "x.csv",
+            &ReadOptions::default(),
+        )
+        .unwrap();
+        assert_eq!(rec.times, Some(vec![0.0, 1.0]));
+        for name in ["t", "time", "Time", "TIMESTAMP", "t_s"] {
+            let data = format!("rate,{name}\n1,0\n2,0.5\n");
+            let r =
+                RecordingReader::new(data.as_bytes(), "x.csv", &ReadOptions::default()).unwrap();
+            assert_eq!(r.time_column(), Some(name), "{name}");
+        }
+        // `T` is not `t` (a temperature, more often), and none disables
+        let rec = read(b"T,rate\n25,1\n24,2\n", "x.csv", &ReadOptions::default()).unwrap();
+        assert_eq!(rec.times, None);
+        let o = ReadOptions {
+            time_column: TimeColumn::Off,
+            ..ReadOptions::default()
+        };
+        assert_eq!(
+            read(b"time,rate\n5,1\n4,2\n", "x.csv", &o).unwrap().times,
+            None
+        );
+        // a time-of-day column found by its name says how to ignore it
+        let e = read(b"time,rate\n12:00:00,1\n", "x.csv", &ReadOptions::default()).unwrap_err();
+        assert!(e.to_string().contains("--time-column none"), "{e}");
+    }
+
+    #[test]
+    fn time_units_convert_and_warn() {
+        let ms = ReadOptions {
+            time_unit: TimeUnit::Ms,
+            ..ReadOptions::default()
+        };
+        let rec = read(b"t,rate\n0,1\n10,2\n20,3\n", "x.csv", &ms).unwrap();
+        assert_eq!(rec.times, Some(vec![0.0, 0.01, 0.02]));
+        assert_eq!(rec.summary.time_rate_hz(), Some(100.0));
+        assert_eq!(rec.summary.time_unit_warning(), None);
+        let w = |data: &[u8], o: &ReadOptions| {
+            read(data, "x.csv", o).unwrap().summary.time_unit_warning()
+        };
+        let s = ReadOptions::default();
+        let m = w(b"t,rate\n0,1\n10,2\n20,3\n", &s).unwrap();
+        assert!(
+            m.contains("time column 't'") && m.contains("--time-unit ms"),
+            "{m}"
+        );
+        let m = w(b"t,rate\n0,1\n10000,2\n", &s).unwrap();
+        assert!(m.contains("--time-unit us"), "{m}");
+        let m = w(b"time,rate\n0,1\n10000000,2\n", &s).unwrap();
+        assert!(
+            m.contains("time column 'time'") && m.contains("--time-unit ns"),
+            "{m}"
+        );
+        // too fast for the unit given: seconds read as ns
+        let ns = ReadOptions {
+            time_unit: TimeUnit::Ns,
+            ..ReadOptions::default()
+        };
+        let m = w(b"t,rate\n0,1\n0.01,2\n", &ns).unwrap();
+        assert!(
+            m.contains("faster than") && m.contains("--time-unit s"),
+            "{m}"
+        );
+        // the thresholds: 1 Hz is fine, 0.1 Hz is not
+        assert_eq!(w(b"t,rate\n0,1\n1,2\n", &s), None);
+        assert!(w(b"t,rate\n0,1\n10,2\n", &s).is_some());
+        // no time column: nothing to say
+        assert_eq!(w(b"rate\n1\n2\n", &s), None);
+        // a --sample-rate 1000 times the time column's names the unit
+        let o = ReadOptions {
+            sample_rate_hz: Some(100.0),
+            rate_tolerance: Some(0.01),
+            ..ReadOptions::default()
+        };
+        let e = read(b"t,rate\n0,1\n10,2\n20,3\n", "x.csv", &o).unwrap_err();
+        assert!(
+            e.to_string()
+                .ends_with("are the timestamps in milliseconds? give --time-unit ms"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn missing_words_are_missing_values() {
+        let data = b"t,rate\n0,1\n1,NA\n2,\n3,NaN\n4,n/a\n5,6\n";
+        let e = read(data, "x.csv", &ReadOptions::default()).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "x.csv:3: column 'rate': missing value \"NA\", expected a number \
+             (use --missing skip|interpolate)"
+        );
+        let o = |m| ReadOptions {
+            missing: m,
+            ..ReadOptions::default()
+        };
+        let rec = read(data, "x.csv", &o(Missing::Skip)).unwrap();
+        assert_eq!(rec.values, [1.0, 6.0]);
+        assert_eq!(rec.summary.skipped, 4);
+        let rec = read(data, "x.csv", &o(Missing::Interpolate)).unwrap();
+        assert_eq!(rec.values, [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]);
+        assert_eq!(rec.summary.interpolated, 4);
+        // a first line of missing words is data, not a header
+        let rec = read(b"NA\n2\n", "x.csv", &o(Missing::Skip)).unwrap();
+        assert_eq!(rec.values, [2.0]);
+        // and a timestamp must still be a number
+        let e = read(b"t,rate\n0,1\nNA,2\n", "x.csv", &o(Missing::Skip)).unwrap_err();
+        assert!(matches!(e, ReadError::BadTime { line: 3, .. }), "{e}");
+    }
 }

@@ -4,9 +4,9 @@
 use std::io::{self, Read};
 
 use super::error::cell_text;
-use super::number::parse_f64;
+use super::number::{parse_f64, parse_fast, parse_slow};
 use super::source::{open_input, read_some, DynRead, BUF_SIZE};
-use super::{ColumnSel, Format, Location, ReadError};
+use super::{ColumnSel, Dialect, Format, Location, ReadError, ReadOptions, Sep};
 
 /// Lines longer than this are refused (most likely a binary file read as
 /// text), so a missing newline cannot make the buffer grow without bound.
@@ -48,7 +48,10 @@ const SLACK: usize = 16;
 pub struct TextRows<R = DynRead> {
     file: String,
     inner: R,
-    csv: bool,
+    dialect: Dialect,
+    /// What the first line suggests when the file does not split as
+    /// expected (another delimiter), for the messages.
+    hint: Option<&'static str>,
     buf: Vec<u8>,
     /// Start of the unread bytes in `buf`.
     start: usize,
@@ -78,6 +81,8 @@ pub struct Row<'a> {
     spans: &'a [(usize, usize)],
     columns: &'a [String],
     has_header: bool,
+    dialect: Dialect,
+    hint: Option<&'static str>,
 }
 
 impl<'a> Row<'a> {
@@ -109,8 +114,9 @@ impl<'a> Row<'a> {
 
     /// Field `i` (0-based) as a number: `None` for an empty cell (or `i`
     /// past the last field), an error naming the line and column for text
-    /// that is not a number. `nan` and `inf` are numbers here; checking
-    /// finiteness is the caller's business.
+    /// that is not a number. `nan` and `inf` are numbers here, and so are
+    /// the missing-value words of [`is_missing_token`] (`NA`, `N/A`, ...),
+    /// read as NaN; checking finiteness is the caller's business.
     #[inline]
     pub fn number(&self, i: usize) -> Result<Option<f64>, ReadError> {
         match self.cell(i) {
@@ -124,7 +130,7 @@ impl<'a> Row<'a> {
     #[inline]
     pub(crate) fn cell(&self, i: usize) -> Cell {
         match self.spans.get(i) {
-            Some(&span) => parse_cell(self.buf, span),
+            Some(&span) => parse_cell(self.buf, span, self.dialect.decimal_comma),
             None => Cell::Empty,
         }
     }
@@ -133,13 +139,160 @@ impl<'a> Row<'a> {
     #[cold]
     #[inline(never)]
     pub(crate) fn bad_number(&self, i: usize) -> ReadError {
+        let found = self.field(i).unwrap_or_default();
         ReadError::BadNumber {
             file: self.file.to_string(),
             line: self.line,
             column: label(self.columns, self.has_header, i),
-            found: cell_text(self.field(i).unwrap_or_default()),
+            found: cell_text(found),
+            hint: cell_hint(found, self.dialect).or(self.hint),
         }
     }
+}
+
+/// The words read as a missing value (NaN), besides an empty cell and
+/// `nan` (which is a number): `NA`, `N/A`, `#N/A` (what Excel writes for
+/// a failed formula) and `NULL`, in any case.
+///
+/// # Examples
+/// ```
+/// use fogkit::io::is_missing_token;
+/// assert!(is_missing_token(b"NA") && is_missing_token(b"n/a") && is_missing_token(b"#N/A"));
+/// assert!(!is_missing_token(b"nan") && !is_missing_token(b"") && !is_missing_token(b"NAB"));
+/// ```
+pub fn is_missing_token(s: &[u8]) -> bool {
+    const WORDS: [&[u8]; 4] = [b"na", b"n/a", b"#n/a", b"null"];
+    s.len() <= 4 && WORDS.iter().any(|w| w.eq_ignore_ascii_case(s))
+}
+
+/// A cell that the fast parser did not take: the correctly rounded
+/// parser, a decimal comma, a missing-value word, or bad.
+#[inline(never)]
+fn cell_slow(s: &[u8], decimal_comma: bool) -> Cell {
+    let v = if decimal_comma {
+        parse_decimal_comma(s)
+    } else {
+        // the fast parser has said no already
+        parse_slow(s)
+    };
+    match v {
+        Some(v) => Cell::Num(v),
+        None => cell_not_number(s),
+    }
+}
+
+/// A cell that the number parser refused: a missing-value word, or bad.
+#[cold]
+#[inline(never)]
+fn cell_not_number(s: &[u8]) -> Cell {
+    if is_missing_token(s) {
+        Cell::Num(f64::NAN)
+    } else {
+        Cell::Bad
+    }
+}
+
+/// The longest number read with a decimal comma (longer is not a number).
+const MAX_DECIMAL_COMMA: usize = 64;
+
+/// `s` as a number with `,` read as `.` (at most one of either).
+fn parse_decimal_comma(s: &[u8]) -> Option<f64> {
+    if s.len() > MAX_DECIMAL_COMMA {
+        return None;
+    }
+    let mut b = [0u8; MAX_DECIMAL_COMMA];
+    let mut points = 0;
+    for (d, &c) in b.iter_mut().zip(s) {
+        *d = if c == b',' { b'.' } else { c };
+        points += usize::from(*d == b'.');
+    }
+    if points > 1 {
+        return None;
+    }
+    parse_f64(&b[..s.len()])
+}
+
+/// Hint: another delimiter.
+pub(crate) const HINT_SEMICOLON: &str =
+    "is the file ';'-separated? give --delimiter ';' (and --decimal-comma for numbers written 0,5)";
+/// Hint: a time column found by its name that does not hold numbers.
+pub(crate) const HINT_AUTO_TIME: &str =
+    "taken as the time column by its name: give --time-column none to ignore it";
+/// Hint: tabs.
+pub(crate) const HINT_TAB: &str =
+    "is the file tab-separated? give --format tsv (or --delimiter tab)";
+/// Hint: a decimal comma with another delimiter.
+pub(crate) const HINT_DECIMAL_COMMA: &str =
+    "numbers written with a decimal comma? give --decimal-comma";
+/// Hint: a decimal comma in a comma-separated file (only quoted).
+pub(crate) const HINT_COMMA_CSV: &str =
+    "numbers written with a decimal comma? give --decimal-comma with the file's delimiter, e.g. --delimiter ';'";
+
+/// What a cell that is not a number suggests about the reading options.
+fn cell_hint(cell: &[u8], d: Dialect) -> Option<&'static str> {
+    if d.sep != Sep::Byte(b';') && cell.contains(&b';') {
+        return Some(HINT_SEMICOLON);
+    }
+    if matches!(d.sep, Sep::Byte(c) if c != b'\t') && cell.contains(&b'\t') {
+        return Some(HINT_TAB);
+    }
+    if !d.decimal_comma && cell.contains(&b',') && parse_decimal_comma(cell).is_some() {
+        return Some(if d.sep == Sep::Byte(b',') {
+            HINT_COMMA_CSV
+        } else {
+            HINT_DECIMAL_COMMA
+        });
+    }
+    None
+}
+
+/// What the first line suggests: a line that splits into more fields by
+/// `;` or a tab than by the delimiter in use.
+fn line_hint(line: &[u8], d: Dialect) -> Option<&'static str> {
+    let fields = |sep: Sep| {
+        let mut v = Vec::new();
+        split(line, 0, line.len(), sep, &mut v);
+        v.len()
+    };
+    let now = fields(d.sep);
+    if d.sep != Sep::Byte(b';') && line.contains(&b';') && fields(Sep::Byte(b';')) > now {
+        return Some(HINT_SEMICOLON);
+    }
+    if matches!(d.sep, Sep::Byte(c) if c != b'\t')
+        && line.contains(&b'\t')
+        && fields(Sep::Blanks) > now
+    {
+        return Some(HINT_TAB);
+    }
+    None
+}
+
+/// Bytes at the start of a text input that are checked for binary data.
+const SNIFF: usize = 4096;
+
+/// Why the start of an input is not text, if it is not: a UTF-16
+/// byte-order mark, a NUL byte, or more than a quarter of control bytes
+/// (other than tab, CR, LF) and invalid UTF-8. Returns the offset and the
+/// reason.
+fn not_text(head: &[u8]) -> Option<(u64, &'static str)> {
+    if head.starts_with(b"\xFF\xFE") || head.starts_with(b"\xFE\xFF") {
+        return Some((0, "utf16"));
+    }
+    if let Some(p) = head.iter().position(|&b| b == 0) {
+        return Some((p as u64, "a NUL byte"));
+    }
+    if head.len() < 16 {
+        return None;
+    }
+    let control = head
+        .iter()
+        .filter(|&&b| (b < 0x20 && !matches!(b, b'\t' | b'\n' | b'\r')) || b == 0x7F)
+        .count();
+    let invalid = String::from_utf8_lossy(head)
+        .chars()
+        .filter(|&c| c == char::REPLACEMENT_CHARACTER)
+        .count();
+    (4 * (control + invalid) > head.len()).then_some((0, "mostly control bytes and invalid UTF-8"))
 }
 
 /// A parsed cell.
@@ -156,13 +309,17 @@ pub(crate) enum Cell {
 /// The cell `buf[a..b]` (a trimmed, unquoted field) parsed: the one
 /// definition of a cell's value, for rows and for blocks.
 #[inline]
-fn parse_cell(buf: &[u8], (a, b): (usize, usize)) -> Cell {
+fn parse_cell(buf: &[u8], (a, b): (usize, usize), decimal_comma: bool) -> Cell {
     if a == b {
         return Cell::Empty;
     }
-    match parse_f64(&buf[a..b]) {
+    let s = &buf[a..b];
+    // the default path is the fast parser alone; anything it does not
+    // take (long mantissas, `nan`, a decimal comma, `NA`, bad text) goes
+    // to one call out of the loop
+    match parse_fast(s) {
         Some(v) => Cell::Num(v),
-        None => Cell::Bad,
+        None => cell_slow(s, decimal_comma),
     }
 }
 
@@ -233,11 +390,15 @@ pub(crate) struct Piece {
 /// What the parsing of a piece needs to know about the file.
 #[derive(Clone, Copy)]
 struct Layout<'w> {
-    csv: bool,
+    dialect: Dialect,
     ncols: usize,
     want: &'w [(usize, Want)],
     /// Index into `want` of the column that must increase.
     inc: Option<usize>,
+    /// The increasing column's values are divided by this (a time unit's
+    /// ticks per second) before they are compared and kept, as the row
+    /// path does.
+    inc_div: f64,
 }
 
 /// Parse the complete lines `buf[s..e]` (the last one may lack its `\n`
@@ -269,18 +430,14 @@ fn parse_piece(buf: &[u8], s: usize, e: usize, first_line: u64, lay: Layout, p: 
         if skippable(&buf[ls..le]) {
             continue;
         }
-        if lay.csv {
-            split_csv(buf, ls, le, &mut spans);
-        } else {
-            split_ws(buf, ls, le, &mut spans);
-        }
+        split(buf, ls, le, lay.dialect.sep, &mut spans);
         let mut ok = spans.len() == lay.ncols;
         // check every wanted cell before pushing any, so that a stopped
         // row leaves the columns the same length
         let n0 = p.lines.len();
         if ok {
             for (k, &(ci, want)) in lay.want.iter().enumerate() {
-                let v = match (parse_cell(buf, spans[ci]), want) {
+                let mut v = match (parse_cell(buf, spans[ci], lay.dialect.decimal_comma), want) {
                     (Cell::Num(v), Want::NumberOrEmpty) => v,
                     (Cell::Num(v), _) if v.is_finite() => v,
                     (Cell::Empty, Want::NumberOrEmpty | Want::FiniteOrEmpty) => f64::NAN,
@@ -289,9 +446,14 @@ fn parse_piece(buf: &[u8], s: usize, e: usize, first_line: u64, lay: Layout, p: 
                         break;
                     }
                 };
-                if Some(k) == lay.inc && p.last_inc.is_some_and(|last| v <= last) {
-                    ok = false;
-                    break;
+                if Some(k) == lay.inc {
+                    if lay.inc_div != 1.0 {
+                        v /= lay.inc_div;
+                    }
+                    if p.last_inc.is_some_and(|last| v <= last) {
+                        ok = false;
+                        break;
+                    }
                 }
                 p.cols[k].push(v);
             }
@@ -364,12 +526,40 @@ fn skippable(line: &[u8]) -> bool {
     }
 }
 
+/// Split a line `buf[s..e]` into field spans with separator `sep`: a
+/// small dispatcher, inlined into the row loop, over one function per
+/// separator (so the comma's keeps its constant and its own frame).
+#[inline(always)]
+fn split(buf: &[u8], s: usize, e: usize, sep: Sep, spans: &mut Vec<(usize, usize)>) {
+    match sep {
+        Sep::Byte(b',') => split_csv(buf, s, e, spans),
+        Sep::Byte(d) => split_other(buf, s, e, d, spans),
+        Sep::Blanks => split_ws(buf, s, e, spans),
+    }
+}
+
 /// Split a CSV line `buf[s..e]` into field spans (trimmed, unquoted).
+#[inline(never)]
 fn split_csv(buf: &[u8], s: usize, e: usize, spans: &mut Vec<(usize, usize)>) {
+    split_delim(buf, s, e, b',', spans)
+}
+
+/// [`split_delim`] with another delimiter than the comma.
+#[inline(never)]
+fn split_other(buf: &[u8], s: usize, e: usize, delim: u8, spans: &mut Vec<(usize, usize)>) {
+    split_delim(buf, s, e, delim, spans)
+}
+
+/// Split a line `buf[s..e]` separated by `delim` into field spans
+/// (trimmed of spaces, and of tabs unless the delimiter is a tab;
+/// unquoted), CSV-style.
+#[inline(always)]
+fn split_delim(buf: &[u8], s: usize, e: usize, delim: u8, spans: &mut Vec<(usize, usize)>) {
+    let pad = |b: u8| b == b' ' || (b == b'\t' && delim != b'\t');
     spans.clear();
     let mut i = s;
     loop {
-        while i < e && is_blank(buf[i]) {
+        while i < e && pad(buf[i]) {
             i += 1;
         }
         if i < e && buf[i] == b'"' {
@@ -396,16 +586,16 @@ fn split_csv(buf: &[u8], s: usize, e: usize, spans: &mut Vec<(usize, usize)>) {
                     }
                 }
             }
-            while j < e && buf[j] != b',' {
+            while j < e && buf[j] != delim {
                 j += 1;
             }
             spans.push((fs, fe));
             i = j;
         } else {
             let fs = i;
-            i = find_byte(&buf[i..e], b',').map_or(e, |p| i + p);
+            i = find_byte(&buf[i..e], delim).map_or(e, |p| i + p);
             let mut fe = i;
-            while fe > fs && is_blank(buf[fe - 1]) {
+            while fe > fs && pad(buf[fe - 1]) {
                 fe -= 1;
             }
             spans.push((fs, fe));
@@ -413,12 +603,13 @@ fn split_csv(buf: &[u8], s: usize, e: usize, spans: &mut Vec<(usize, usize)>) {
         if i >= e {
             break;
         }
-        i += 1; // the comma
+        i += 1; // the delimiter
     }
 }
 
 /// Split a whitespace-separated line `buf[s..e]` into field spans
 /// (surrounding double quotes removed).
+#[inline(never)]
 fn split_ws(buf: &[u8], s: usize, e: usize, spans: &mut Vec<(usize, usize)>) {
     spans.clear();
     let mut i = s;
@@ -457,10 +648,46 @@ impl TextRows<DynRead> {
             });
         }
         let o = open_input(path)?;
-        let mut r = Self::with_size(o.reader, &o.name, format == Format::Csv, o.size);
+        let mut r = Self::with_size(o.reader, &o.name, Dialect::of(format), o.size);
         r.start_reading()?;
         Ok(r)
     }
+
+    /// Open a text recording with the text options of `opts`: its format
+    /// (`None`: by extension), [`delimiter`](ReadOptions::delimiter) and
+    /// [`decimal_comma`](ReadOptions::decimal_comma) (the other options
+    /// are the [`RecordingReader`](super::RecordingReader)'s).
+    ///
+    /// # Errors
+    /// As [`open`](Self::open), and [`ReadError::BadOption`] for a binary
+    /// format or a decimal comma with a comma delimiter.
+    pub fn open_with(path: &str, opts: &ReadOptions) -> Result<Self, ReadError> {
+        let format = opts.format.unwrap_or_else(|| Format::from_path(path));
+        let dialect = text_dialect(&super::display_name(path), format, opts)?;
+        let o = open_input(path)?;
+        let mut r = Self::with_size(o.reader, &o.name, dialect, o.size);
+        r.start_reading()?;
+        Ok(r)
+    }
+}
+
+/// The dialect of a text format, or the error for a binary one or a bad
+/// combination of options.
+pub(crate) fn text_dialect(
+    file: &str,
+    format: Format,
+    opts: &ReadOptions,
+) -> Result<Dialect, ReadError> {
+    if let Format::Binary(b) = format {
+        return Err(ReadError::BadOption {
+            file: file.to_string(),
+            message: format!("expected a text format (csv or tsv), got {b}"),
+        });
+    }
+    Dialect::new(format, opts).map_err(|message| ReadError::BadOption {
+        file: file.to_string(),
+        message,
+    })
 }
 
 impl<R: Read> TextRows<R> {
@@ -476,16 +703,38 @@ impl<R: Read> TextRows<R> {
                 message: format!("expected a text format (csv or tsv), got {b}"),
             });
         }
-        let mut r = Self::with_size(reader, name, format == Format::Csv, None);
+        let mut r = Self::with_size(reader, name, Dialect::of(format), None);
         r.start_reading()?;
         Ok(r)
     }
 
-    pub(crate) fn with_size(reader: R, name: &str, csv: bool, total: Option<u64>) -> Self {
+    /// [`new`](Self::new) with the text options of `opts` (see
+    /// [`open_with`](TextRows::open_with)); without `opts.format` the
+    /// format comes from `name`'s extension.
+    ///
+    /// # Examples
+    /// ```
+    /// use fogkit::io::{ReadOptions, TextRows};
+    /// let opts = ReadOptions { delimiter: Some(b';'), decimal_comma: true, ..Default::default() };
+    /// let mut rows = TextRows::new_with(&b"t;rate\n0;228,5\n"[..], "x.csv", &opts)?;
+    /// assert_eq!(rows.columns(), ["t", "rate"]);
+    /// assert_eq!(rows.next_row()?.unwrap().number(1)?, Some(228.5));
+    /// # Ok::<(), fogkit::io::ReadError>(())
+    /// ```
+    pub fn new_with(reader: R, name: &str, opts: &ReadOptions) -> Result<Self, ReadError> {
+        let format = opts.format.unwrap_or_else(|| Format::from_path(name));
+        let dialect = text_dialect(name, format, opts)?;
+        let mut r = Self::with_size(reader, name, dialect, None);
+        r.start_reading()?;
+        Ok(r)
+    }
+
+    pub(crate) fn with_size(reader: R, name: &str, dialect: Dialect, total: Option<u64>) -> Self {
         TextRows {
             file: name.to_string(),
             inner: reader,
-            csv,
+            dialect,
+            hint: None,
             buf: vec![0; BUF_SIZE + SLACK],
             start: 0,
             end: 0,
@@ -503,6 +752,19 @@ impl<R: Read> TextRows<R> {
 
     /// Read the header (if any) and the first data row.
     pub(crate) fn start_reading(&mut self) -> Result<(), ReadError> {
+        // what the first read gives (a whole buffer for a file), not more:
+        // reading ahead would move a read error before the first line
+        if self.end == 0 && !self.eof {
+            self.refill()?;
+        }
+        if let Some((offset, why)) = not_text(&self.buf[..self.end.min(SNIFF)]) {
+            return Err(ReadError::NotText {
+                file: self.file.clone(),
+                offset,
+                utf16: why == "utf16",
+                reason: why,
+            });
+        }
         let (s, e) = loop {
             match self.next_line()? {
                 None => {
@@ -524,10 +786,18 @@ impl<R: Read> TextRows<R> {
             }
         };
         self.split(s, e);
-        let header = self
-            .spans
-            .iter()
-            .any(|&(a, b)| a < b && parse_f64(&self.buf[a..b]).is_none());
+        self.hint = line_hint(&self.buf[s..e], self.dialect);
+        let dc = self.dialect.decimal_comma;
+        let header = self.spans.iter().any(|&(a, b)| {
+            let f = &self.buf[a..b];
+            a < b
+                && !is_missing_token(f)
+                && if dc {
+                    parse_decimal_comma(f).is_none()
+                } else {
+                    parse_f64(f).is_none()
+                }
+        });
         if !header {
             self.columns = (1..=self.spans.len()).map(|i| i.to_string()).collect();
             self.pending = true;
@@ -556,6 +826,7 @@ impl<R: Read> TextRows<R> {
             Err(ReadError::HeaderOnly {
                 file: self.file.clone(),
                 line: header_line,
+                hint: self.hint,
             })
         }
     }
@@ -573,6 +844,12 @@ impl<R: Read> TextRows<R> {
     /// Whether the file has a header line.
     pub fn has_header(&self) -> bool {
         self.has_header
+    }
+
+    /// What the first line suggests when the file does not split as
+    /// expected (e.g. `;` in a file read as CSV), for messages.
+    pub(crate) fn hint(&self) -> Option<&'static str> {
+        self.hint
     }
 
     /// Bytes read from the input so far (for progress).
@@ -598,6 +875,7 @@ impl<R: Read> TextRows<R> {
             file: self.file.clone(),
             column: sel.clone(),
             columns: self.columns.clone(),
+            hint: self.hint,
         })
     }
 
@@ -625,6 +903,8 @@ impl<R: Read> TextRows<R> {
             spans: &self.spans,
             columns: &self.columns,
             has_header: self.has_header,
+            dialect: self.dialect,
+            hint: self.hint,
         }))
     }
 
@@ -644,6 +924,7 @@ impl<R: Read> TextRows<R> {
                     line: self.line_no,
                     expected: self.columns.len(),
                     found: self.spans.len(),
+                    hint: self.hint,
                 });
             }
             return Ok(true);
@@ -654,7 +935,8 @@ impl<R: Read> TextRows<R> {
     /// are many: the columns `want` (0-based index and what it must hold),
     /// `inc` the index into `want` of a column that must increase (after
     /// `prev_inc`, the value of the row before). Returns the number of rows
-    /// in `out`; 0 means "read the next row with [`next_row`](Self::next_row)":
+    /// in `out` (the increasing column divided by `inc_div`, as the row path
+    /// divides a time column by its unit); 0 means "read the next row with [`next_row`](Self::next_row)":
     /// the first data row not yet returned, a row the block does not accept
     /// (a ragged row, a cell against its `Want`, a value not increasing:
     /// the row path reports it, or reads it when it is fine there, e.g. a
@@ -664,7 +946,7 @@ impl<R: Read> TextRows<R> {
     pub(crate) fn next_block(
         &mut self,
         want: &[(usize, Want)],
-        inc: Option<usize>,
+        (inc, inc_div): (Option<usize>, f64),
         prev_inc: Option<f64>,
         out: &mut Block,
         pieces: &mut Vec<Piece>,
@@ -695,10 +977,11 @@ impl<R: Read> TextRows<R> {
             return Ok(0);
         }
         let lay = Layout {
-            csv: self.csv,
+            dialect: self.dialect,
             ncols: self.columns.len(),
             want,
             inc,
+            inc_div,
         };
         // piece boundaries just after a newline
         let n_pieces = if e - s < PAR_MIN_BYTES {
@@ -783,12 +1066,9 @@ impl<R: Read> TextRows<R> {
         Ok(out.len())
     }
 
+    #[inline]
     fn split(&mut self, s: usize, e: usize) {
-        if self.csv {
-            split_csv(&self.buf, s, e, &mut self.spans);
-        } else {
-            split_ws(&self.buf, s, e, &mut self.spans);
-        }
+        split(&self.buf, s, e, self.dialect.sep, &mut self.spans);
     }
 
     /// The next physical line as a range of `buf` (without `\n`, `\r\n`
@@ -920,6 +1200,109 @@ mod tests {
         assert_eq!(csv(" \"a\"\"b\" , c"), ["a\"\"b", "c"]);
         assert_eq!(csv("\"open,1"), ["open,1"]);
         assert_eq!(csv("\"\""), [""]);
+    }
+
+    fn delim(line: &str, d: u8) -> Vec<String> {
+        let mut spans = Vec::new();
+        let b = line.as_bytes();
+        split(b, 0, b.len(), Sep::Byte(d), &mut spans);
+        spans.iter().map(|&(a, e)| line[a..e].to_string()).collect()
+    }
+
+    #[test]
+    fn delimiter_splitting() {
+        assert_eq!(delim("0;228,5;25", b';'), ["0", "228,5", "25"]);
+        assert_eq!(delim(" 0 ;\t1 ;", b';'), ["0", "1", ""]);
+        assert_eq!(delim("\"a;b\";c", b';'), ["a;b", "c"]);
+        assert_eq!(delim("1|2", b'|'), ["1", "2"]);
+        // a tab delimiter: tabs separate (empty cells), spaces pad
+        assert_eq!(delim("1\t\t 3 ", b'\t'), ["1", "", "3"]);
+        assert_eq!(delim("t\trate", b'\t'), ["t", "rate"]);
+    }
+
+    #[test]
+    fn decimal_comma_numbers() {
+        assert_eq!(parse_decimal_comma(b"0,5"), Some(0.5));
+        assert_eq!(parse_decimal_comma(b"-228,25"), Some(-228.25));
+        assert_eq!(parse_decimal_comma(b"1,5e3"), Some(1500.0));
+        assert_eq!(parse_decimal_comma(b"2.5"), Some(2.5));
+        assert_eq!(parse_decimal_comma(b"12"), Some(12.0));
+        assert_eq!(parse_decimal_comma(b"1.234,5"), None);
+        assert_eq!(parse_decimal_comma(b"1,2,3"), None);
+        assert_eq!(parse_decimal_comma(b","), None);
+        assert_eq!(parse_decimal_comma("9".repeat(65).as_bytes()), None);
+        // the same bits as the point
+        for s in ["0,1", "236,2571", "-0,000135", "1,7976931348623157e308"] {
+            let p = s.replace(',', ".");
+            assert_eq!(
+                parse_decimal_comma(s.as_bytes()).map(f64::to_bits),
+                p.parse::<f64>().ok().map(f64::to_bits),
+                "{s}"
+            );
+        }
+        assert!(matches!(cell_slow(b"NA", true), Cell::Num(v) if v.is_nan()));
+        assert_eq!(cell_slow(b"x,5", true), Cell::Bad);
+        assert_eq!(cell_slow(b"0,5", true), Cell::Num(0.5));
+        assert_eq!(cell_slow(b"0,5", false), Cell::Bad);
+        assert_eq!(
+            cell_slow(b"12345678901234567890", false),
+            Cell::Num(1.2345678901234567e19)
+        );
+    }
+
+    #[test]
+    fn missing_words() {
+        for w in ["NA", "na", "N/A", "n/a", "#N/A", "NULL", "null"] {
+            assert!(is_missing_token(w.as_bytes()), "{w}");
+            assert!(matches!(cell_not_number(w.as_bytes()), Cell::Num(v) if v.is_nan()));
+        }
+        for w in ["", "nan", "N", "NAN", "none", "NA1", "#NA", "-"] {
+            assert!(!is_missing_token(w.as_bytes()), "{w}");
+        }
+    }
+
+    #[test]
+    fn binary_is_not_text() {
+        assert_eq!(not_text(b"t,rate\n0,1\n"), None);
+        // Latin-1 in a header (one invalid byte) is still text
+        assert_eq!(not_text(b"t,rate,temp \xB0C\n0,1,25\n"), None);
+        assert_eq!(not_text(b"1\n2\x00\n").map(|x| x.0), Some(3));
+        assert_eq!(not_text(b"\xFF\xFEt\x00,\x00").map(|x| x.1), Some("utf16"));
+        // f64le of 1.5, 2.5, ... has NULs; random bytes without NULs are
+        // mostly invalid UTF-8 and control bytes
+        let mut x: u32 = 7;
+        let noise: Vec<u8> = (0..512)
+            .map(|_| {
+                x = x.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+                ((x >> 24) as u8).max(1)
+            })
+            .collect();
+        assert!(not_text(&noise).is_some());
+        let mut bytes = Vec::new();
+        for i in 0..64 {
+            bytes.extend_from_slice(&(i as f64 + 0.5).to_le_bytes());
+        }
+        assert!(not_text(&bytes).is_some());
+    }
+
+    #[test]
+    fn first_line_hints() {
+        let csv = Dialect::of(Format::Csv);
+        let ws = Dialect::of(Format::Tsv);
+        assert_eq!(line_hint(b"t;rate;temp", csv), Some(HINT_SEMICOLON));
+        assert_eq!(line_hint(b"0;228,5;25", csv), Some(HINT_SEMICOLON));
+        assert_eq!(line_hint(b"t\trate", csv), Some(HINT_TAB));
+        assert_eq!(line_hint(b"t,rate", csv), None);
+        assert_eq!(line_hint(b"t;rate", ws), Some(HINT_SEMICOLON));
+        assert_eq!(line_hint(b"a;b,c;d,e", csv), None);
+        assert_eq!(cell_hint(b"0;228;25", csv), Some(HINT_SEMICOLON));
+        assert_eq!(cell_hint(b"12,5", csv), Some(HINT_COMMA_CSV));
+        let semi = Dialect {
+            sep: Sep::Byte(b';'),
+            decimal_comma: false,
+        };
+        assert_eq!(cell_hint(b"12,5", semi), Some(HINT_DECIMAL_COMMA));
+        assert_eq!(cell_hint(b"x", semi), None);
     }
 
     #[test]
