@@ -251,7 +251,21 @@ impl Opened {
         let mut times = Vec::new();
         let mut v = Vec::with_capacity(CHUNK);
         let mut t = Vec::with_capacity(CHUNK);
+        let mut first = true;
         while self.read_chunk(&mut v, &mut t)? > 0 {
+            if first {
+                // text of known size: reserve for the rows the first chunk
+                // says there are (less copying and fewer page faults than
+                // growing by doubling); a wrong guess only costs growth
+                first = false;
+                if let (Some(est), 0) = (self.reader.estimated_samples(), values.capacity()) {
+                    let est = (est as f64 * 1.02) as usize;
+                    let _ = values.try_reserve_exact(est);
+                    if has_time {
+                        let _ = times.try_reserve_exact(est);
+                    }
+                }
+            }
             let need = (values.len() + v.len()) as u64;
             if values.try_reserve(v.len()).is_err() || times.try_reserve(t.len()).is_err() {
                 return Err(oom(self, need, false));

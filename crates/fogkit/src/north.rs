@@ -406,8 +406,31 @@ pub fn spread(angles: &[f64]) -> f64 {
     (0.5 * tr - disc).max(0.0)
 }
 
+/// One cell of a position column: an angle in degrees, or none (the
+/// turntable is turning). `Option<f64>` (`None`), and `f64` with NaN for
+/// none (what a reader gives for an empty cell, and what numpy arrays
+/// hold, with no second array to build).
+pub trait PosCell: Copy + Sync {
+    /// The angle, if any.
+    fn angle(self) -> Option<f64>;
+}
+
+impl PosCell for Option<f64> {
+    #[inline]
+    fn angle(self) -> Option<f64> {
+        self
+    }
+}
+
+impl PosCell for f64 {
+    #[inline]
+    fn angle(self) -> Option<f64> {
+        (!self.is_nan()).then_some(self)
+    }
+}
+
 /// The dwells of a position column: maximal runs of samples with the same
-/// angle (`None`: turning, ignored). Revisits are separate dwells.
+/// angle (`None` or NaN: turning, ignored). Revisits are separate dwells.
 ///
 /// # Examples
 /// ```
@@ -417,11 +440,11 @@ pub fn spread(angles: &[f64]) -> f64 {
 /// assert_eq!(d.len(), 3);
 /// assert_eq!((d[1].angle_deg, d[1].start, d[1].end), (90.0, 3, 5));
 /// ```
-pub fn dwells_from_pos(pos: &[Option<f64>]) -> Result<Vec<Dwell>, NorthError> {
+pub fn dwells_from_pos<P: PosCell>(pos: &[P]) -> Result<Vec<Dwell>, NorthError> {
     let mut out: Vec<Dwell> = Vec::new();
     let mut cur: Option<Dwell> = None;
     for (i, p) in pos.iter().enumerate() {
-        match *p {
+        match p.angle() {
             Some(a) if !a.is_finite() => return Err(NorthError::BadAngle(a)),
             Some(a) => match cur.as_mut() {
                 Some(d) if d.angle_deg == a && d.end == i => d.end = i + 1,
@@ -978,9 +1001,9 @@ fn resolve(method: Method, angles: &[f64]) -> Result<Method, NorthError> {
 /// an observation of `b + a·cos θ + c·sin θ` (no drift term; σ from the
 /// residuals inflated by their lag correlation, see the module docs).
 #[allow(clippy::needless_range_loop)]
-pub fn solve_continuous(
+pub fn solve_continuous<P: PosCell>(
     rate: &[f64],
-    theta_deg: &[Option<f64>],
+    theta_deg: &[P],
     cfg: &NorthConfig,
 ) -> Result<Heading, NorthError> {
     cfg.validate()?;
@@ -994,7 +1017,7 @@ pub fn solve_continuous(
     let deg = std::f64::consts::PI / 180.0;
     let mut obs: Vec<(f64, f64)> = Vec::new();
     for (i, (&r, th)) in rate.iter().zip(theta_deg).enumerate() {
-        if let Some(th) = *th {
+        if let Some(th) = th.angle() {
             if !th.is_finite() {
                 return Err(NorthError::BadAngle(th));
             }
@@ -1149,13 +1172,13 @@ pub fn is_continuous(dwells: &[Dwell]) -> bool {
     total > 0 && 2 * short > total
 }
 
-/// North finding from a record with a position per sample (`None` while
-/// turning): dwells → despiked means → [`solve`], or the per-sample fit
+/// North finding from a record with a position per sample (`None`, or
+/// NaN, while turning; see [`PosCell`]): dwells → despiked means → [`solve`], or the per-sample fit
 /// ([`solve_continuous`]) for continuous rotation. `t_s`: sample times, s.
-pub fn northfind(
+pub fn northfind<P: PosCell>(
     rate: &[f64],
     t_s: &[f64],
-    pos: &[Option<f64>],
+    pos: &[P],
     cfg: &NorthConfig,
 ) -> Result<Heading, NorthError> {
     cfg.validate()?;
@@ -1179,7 +1202,7 @@ pub fn northfind(
         let deg = std::f64::consts::PI / 180.0;
         let model: Vec<f64> = pos
             .iter()
-            .map(|th| match th {
+            .map(|th| match th.angle() {
                 Some(th) => {
                     first.bias + first.a * libm::cos(th * deg) + first.c * libm::sin(th * deg)
                 }

@@ -180,12 +180,8 @@ pub fn run(args: Args) -> CliResult {
                     fogkit::io::list_columns(opened.columns())
                 )));
             }
-            let pos: Vec<Option<f64>> = opened
-                .take_columns()
-                .swap_remove(0)
-                .into_iter()
-                .map(|x| x.is_finite().then_some(x))
-                .collect();
+            // NaN (an empty cell) while turning
+            let pos: Vec<f64> = opened.take_columns().swap_remove(0);
             if pos.len() != rate.len() {
                 return Err(CliError::input(format!(
                     "{name}: {} values of '{}' for {} rate samples",

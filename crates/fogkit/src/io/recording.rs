@@ -1003,6 +1003,23 @@ impl<R: Read> RecordingReader<R> {
         &self.summary
     }
 
+    /// How many samples the whole input holds, as far as can be told now:
+    /// for binary input of known size, exactly (before skipping); for text
+    /// of known size, its size over the bytes per row of the rows parsed so
+    /// far (a guess, e.g. to reserve memory); `None` for a stream.
+    pub fn estimated_samples(&self) -> Option<u64> {
+        let total = self.total_bytes()?;
+        match &self.side {
+            Side::Binary(b) => Some(total / b.format().size() as u64),
+            Side::Text(t) => {
+                let parsed = self.summary.rows + (t.block.len() - t.block_at) as u64;
+                let bytes = t.rows.bytes_consumed();
+                (parsed > 0 && bytes > 0)
+                    .then(|| (total as f64 / bytes as f64 * parsed as f64) as u64)
+            }
+        }
+    }
+
     /// Bytes read from the input so far (for progress).
     pub fn bytes_read(&self) -> u64 {
         match &self.side {
@@ -1249,6 +1266,18 @@ fn fill_text<R: Read>(
         if *blocks && *block_at == block.len() {
             rows.next_block(&want, (inc, *time_div), *prev_t, block, pieces)?;
             *block_at = 0;
+            if let (Some(total), true) = (rows.total_bytes(), !extra_out.is_empty()) {
+                // the extra columns of a file: reserved once, for the rows
+                // the first block says there are
+                let bytes = rows.bytes_consumed();
+                let parsed = summary.rows + block.len() as u64;
+                if extra_out[0].capacity() == 0 && bytes > 0 && parsed > 0 {
+                    let est = (total as f64 / bytes as f64 * parsed as f64 * 1.02) as usize;
+                    for o in extra_out.iter_mut() {
+                        let _ = o.try_reserve_exact(est);
+                    }
+                }
+            }
         }
         if *block_at < block.len() {
             // the block's rows, as many as the chunk takes (so the summary

@@ -358,6 +358,9 @@ impl Block {
     }
 }
 
+/// The read buffer's size in block parsing.
+const BLOCK_BUF_SIZE: usize = 4 << 20;
+
 /// Bytes of complete lines below which a block is parsed on one thread.
 const PAR_MIN_BYTES: usize = 64 * 1024;
 
@@ -862,6 +865,12 @@ impl<R: Read> TextRows<R> {
         self.total
     }
 
+    /// Bytes of the input taken as lines so far (read, less what waits in
+    /// the buffer).
+    pub(crate) fn bytes_consumed(&self) -> u64 {
+        self.bytes_read - (self.end - self.start) as u64
+    }
+
     /// The 0-based index of a column, or an error listing the columns.
     ///
     /// A name matches a header name exactly (the first such); without a
@@ -959,6 +968,11 @@ impl<R: Read> TextRows<R> {
         if self.pending {
             return Ok(0);
         }
+        // blocks of BLOCK_BUF_SIZE: few enough that waking the threads is
+        // cheap against parsing one
+        if self.buf.len() < BLOCK_BUF_SIZE + SLACK {
+            self.buf.resize(BLOCK_BUF_SIZE + SLACK, 0);
+        }
         // a full buffer's worth of lines
         let cap = self.buf.len() - SLACK;
         if !self.eof && self.end - self.start < cap / 2 {
@@ -1006,11 +1020,16 @@ impl<R: Read> TextRows<R> {
         if n_pieces == 1 {
             parse_piece(buf, s, e, 1, lay, &mut pieces[0]);
         } else {
-            use rayon::prelude::*;
-            pieces[..n_pieces]
-                .par_iter_mut()
-                .enumerate()
-                .for_each(|(k, p)| parse_piece(buf, bounds[k], bounds[k + 1], 1, lay, p));
+            // the calling thread parses the first piece itself (it would
+            // only wait otherwise), rayon's threads the others
+            let (first, rest) = pieces[..n_pieces].split_at_mut(1);
+            let bounds = &bounds;
+            rayon::in_place_scope(|sc| {
+                for (k, p) in rest.iter_mut().enumerate() {
+                    sc.spawn(move |_| parse_piece(buf, bounds[k + 1], bounds[k + 2], 1, lay, p));
+                }
+                parse_piece(buf, bounds[0], bounds[1], 1, lay, &mut first[0]);
+            });
         }
         // join the pieces in order, up to the first one that stopped (or
         // whose first value does not follow the one before)
