@@ -287,6 +287,8 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
     });
     let mut rows: Vec<Row> = Vec::with_capacity(1 << 16);
     let mut times = std::collections::VecDeque::<f64>::new();
+    let mut row_t: Vec<f64> = Vec::new();
+    let mut pieces: Vec<Vec<u8>> = Vec::new();
     let mut tbuf: Vec<f64> = Vec::new();
     let mut vals: Vec<f64> = Vec::new();
     let mut ended = false;
@@ -302,8 +304,13 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
             pipeline.push(&vals, &mut rows);
             times.extend(tbuf.iter().copied());
         }
-        for r in &rows {
-            let t = if has_time { times.pop_front() } else { None };
+        // the timestamps of these rows, in order
+        row_t.clear();
+        if has_time {
+            row_t.extend(times.drain(..rows.len().min(times.len())));
+        }
+        for (j, r) in rows.iter().enumerate() {
+            let t = row_t.get(j).copied();
             if let Some((col, v)) = first_non_finite(r) {
                 return Err(CliError::input(format!(
                     "{}: sample {}: the pipeline's {col} is not finite ({v}) for the input value {}: \
@@ -322,11 +329,12 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
                 let x = t.unwrap_or(r.index as f64 / opened.sample_rate().unwrap_or(1.0));
                 p.push(x, r);
             }
-            if csv {
-                write_row(&mut buf, r, t);
-            } else {
+            if !csv {
                 buf.extend_from_slice(&r.compensated.to_le_bytes());
             }
+        }
+        if csv {
+            format_rows(&rows, has_time.then_some(&row_t[..]), &mut pieces, &mut buf);
         }
         if buf.len() >= 1 << 20 {
             out.write_all(&buf)?;
@@ -465,6 +473,40 @@ fn stats_json(s: &Summary) -> serde_json::Value {
         "min": f(s.min()),
         "max": f(s.max()),
     })
+}
+
+/// Rows per thread's share below which CSV rows are formatted on one
+/// thread.
+const FORMAT_PIECE_ROWS: usize = 4096;
+
+/// Append the CSV rows of `rows` (with their timestamps) to `buf`: in
+/// pieces formatted on rayon's threads when there are many (shortest
+/// round-trip formatting is most of the cost of a CSV output), then joined
+/// in order; `pieces` are the reused buffers.
+fn format_rows(rows: &[Row], t: Option<&[f64]>, pieces: &mut Vec<Vec<u8>>, buf: &mut Vec<u8>) {
+    let n = rows.len();
+    let threads = rayon::current_num_threads();
+    if n < 2 * FORMAT_PIECE_ROWS || threads < 2 {
+        for (j, r) in rows.iter().enumerate() {
+            write_row(buf, r, t.map(|t| t[j]));
+        }
+        return;
+    }
+    let k = (n / FORMAT_PIECE_ROWS).clamp(2, 4 * threads);
+    let per = n.div_ceil(k);
+    pieces.resize_with(k, Vec::new);
+    use rayon::prelude::*;
+    pieces.par_iter_mut().enumerate().for_each(|(p, out)| {
+        out.clear();
+        let lo = (p * per).min(n);
+        let hi = ((p + 1) * per).min(n);
+        for j in lo..hi {
+            write_row(out, &rows[j], t.map(|t| t[j]));
+        }
+    });
+    for p in pieces.iter() {
+        buf.extend_from_slice(p);
+    }
 }
 
 fn write_row(buf: &mut Vec<u8>, r: &Row, t: Option<f64>) {
