@@ -541,3 +541,45 @@ fn check_plot_dir(dir: &std::path::Path) -> CliResult<output::OutDir> {
     }
     output::OutDir::check(dir)
 }
+
+#[cfg(test)]
+mod format_tests {
+    use super::*;
+
+    /// The rows formatted in pieces on several threads are byte for byte
+    /// the rows formatted one after another, with and without times.
+    #[test]
+    fn pieces_join_to_the_serial_text() {
+        let rows: Vec<Row> = (0..20_011u64)
+            .map(|i| {
+                let x = (i as f64 * 0.731).sin() * 1e3 + 1.0 / (i as f64 + 3.0);
+                Row {
+                    index: i,
+                    raw: x,
+                    despiked: x.round(),
+                    outlier: i % 97 == 0,
+                    trend: x * 1e-7,
+                    detrended: x - 0.5,
+                    compensated: x / 3.0,
+                }
+            })
+            .collect();
+        let t: Vec<f64> = (0..rows.len()).map(|i| i as f64 * 0.01).collect();
+        for times in [None, Some(&t[..])] {
+            let mut serial = Vec::new();
+            for (j, r) in rows.iter().enumerate() {
+                write_row(&mut serial, r, times.map(|t| t[j]));
+            }
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(3)
+                .build()
+                .unwrap();
+            let mut pieces = Vec::new();
+            let mut par = b"head\n".to_vec();
+            pool.install(|| format_rows(&rows, times, &mut pieces, &mut par));
+            assert!(pieces.len() > 1, "formatted in pieces");
+            assert_eq!(&par[..5], b"head\n");
+            assert_eq!(&par[5..], &serial[..]);
+        }
+    }
+}
