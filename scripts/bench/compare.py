@@ -93,6 +93,21 @@ def main():
     py_csv = timed([sys.executable, "-c", PEER_CSV.format(dir=here, inp=csv, out=os.path.join(a.workdir, "py.csv"))], a.repeat)
     rows.append(("compensate CSV in/out", fk_csv, py_csv))
 
+    # the floors: copying the file, and fogkit with every stage `none`
+    # (reading, plumbing, writing), beside the default pipeline
+    cp = timed(["cp", binf, os.path.join(a.workdir, "copy.f64")], a.repeat)
+    passthru = timed([a.fogkit, "compensate", binf, "--format", "f64le", "--sample-rate", "100",
+                      "--despike", "none", "--detrend", "none", "--smooth", "none",
+                      "--output-format", "f64le", "-o", os.path.join(a.workdir, "pass.f64"), "-q"], a.repeat)
+    one_col = os.path.join(a.workdir, f"rate{n}.csv")
+    if not os.path.exists(one_col):
+        np.savetxt(one_col, x, fmt="%.17g", header="rate", comments="")
+    fk_one = timed([a.fogkit, "compensate", one_col, "--sample-rate", "100", "--output-format", "f64le",
+                    "-o", os.path.join(a.workdir, "one.f64"), "-q"], a.repeat)
+    print(f"floors: cp of the f64le file {cp[0]:.3f} s; pass-through f64le (every stage none) "
+          f"{passthru[0]:.3f} s = {passthru[0] / cp[0]:.1f}x cp; default pipeline f64le {fk_bin[0]:.3f} s; "
+          f"one-column CSV in, f64le out {fk_one[0]:.3f} s")
+
     # agreement of the binary outputs (same definitions, so should agree closely)
     ours = np.fromfile(os.path.join(a.workdir, "out.f64"), dtype='<f8')
     theirs = np.fromfile(os.path.join(a.workdir, "py.f64"), dtype='<f8')

@@ -1,6 +1,7 @@
 //! Detrending and whole-pipeline benchmarks on 10⁷ samples: segmented and
 //! classic average-point detrending, and the default pipeline (Hampel →
-//! segmented → sg5) in 64 Ki-sample chunks, as `fogkit compensate` runs it.
+//! segmented → sg5) in 64 Ki-sample chunks, as `fogkit compensate` runs it,
+//! beside the pass-through pipeline (every stage `none`), its floor.
 
 // `criterion_group!` generates an undocumented `pub fn benches`.
 #![allow(missing_docs)]
@@ -53,6 +54,28 @@ fn bench(c: &mut Criterion) {
     g.throughput(Throughput::Elements(N as u64));
     g.sample_size(10);
     let mut rows = Vec::with_capacity(CHUNK * 2);
+    // the floor: every stage `none` (the pipeline's plumbing alone, what
+    // `compensate --despike none --detrend none --smooth none` pays per
+    // sample beside reading and writing)
+    let none = PipelineConfig {
+        despike: None,
+        detrend: None,
+        smooth: None,
+    };
+    g.bench_function("pass_through_stream_1e7", |b| {
+        b.iter(|| {
+            let mut p = Pipeline::new(&none).expect("valid");
+            let mut sum = 0.0;
+            for chunk in x.chunks(CHUNK) {
+                rows.clear();
+                p.push(black_box(chunk), &mut rows);
+                sum += rows.iter().map(|r| r.compensated).sum::<f64>();
+            }
+            rows.clear();
+            p.finish(&mut rows);
+            black_box(sum)
+        })
+    });
     g.bench_function("default_stream_1e7", |b| {
         b.iter(|| {
             let mut p = Pipeline::new(&PipelineConfig::default()).expect("valid");
