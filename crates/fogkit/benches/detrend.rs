@@ -62,34 +62,25 @@ fn bench(c: &mut Criterion) {
         detrend: None,
         smooth: None,
     };
-    g.bench_function("pass_through_stream_1e7", |b| {
-        b.iter(|| {
-            let mut p = Pipeline::new(&none).expect("valid");
-            let mut sum = 0.0;
-            for chunk in x.chunks(CHUNK) {
+    for (name, cfg) in [
+        ("pass_through_stream_1e7", none),
+        ("default_stream_1e7", PipelineConfig::default()),
+    ] {
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                let mut p = Pipeline::new(&cfg).expect("valid");
+                let mut sum = 0.0;
+                for chunk in x.chunks(CHUNK) {
+                    rows.clear();
+                    p.push(black_box(chunk), &mut rows);
+                    sum += rows.iter().map(|r| r.compensated).sum::<f64>();
+                }
                 rows.clear();
-                p.push(black_box(chunk), &mut rows);
-                sum += rows.iter().map(|r| r.compensated).sum::<f64>();
-            }
-            rows.clear();
-            p.finish(&mut rows);
-            black_box(sum)
-        })
-    });
-    g.bench_function("default_stream_1e7", |b| {
-        b.iter(|| {
-            let mut p = Pipeline::new(&PipelineConfig::default()).expect("valid");
-            let mut sum = 0.0;
-            for chunk in x.chunks(CHUNK) {
-                rows.clear();
-                p.push(black_box(chunk), &mut rows);
-                sum += rows.iter().map(|r| r.compensated).sum::<f64>();
-            }
-            rows.clear();
-            p.finish(&mut rows);
-            black_box(sum)
-        })
-    });
+                p.finish(&mut rows);
+                black_box(sum)
+            })
+        });
+    }
     g.finish();
 }
 
