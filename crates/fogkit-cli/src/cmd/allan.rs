@@ -209,19 +209,22 @@ pub fn run(args: Args) -> CliResult {
 
     // bias figures need the rate; then the rate becomes phase (one array at a time)
     let want_fit = args.json.is_some() || plot_out.is_some();
+    // (only what is asked for: the bias figures are FIT.json's)
+    let want_bias = args.json.is_some();
     let (bias, checks) = match data_kind {
         DataKind::Rate => (
-            bias_figures(&data, fs, to_deg_h),
+            want_bias.then(|| bias_figures(&data, fs, to_deg_h)),
             want_fit.then(|| RecordChecks::of(&data)),
         ),
         // the rate the angle integrates: first differences over the period
+        DataKind::Angle if !(want_bias || want_fit) => (None, None),
         DataKind::Angle => {
             let mut rate = Vec::new();
             rate.try_reserve_exact(n.saturating_sub(1))
                 .map_err(|_| no_memory(&opened.name(), "rate", n.saturating_sub(1)))?;
             rate.extend(data.windows(2).map(|w| (w[1] - w[0]) / tau0));
             (
-                bias_figures(&rate, fs, to_deg_h),
+                want_bias.then(|| bias_figures(&rate, fs, to_deg_h)),
                 want_fit.then(|| RecordChecks::of(&rate)),
             )
         }
@@ -313,7 +316,12 @@ pub fn run(args: Args) -> CliResult {
         obj.insert("samples".into(), json!(n));
         obj.insert("sample_rate_hz".into(), json!(fs));
         obj.insert("ci".into(), json!(args.ci));
-        for (k, val) in bias.as_object().expect("object") {
+        for (k, val) in bias
+            .as_ref()
+            .and_then(Value::as_object)
+            .into_iter()
+            .flatten()
+        {
             obj.insert(k.clone(), val.clone());
         }
         obj.insert("input_report".into(), notes);
