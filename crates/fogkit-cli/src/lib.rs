@@ -41,6 +41,8 @@ enum Command {
     Northfind(cmd::northfind::Args),
     /// North-finder error budget of eq. 2: heading error per source, RSS, sigma against dwell.
     Budget(cmd::budget::Args),
+    /// One-page HTML test report: record, Table 1, bias, Allan noise terms, figures.
+    Report(cmd::report::Args),
 }
 
 /// Run `fogkit` with the process's arguments; the exit code of CLI.md.
@@ -75,6 +77,7 @@ pub fn main_entry() -> ExitCode {
         Command::Stats(_) => "stats",
         Command::Northfind(_) => "northfind",
         Command::Budget(_) => "budget",
+        Command::Report(_) => "report",
     });
     let r = match cli.command {
         Command::Compensate(a) => cmd::compensate::run(a),
@@ -84,6 +87,7 @@ pub fn main_entry() -> ExitCode {
         Command::Stats(a) => cmd::stats::run(a),
         Command::Northfind(a) => cmd::northfind::run(a),
         Command::Budget(a) => cmd::budget::run(a),
+        Command::Report(a) => cmd::report::run(a),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,
@@ -153,6 +157,11 @@ pub fn check_args(argv: &[std::ffi::OsString]) -> Result<(), String> {
             check(a.validate().map(|_| ()))?;
         }
         Command::Budget(a) => check(a.config().map(|_| ()))?,
+        Command::Report(a) => {
+            check(input(&a.input))?;
+            check(a.latitude().map(|_| ()))?;
+            check(a.pipeline().map(|_| ()))?;
+        }
         Command::Demo(_) => {}
     }
     Ok(())

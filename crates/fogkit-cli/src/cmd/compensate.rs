@@ -129,6 +129,19 @@ pub enum DetrendKind {
     None,
 }
 
+impl DetrendKind {
+    /// The detrender this choice runs, with `segment` samples per segment
+    /// (segmented, lsq); None for `none`.
+    pub fn method(self, segment: usize) -> Option<DetrendMethod> {
+        match self {
+            DetrendKind::None => None,
+            DetrendKind::Classic => Some(DetrendMethod::Classic),
+            DetrendKind::Segmented => Some(DetrendMethod::Segmented(segment)),
+            DetrendKind::Lsq => Some(DetrendMethod::LeastSquares(segment)),
+        }
+    }
+}
+
 impl Args {
     /// The validated pipeline configuration.
     pub fn pipeline(&self) -> CliResult<PipelineConfig> {
@@ -144,12 +157,7 @@ impl Args {
                 self.despike_passes,
             )),
         };
-        let detrend = match self.detrend {
-            DetrendKind::None => None,
-            DetrendKind::Classic => Some(DetrendMethod::Classic),
-            DetrendKind::Segmented => Some(DetrendMethod::Segmented(self.segment)),
-            DetrendKind::Lsq => Some(DetrendMethod::LeastSquares(self.segment)),
-        };
+        let detrend = self.detrend.method(self.segment);
         let smooth = match self.smooth.as_str() {
             "none" => None,
             s => Some((
@@ -416,7 +424,7 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
 
 /// The first column of a row that is not finite (finite input can
 /// overflow: a segment mean of values near f64::MAX), with its value.
-fn first_non_finite(r: &Row) -> Option<(&'static str, f64)> {
+pub(crate) fn first_non_finite(r: &Row) -> Option<(&'static str, f64)> {
     [
         ("despiked value", r.despiked),
         ("trend", r.trend),
@@ -437,7 +445,7 @@ fn finite_or_null(v: f64) -> serde_json::Value {
 
 /// The summary in °/h (`k` °/h per input unit): mean, standard deviation,
 /// variance in (°/h)², min, max (a negative scale factor swaps min and max).
-fn stats_in(s: &Summary, k: f64) -> serde_json::Value {
+pub(crate) fn stats_in(s: &Summary, k: f64) -> serde_json::Value {
     let (a, b) = (s.min() * k, s.max() * k);
     json!({
         "mean": finite_or_null(s.mean() * k),
@@ -450,7 +458,8 @@ fn stats_in(s: &Summary, k: f64) -> serde_json::Value {
     })
 }
 
-fn stats_json(s: &Summary) -> serde_json::Value {
+/// The summary in input units: mean, standard deviation, variance, min, max.
+pub(crate) fn stats_json(s: &Summary) -> serde_json::Value {
     let f = |v: f64| {
         if v.is_finite() {
             json!(v)

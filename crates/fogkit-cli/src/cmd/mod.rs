@@ -6,6 +6,7 @@ pub mod compensate;
 pub mod demo;
 pub mod fit;
 pub mod northfind;
+pub mod report;
 pub mod simulate;
 pub mod stats;
 
