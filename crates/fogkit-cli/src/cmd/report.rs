@@ -596,6 +596,7 @@ td.nw { white-space: nowrap; }
 td.why { color: #555; font-size: .9em; }
 .warn { background: #fff6e6; border-left: 4px solid #e69f00; padding: .35rem .7rem; margin: .4rem 0; }
 .note { color: #555; font-size: .92em; }
+.alert { color: #8a4b00; font-weight: 600; }
 ul.warnings { padding-left: 0; list-style: none; }
 figure { margin: 1rem 0 1.4rem; break-inside: avoid; page-break-inside: avoid; }
 figure svg { display: block; width: 100%; max-width: 100%; height: auto; border: 1px solid #eee; }
@@ -706,7 +707,11 @@ impl Page<'_> {
             "variance {}× lower after compensation",
             fmt_sig(c.raw.variance() / c.comp.variance(), 3)
         ));
-        items.push(format!("{} outliers", c.outliers));
+        items.push(format!(
+            "{} outlier{}",
+            c.outliers,
+            if c.outliers == 1 { "" } else { "s" }
+        ));
         if !a.fit.warnings.is_empty() {
             items.push(format!(
                 "{} warning{} (section 5)",
@@ -748,15 +753,26 @@ impl Page<'_> {
             },
         ));
         rows.push(("Samples".into(), self.samples.to_string()));
-        let mut duration = format!("{} s", num(Some(self.samples as f64 / self.fs)));
+        let mut duration = format!(
+            "{} s ({} samples at {} Hz)",
+            num(Some(self.samples as f64 / self.fs)),
+            self.samples,
+            num(Some(self.fs))
+        );
+        // samples the timestamps say are missing (in gaps)
+        let mut in_gaps = 0;
         if let Some(t) = self.times {
             if let (Some(a), Some(b)) = (t.first(), t.last()) {
                 let _ = write!(
                     duration,
-                    " (timestamps {} s to {} s)",
+                    "; timestamps {} s to {} s",
                     num(Some(*a)),
                     num(Some(*b))
                 );
+                let expected = ((b - a) * self.fs).round() + 1.0;
+                if expected.is_finite() && expected > self.samples as f64 {
+                    in_gaps = (expected - self.samples as f64) as u64;
+                }
             }
         }
         rows.push(("Duration".into(), esc(&duration)));
@@ -783,10 +799,14 @@ impl Page<'_> {
                     "none detectable (no time column)".into()
                 }
             } else {
-                match r["first_gap_line"].as_u64() {
+                let mut g = match r["first_gap_line"].as_u64() {
                     Some(l) => format!("{gaps} (the first at line {l})"),
                     None => gaps.to_string(),
+                };
+                if in_gaps > 0 {
+                    let _ = write!(g, "; about {in_gaps} samples missing in them");
                 }
+                g
             },
         ));
         let (skipped, interp) = (
@@ -809,7 +829,7 @@ impl Page<'_> {
                 RateUnit::Lsb {
                     scale_lsb_per_deg_s: Some(d),
                 } => format!("D = {} LSB/(°/s)", esc(&fmt_sig(d, 8))),
-                RateUnit::Lsb { .. } => "<span class=\"warn\">unit unknown: give --scale \
+                RateUnit::Lsb { .. } => "<span class=\"alert\">unit unknown: give --scale \
                      LSB_PER_DEG_S (the page is in input units; no °/h, no noise terms in gyro units)</span>"
                     .into(),
                 _ => "— (physical unit)".into(),

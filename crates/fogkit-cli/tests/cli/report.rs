@@ -163,7 +163,9 @@ fn page_has_every_section_and_the_numbers_of_compensate_and_allan() {
     }
     for text in [
         "1.6 MB (1599328 bytes)",
-        "600 s (timestamps 0 s to 599.99 s)",
+        "600 s (60000 samples at 100 Hz); timestamps 0 s to 599.99 s",
+        "<tr><th>Gaps</th><td>none</td></tr>",
+        "<tr><th>Missing samples</th><td>none</td></tr>",
         "100 Hz <span class=\"note\">(from the time column",
         "D = 34000 LSB/(°/s)",
         "<code>despike:hampel:15:4.5</code>",
@@ -370,6 +372,44 @@ fn unknown_unit_reports_in_input_units_and_says_so() {
     assert!(keys.contains(&"bias.bias_input_units".to_string()));
     assert!(!html.contains("°/h)</th>"), "no deg/h columns");
     assert_eq!(html.matches("<svg").count(), 5);
+}
+
+#[test]
+fn gaps_and_missing_samples_are_listed() {
+    let d = tmp();
+    let p = d.path();
+    let x = signal(3000, 9, &[]);
+    let mut text = String::from("t,rate\n");
+    for (i, v) in x.iter().enumerate() {
+        if (1000..1020).contains(&i) {
+            continue; // a gap of 20 samples
+        }
+        let cell = if i == 2000 { String::new() } else { num(*v) };
+        text.push_str(&format!("{},{cell}\n", num(i as f64 / 100.0)));
+    }
+    write(p, "gap.csv", text);
+    let r = ok(
+        p,
+        &[
+            "report",
+            "gap.csv",
+            "--missing",
+            "interpolate",
+            "--scale",
+            "34000",
+            "-o",
+            "rep.html",
+        ],
+    );
+    assert!(r.stderr.contains("note: gap.csv: "), "{}", r.stderr);
+    let html = fs::read_to_string(p.join("rep.html")).unwrap();
+    assert!(
+        html.contains("<tr><th>Gaps</th><td>1 (the first at line 1002); about 20 samples missing in them</td></tr>"),
+        "{}",
+        &html[html.find("<tr><th>Gaps").unwrap()..][..200]
+    );
+    assert!(html.contains("<tr><th>Missing samples</th><td>1 interpolated</td></tr>"));
+    assert!(html.contains("2980 samples at 100 Hz"));
 }
 
 #[test]
