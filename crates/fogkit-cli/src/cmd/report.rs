@@ -1179,6 +1179,14 @@ impl Page<'_> {
             );
         }
         h.push_str("<h3>Warnings</h3>\n");
+        let gaps = self.read["gaps"].as_u64().unwrap_or(0);
+        if gaps > 0 {
+            let _ = writeln!(
+                h,
+                "<p class=\"warn\" id=\"gap-warning\">the record has {gaps} gap{} in its timestamps: the Allan curve and the bias stability treat the samples as contiguous (as <code>allan</code> does)</p>",
+                if gaps == 1 { "" } else { "s" }
+            );
+        }
         if a.fit.warnings.is_empty() {
             h.push_str("<p id=\"warnings\">None: the record does not look spiky or smoothed, and the model describes the curve.</p>\n");
         } else {

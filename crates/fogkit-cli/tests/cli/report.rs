@@ -410,6 +410,7 @@ fn gaps_and_missing_samples_are_listed() {
     );
     assert!(html.contains("<tr><th>Missing samples</th><td>1 interpolated</td></tr>"));
     assert!(html.contains("2980 samples at 100 Hz"));
+    assert!(html.contains("id=\"gap-warning\">the record has 1 gap in its timestamps"));
 }
 
 #[test]
