@@ -822,7 +822,7 @@ mod tests {
 #[derive(Debug, Clone)]
 pub struct HampelPasses {
     passes: Vec<Hampel>,
-    /// flags[k]: OR of the earlier passes' flags for the samples pass k holds.
+    /// `flags[k]`: OR of the earlier passes' flags for the samples pass k holds.
     flags: Vec<std::collections::VecDeque<bool>>,
     scratch: Vec<Despiked>,
     values: Vec<f64>,

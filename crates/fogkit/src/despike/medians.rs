@@ -55,8 +55,8 @@ fn slide<const W: usize>(x: &[f64], out: &mut [f64], med: impl Fn([f64; W]) -> f
 /// Together that is one min/max network per pair, exact like the others
 /// (the tests check it on all 0-1 inputs). The samples are split into even
 /// and odd ones per chunk so that every network input is a contiguous
-/// run and the loop vectorises. An odd last output uses `med`.
-///
+/// run and the loop vectorises. An odd last output uses `med`. The `mid`
+/// and `med` networks and their provenance: [`super::networks`].
 #[inline(always)]
 fn slide_pairs<const W: usize, const C: usize>(
     x: &[f64],

@@ -1,5 +1,5 @@
 //! The median selection networks, each written once as a list of
-//! comparators and expanded by [`networks!`] into branch-free code.
+//! comparators and expanded by `networks!` into branch-free code.
 //!
 //! **How a network is described.** A network on `n` inputs `p[0 … n)` is a
 //! sequence of steps on pairs of lines, then the output:
@@ -13,7 +13,7 @@
 //!   the two middle values `(a, b)`, `a ≤ b`, of an even count.
 //!
 //! So in every step the smaller value goes to the first line named and the
-//! larger to the second. [`networks!`] turns each step into one statement
+//! larger to the second. `networks!` turns each step into one statement
 //! on a local `[f64; n]` with constant indices (the compiler keeps the
 //! lines in registers; no branches, no bounds checks), in the order
 //! written, with the argument order of [`cx`], [`lo`] and [`hi`] as given.
