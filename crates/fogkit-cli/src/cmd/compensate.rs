@@ -341,8 +341,13 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
                 buf.extend_from_slice(&r.compensated.to_le_bytes());
             }
         }
-        if csv {
-            format_rows(&rows, has_time.then_some(&row_t[..]), &mut pieces, &mut buf);
+        if csv && format_rows(&rows, has_time.then_some(&row_t[..]), &mut pieces, &mut buf) {
+            // the pieces go out as they are (no copy into `buf`)
+            out.write_all(&buf)?;
+            buf.clear();
+            for p in &pieces {
+                out.write_all(p)?;
+            }
         }
         if buf.len() >= 1 << 20 {
             out.write_all(&buf)?;
@@ -488,18 +493,24 @@ pub(crate) fn stats_json(s: &Summary) -> serde_json::Value {
 /// thread.
 const FORMAT_PIECE_ROWS: usize = 4096;
 
-/// Append the CSV rows of `rows` (with their timestamps) to `buf`: in
-/// pieces formatted on rayon's threads when there are many (shortest
-/// round-trip formatting is most of the cost of a CSV output), then joined
-/// in order; `pieces` are the reused buffers.
-fn format_rows(rows: &[Row], t: Option<&[f64]>, pieces: &mut Vec<Vec<u8>>, buf: &mut Vec<u8>) {
+/// The CSV rows of `rows` (with their timestamps): appended to `buf`
+/// (`false`), or, when there are many, formatted in `pieces` on rayon's
+/// threads (`true`: the text is `pieces` in order, `buf` untouched), since
+/// shortest round-trip formatting is most of the cost of a CSV output.
+/// `pieces` are reused buffers.
+fn format_rows(
+    rows: &[Row],
+    t: Option<&[f64]>,
+    pieces: &mut Vec<Vec<u8>>,
+    buf: &mut Vec<u8>,
+) -> bool {
     let n = rows.len();
     let threads = rayon::current_num_threads();
     if n < 2 * FORMAT_PIECE_ROWS || threads < 2 {
         for (j, r) in rows.iter().enumerate() {
             write_row(buf, r, t.map(|t| t[j]));
         }
-        return;
+        return false;
     }
     let k = (n / FORMAT_PIECE_ROWS).clamp(2, 4 * threads);
     let per = n.div_ceil(k);
@@ -513,9 +524,7 @@ fn format_rows(rows: &[Row], t: Option<&[f64]>, pieces: &mut Vec<Vec<u8>>, buf: 
             write_row(out, &rows[j], t.map(|t| t[j]));
         }
     });
-    for p in pieces.iter() {
-        buf.extend_from_slice(p);
-    }
+    true
 }
 
 fn write_row(buf: &mut Vec<u8>, r: &Row, t: Option<f64>) {
@@ -584,11 +593,22 @@ mod format_tests {
                 .build()
                 .unwrap();
             let mut pieces = Vec::new();
-            let mut par = b"head\n".to_vec();
-            pool.install(|| format_rows(&rows, times, &mut pieces, &mut par));
-            assert!(pieces.len() > 1, "formatted in pieces");
-            assert_eq!(&par[..5], b"head\n");
-            assert_eq!(&par[5..], &serial[..]);
+            let mut buf = b"head\n".to_vec();
+            let in_pieces = pool.install(|| format_rows(&rows, times, &mut pieces, &mut buf));
+            assert!(in_pieces && pieces.len() > 1, "formatted in pieces");
+            assert_eq!(buf, b"head\n", "buf untouched");
+            assert_eq!(pieces.concat(), serial);
+            // few rows: into buf, on this thread
+            let mut small = Vec::new();
+            assert!(!format_rows(&rows[..100], times, &mut pieces, &mut small));
+            let end = serial
+                .iter()
+                .enumerate()
+                .filter(|(_, &b)| b == b'\n')
+                .nth(99)
+                .unwrap()
+                .0;
+            assert_eq!(small, &serial[..=end]);
         }
     }
 }

@@ -359,7 +359,12 @@ impl Block {
 }
 
 /// The read buffer's size in block parsing.
-const BLOCK_BUF_SIZE: usize = 4 << 20;
+const BLOCK_BUF_SIZE: usize = 1 << 20;
+
+/// At most about this many rows per block (by the bytes per line seen so
+/// far): a block's columns are held twice while it is joined, so short
+/// lines (a one-column file) must not make it large in memory.
+const MAX_BLOCK_ROWS: usize = 1 << 16;
 
 /// Bytes of complete lines below which a block is parsed on one thread.
 const PAR_MIN_BYTES: usize = 64 * 1024;
@@ -986,9 +991,18 @@ impl<R: Read> TextRows<R> {
             Some(k) => self.start + k + 1,
             None => return Ok(0),
         };
-        let (s, e) = (self.start, region_end);
+        let (s, mut e) = (self.start, region_end);
         if s == e {
             return Ok(0);
+        }
+        // bounded in rows, by the bytes per line so far (the lines before
+        // this block; at least 2 bytes, a digit and its newline)
+        let per_line = (self.bytes_consumed() / self.line_no.max(1)).max(2) as usize;
+        let cap_bytes = per_line.saturating_mul(MAX_BLOCK_ROWS);
+        if e - s > cap_bytes {
+            if let Some(j) = find_byte(&self.buf[s + cap_bytes..e], b'\n') {
+                e = s + cap_bytes + j + 1;
+            }
         }
         let lay = Layout {
             dialect: self.dialect,
@@ -1014,6 +1028,20 @@ impl<R: Read> TextRows<R> {
         bounds.push(e);
         let n_pieces = bounds.len() - 1;
         pieces.resize_with(n_pieces, Piece::default);
+        // the pieces' columns are reserved here, on the calling thread, for
+        // the rows their bytes should hold (so that the parsing threads
+        // seldom allocate: memory allocated there stays in their own
+        // arenas and adds to the peak)
+        for (k, p) in pieces[..n_pieces].iter_mut().enumerate() {
+            let rows = (bounds[k + 1] - bounds[k]) / per_line + 16;
+            p.cols.resize_with(want.len(), Vec::new);
+            for c in p.cols.iter_mut() {
+                c.clear();
+                c.reserve(rows);
+            }
+            p.lines.clear();
+            p.lines.reserve(rows);
+        }
         // each piece numbers its lines from 1; the join adds the lines
         // before it
         let buf = &self.buf[..];
