@@ -3,7 +3,8 @@
 
 use crate::error::{CliError, CliResult};
 use fogkit::io::{
-    parse_delimiter, ColumnSel, Format, Missing, ReadOptions, RecordingReader, TimeColumn, TimeUnit,
+    parse_delimiter, ColumnSel, Format, Missing, ReadOptions, ReadSummary, RecordingReader,
+    TimeColumn, TimeUnit,
 };
 use fogkit::units::RateUnit;
 use indicatif::ProgressBar;
@@ -159,18 +160,61 @@ impl InputArgs {
     }
 }
 
+/// The reader type: a file or standard input, movable to the reading
+/// thread.
+type Reader = RecordingReader<Box<dyn std::io::Read + Send>>;
+
+/// One chunk read ahead by the reading thread, with the reader's state
+/// after it.
+struct Ahead {
+    n: usize,
+    values: Vec<f64>,
+    times: Vec<f64>,
+    extras: Vec<Vec<f64>>,
+    summary: ReadSummary,
+    bytes_read: u64,
+    estimated: Option<u64>,
+}
+
+/// Where the chunks come from.
+enum Source {
+    /// Not reading yet (columns may still be added).
+    Ready(Box<Reader>),
+    /// The reader runs one or two chunks ahead on its own thread (reading
+    /// and parsing overlap the command's work on the chunks before), in
+    /// order, errors included, so the command sees what it would see
+    /// reading in turn.
+    Running {
+        rx: std::sync::mpsc::Receiver<Result<Ahead, fogkit::io::ReadError>>,
+        thread: Option<std::thread::JoinHandle<()>>,
+        done: bool,
+    },
+}
+
 /// An open recording: the reader, its unit and a progress bar.
 pub struct Opened {
-    reader: RecordingReader<Box<dyn std::io::Read>>,
+    source: Source,
     unit: RateUnit,
     given_rate: Option<f64>,
     pb: ProgressBar,
     /// The input's size in bytes, when it is a file.
     total: Option<u64>,
+    name: String,
+    columns: Vec<String>,
+    format: Format,
+    has_time: bool,
+    /// The reader's summary as of the last chunk delivered.
+    summary: ReadSummary,
+    estimated: Option<u64>,
+    /// The added columns' values delivered so far.
+    extras: Vec<Vec<f64>>,
 }
 
 /// Samples per read.
 pub const CHUNK: usize = 1 << 16;
+
+/// Chunks the reading thread may hold ready.
+const AHEAD_CHUNKS: usize = 2;
 
 impl Opened {
     /// Open the recording the flags name.
@@ -178,8 +222,8 @@ impl Opened {
         let opts = args.read_options()?;
         let unit = args.rate_unit()?;
         let path = args.path();
-        let reader: Box<dyn std::io::Read> = if path == "-" {
-            Box::new(std::io::stdin().lock())
+        let reader: Box<dyn std::io::Read + Send> = if path == "-" {
+            Box::new(std::io::stdin())
         } else {
             Box::new(
                 std::fs::File::open(args.read_from.as_ref().unwrap_or(&args.input))
@@ -203,23 +247,107 @@ impl Opened {
         let big = total.is_some_and(|t| t > 64 << 20);
         let pb = crate::progress::bytes_bar(total, "reading", quiet || !big);
         Ok(Opened {
-            reader,
             unit,
             given_rate: args.sample_rate,
             pb,
             total,
+            name: reader.file().to_string(),
+            columns: reader.columns().to_vec(),
+            format: reader.format(),
+            has_time: reader.has_time(),
+            summary: reader.summary().clone(),
+            estimated: None,
+            extras: Vec::new(),
+            source: Source::Ready(Box::new(reader)),
         })
+    }
+
+    /// Start the reading thread (at the first read).
+    fn start(&mut self) {
+        let Source::Ready(_) = &self.source else {
+            return;
+        };
+        let (tx, rx) = std::sync::mpsc::sync_channel(AHEAD_CHUNKS);
+        let placeholder = Source::Running {
+            rx,
+            thread: None,
+            done: false,
+        };
+        let Source::Ready(mut reader) = std::mem::replace(&mut self.source, placeholder) else {
+            unreachable!("checked above");
+        };
+        let thread = std::thread::Builder::new()
+            .name("fogkit-read".into())
+            .spawn(move || loop {
+                let (mut v, mut t) = (Vec::with_capacity(CHUNK), Vec::new());
+                match reader.read_chunk(&mut v, &mut t, CHUNK) {
+                    Ok(n) => {
+                        let a = Ahead {
+                            n,
+                            values: v,
+                            times: t,
+                            extras: reader.take_columns(),
+                            summary: reader.summary().clone(),
+                            bytes_read: reader.bytes_read(),
+                            estimated: reader.estimated_samples(),
+                        };
+                        // a closed channel: the command stopped reading
+                        if tx.send(Ok(a)).is_err() || n == 0 {
+                            return;
+                        }
+                    }
+                    Err(e) => {
+                        let _ = tx.send(Err(e));
+                        return;
+                    }
+                }
+            })
+            .expect("the reading thread starts");
+        if let Source::Running { thread: slot, .. } = &mut self.source {
+            *slot = Some(thread);
+        }
     }
 
     /// Read the next chunk into `values` (and `times` with a time column);
     /// 0 at the end of input.
     pub fn read_chunk(&mut self, values: &mut Vec<f64>, times: &mut Vec<f64>) -> CliResult<usize> {
-        let n = self.reader.read_chunk(values, times, CHUNK).map_err(|e| {
-            self.pb.finish_and_clear();
-            CliError::input(e)
-        })?;
-        self.pb.set_position(self.reader.bytes_read());
-        Ok(n)
+        self.start();
+        let Source::Running { rx, thread, done } = &mut self.source else {
+            unreachable!("started");
+        };
+        values.clear();
+        times.clear();
+        if *done {
+            return Ok(0);
+        }
+        match rx.recv() {
+            Ok(Ok(a)) => {
+                *values = a.values;
+                *times = a.times;
+                self.extras.resize_with(a.extras.len(), Vec::new);
+                for (o, e) in self.extras.iter_mut().zip(&a.extras) {
+                    o.extend_from_slice(e);
+                }
+                self.summary = a.summary;
+                self.estimated = a.estimated;
+                self.pb.set_position(a.bytes_read);
+                *done = a.n == 0;
+                Ok(a.n)
+            }
+            Ok(Err(e)) => {
+                *done = true;
+                self.pb.finish_and_clear();
+                Err(CliError::input(e))
+            }
+            Err(_) => {
+                // the thread ended without a word: it panicked; so does this
+                *done = true;
+                match thread.take().map(std::thread::JoinHandle::join) {
+                    Some(Err(panic)) => std::panic::resume_unwind(panic),
+                    _ => unreachable!("the reading thread ends with a message"),
+                }
+            }
+        }
     }
 
     /// Read the whole recording (values, and times if any).
@@ -242,7 +370,7 @@ impl Opened {
         // binary input: the exact count is known, so the record is held once
         // (no doubling growth)
         let mut values = Vec::new();
-        if let (Format::Binary(b), Some(t)) = (self.reader.format(), self.total) {
+        if let (Format::Binary(b), Some(t)) = (self.format, self.total) {
             let n = t / b.size() as u64;
             values
                 .try_reserve_exact(usize::try_from(n).unwrap_or(usize::MAX))
@@ -258,7 +386,7 @@ impl Opened {
                 // says there are (less copying and fewer page faults than
                 // growing by doubling); a wrong guess only costs growth
                 first = false;
-                if let (Some(est), 0) = (self.reader.estimated_samples(), values.capacity()) {
+                if let (Some(est), 0) = (self.estimated, values.capacity()) {
                     let est = (est as f64 * 1.02) as usize;
                     let _ = values.try_reserve_exact(est);
                     if has_time {
@@ -279,34 +407,40 @@ impl Opened {
     /// Read the column `name` too, in the same pass (see
     /// [`RecordingReader::add_column`]); before reading.
     pub fn add_column(&mut self, name: &str) -> CliResult {
-        self.reader
-            .add_column(&fogkit::io::ColumnSel::Name(name.to_string()))
-            .map_err(CliError::input)
+        match &mut self.source {
+            Source::Ready(r) => r
+                .add_column(&fogkit::io::ColumnSel::Name(name.to_string()))
+                .map_err(CliError::input),
+            Source::Running { .. } => Err(CliError::input(format!(
+                "{}: internal: column {name} added after reading started",
+                self.name
+            ))),
+        }
     }
 
     /// The added columns' values, one per sample (NaN for an empty cell).
     pub fn take_columns(&mut self) -> Vec<Vec<f64>> {
-        self.reader.take_columns()
+        std::mem::take(&mut self.extras)
     }
 
     /// The recording's column names (text with a header).
     pub fn columns(&self) -> &[String] {
-        self.reader.columns()
+        &self.columns
     }
 
     /// The input's format (as given or detected).
     pub fn format(&self) -> Format {
-        self.reader.format()
+        self.format
     }
 
     /// Whether the recording has a time column.
     pub fn has_time(&self) -> bool {
-        self.reader.has_time()
+        self.has_time
     }
 
     /// The input's name for messages (`<stdin>` for standard input).
     pub fn name(&self) -> String {
-        self.reader.file().to_string()
+        self.name.clone()
     }
 
     /// The rate unit.
@@ -325,15 +459,14 @@ impl Opened {
     /// interval, which gaps do not change), complete once the whole input
     /// is read.
     pub fn sample_rate(&self) -> Option<f64> {
-        self.given_rate
-            .or_else(|| self.reader.summary().time_rate_hz())
+        self.given_rate.or_else(|| self.summary.time_rate_hz())
     }
 
     /// End of reading: clear the bar, print the summary's notes (skipped or
     /// interpolated values, gaps) to standard error, and return them as JSON.
     pub fn finish(&self) -> serde_json::Value {
         self.pb.finish_and_clear();
-        let s = self.reader.summary();
+        let s = &self.summary;
         let notes = s.notes();
         for n in &notes {
             eprintln!("note: {}: {n}", self.name());
