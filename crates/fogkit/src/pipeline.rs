@@ -11,7 +11,6 @@ use crate::despike::{HampelConfig, HampelPasses};
 use crate::detrend::{DetrendError, DetrendMethod, Detrender, Segment};
 use crate::savgol::{SavGol, SavGolError, Smoother};
 use crate::stage::{Sample, Stage};
-use std::collections::VecDeque;
 
 /// Default number of Hampel passes: the second catches bursts that break
 /// one pass down (see [`HampelPasses`]).
@@ -99,11 +98,11 @@ pub struct Pipeline {
     detrend: Option<Detrender>,
     smooth: Option<Smoother>,
     /// Raw samples not yet despiked.
-    raw: VecDeque<f64>,
+    raw: Vec<f64>,
     /// (raw, despiked, outlier) not yet detrended.
-    despiked: VecDeque<(f64, f64, bool)>,
+    despiked: Vec<(f64, f64, bool)>,
     /// Rows missing only `compensated`.
-    detrended: VecDeque<Row>,
+    detrended: Vec<Row>,
     next_index: u64,
     segments: Vec<Segment>,
     scratch_d: Vec<crate::despike::Despiked>,
@@ -126,9 +125,9 @@ impl Pipeline {
                 .clone()
                 .map(|(d, p)| Smoother::new(d, p))
                 .transpose()?,
-            raw: VecDeque::new(),
-            despiked: VecDeque::new(),
-            detrended: VecDeque::new(),
+            raw: Vec::new(),
+            despiked: Vec::new(),
+            detrended: Vec::new(),
             next_index: 0,
             segments: Vec::new(),
             scratch_d: Vec::new(),
@@ -163,33 +162,38 @@ impl Pipeline {
         std::mem::take(&mut self.segments)
     }
 
+    /// One push (or, with `end`, the finish) through the stages, a slice
+    /// at a time: each stage's outputs are the first of the values waiting
+    /// for it, in order, so the waiting rows are completed in bulk and the
+    /// completed ones drained from the front (only the stages' look-ahead
+    /// is left waiting, so the drains move little).
     fn step(&mut self, input: &[f64], end: bool, out: &mut Vec<Row>) {
-        // 1. despike
-        self.scratch_d.clear();
+        // 1. despike: (raw, despiked, outlier) for each despiker output
+        let fed_from = self.despiked.len();
         match &mut self.despike {
             Some(h) => {
-                self.raw.extend(input.iter().copied());
+                self.raw.extend_from_slice(input);
+                self.scratch_d.clear();
                 h.push(input, &mut self.scratch_d);
                 if end {
                     h.finish(&mut self.scratch_d);
                 }
-                for d in &self.scratch_d {
-                    let raw = self.raw.pop_front().expect("one output per input");
-                    self.despiked.push_back((raw, d.value, d.outlier));
-                }
+                let k = self.scratch_d.len();
+                debug_assert!(k <= self.raw.len(), "one output per input");
+                self.despiked.extend(
+                    self.raw[..k]
+                        .iter()
+                        .zip(&self.scratch_d)
+                        .map(|(&raw, d)| (raw, d.value, d.outlier)),
+                );
+                self.raw.drain(..k);
             }
             None => self.despiked.extend(input.iter().map(|&v| (v, v, false))),
         }
         // 2. detrend: feed the despiked values that have not been fed yet
-        let fed_from = self.despiked.len()
-            - if self.despike.is_some() {
-                self.scratch_d.len()
-            } else {
-                input.len()
-            };
         self.scratch_v.clear();
         self.scratch_v
-            .extend(self.despiked.range(fed_from..).map(|t| t.1));
+            .extend(self.despiked[fed_from..].iter().map(|t| t.1));
         self.scratch_t.clear();
         match &mut self.detrend {
             Some(d) => {
@@ -207,21 +211,27 @@ impl Pipeline {
                     }))
             }
         }
-        for t in &self.scratch_t {
-            let (raw, despiked, outlier) = self.despiked.pop_front().expect("one output per input");
-            self.detrended.push_back(Row {
-                index: self.next_index,
-                raw,
-                despiked,
-                outlier,
-                trend: t.trend,
-                detrended: t.value,
-                compensated: t.value,
-            });
-            self.next_index += 1;
-        }
+        let m = self.scratch_t.len();
+        debug_assert!(m <= self.despiked.len(), "one output per input");
+        let base = self.next_index;
+        self.detrended.extend(
+            self.despiked[..m]
+                .iter()
+                .zip(&self.scratch_t)
+                .zip(base..)
+                .map(|((&(raw, despiked, outlier), t), index)| Row {
+                    index,
+                    raw,
+                    despiked,
+                    outlier,
+                    trend: t.trend,
+                    detrended: t.value,
+                    compensated: t.value,
+                }),
+        );
+        self.despiked.drain(..m);
+        self.next_index += m as u64;
         // 3. smooth
-        let fresh = self.scratch_t.len();
         match &mut self.smooth {
             Some(s) => {
                 self.scratch_v.clear();
@@ -232,15 +242,18 @@ impl Pipeline {
                 if end {
                     s.finish(&mut self.scratch_s);
                 }
-                for &c in &self.scratch_s {
-                    let mut row = self.detrended.pop_front().expect("one output per input");
-                    row.compensated = c;
-                    out.push(row);
-                }
+                let c = self.scratch_s.len();
+                debug_assert!(c <= self.detrended.len(), "one output per input");
+                out.extend(
+                    self.detrended
+                        .drain(..c)
+                        .zip(&self.scratch_s)
+                        .map(|(row, &compensated)| Row { compensated, ..row }),
+                );
             }
             None => {
-                debug_assert_eq!(self.detrended.len(), fresh);
-                out.extend(self.detrended.drain(..));
+                debug_assert_eq!(self.detrended.len(), m);
+                out.append(&mut self.detrended);
             }
         }
         if end {
