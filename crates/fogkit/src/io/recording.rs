@@ -654,6 +654,13 @@ impl TimeBase {
 /// whole number, at least 1.
 #[inline]
 fn nominal_count(dt: f64, m: f64) -> u64 {
+    // the usual interval, well inside (0.5, 1.5)·m, counts 1 without the
+    // division (a row-rate cost): 0.6·m and 1.4·m are far enough from the
+    // rounding boundaries that no rounding of the products or of dt/m can
+    // move dt/m across them (m > 0 and finite here)
+    if dt > 0.6 * m && dt < 1.4 * m {
+        return 1;
+    }
     (dt / m).round().max(1.0) as u64
 }
 
@@ -1419,6 +1426,32 @@ fn fill_text<R: Read>(
         filler.push(v, t, values, times, summary);
     }
     Ok(false)
+}
+
+#[cfg(test)]
+mod nominal_count_tests {
+    use super::nominal_count;
+
+    /// The shortcut gives what the division gives, around it and across
+    /// scales.
+    #[test]
+    fn shortcut_equals_division() {
+        let mut x: u64 = 0x9E37_79B9_7F4A_7C15;
+        for _ in 0..200_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            let m =
+                10f64.powi((x % 17) as i32 - 9) * (1.0 + (x >> 40) as f64 / (1u64 << 24) as f64);
+            let r = ((x >> 8) & 0xFFFF) as f64 / 65536.0 * 3.0;
+            let dt = m * r;
+            assert_eq!(
+                nominal_count(dt, m),
+                (dt / m).round().max(1.0) as u64,
+                "{dt} {m}"
+            );
+        }
+    }
 }
 
 #[cfg(test)]
