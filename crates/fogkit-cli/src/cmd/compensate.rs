@@ -1,5 +1,6 @@
 //! `fogkit compensate`: the paper's pipeline, despike → detrend → smooth.
 
+use super::finite;
 use crate::error::{CliError, CliResult};
 use crate::input::{InputArgs, Opened};
 use crate::output::{self, Output, Pending};
@@ -372,8 +373,8 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
                 "start": s.start,
                 "len": s.len,
                 "slope": s.slope,
-                "slope_per_s": per_s.map(finite_or_null),
-                "slope_deg_h_per_h": per_s.zip(k).map(|(d, k)| finite_or_null(d * k * 3600.0)),
+                "slope_per_s": per_s.map(finite),
+                "slope_deg_h_per_h": per_s.zip(k).map(|(d, k)| finite(d * k * 3600.0)),
             })
         })
         .collect();
@@ -390,7 +391,7 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
         "raw": stats_json(&raw_sum),
         "compensated": stats_json(&comp_sum),
         "variance_unit": format!("{unit}^2"),
-        "variance_reduction": finite_or_null(variance_reduction),
+        "variance_reduction": finite(variance_reduction),
         "raw_deg_h": k.map(|k| stats_in(&raw_sum, k)),
         "compensated_deg_h": k.map(|k| stats_in(&comp_sum, k)),
         "outliers": outliers,
@@ -435,6 +436,39 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
     Ok(Outcome { report, pending })
 }
 
+fn passes(p: &str) -> String {
+    if p == "1" {
+        "1 pass".to_string()
+    } else {
+        format!("{p} passes")
+    }
+}
+
+/// A stage label (`despike:hampel:15:4.5`, as `Pipeline::labels` writes
+/// it) in words: the demo's and the report's one line per stage.
+pub(crate) fn explain_stage(label: &str) -> String {
+    let f: Vec<&str> = label.split(':').collect();
+    match f.as_slice() {
+        ["despike", "hampel", w, t, ..] => format!(
+            "Hampel filter: a sample more than {t} robust sigma (1.4826 x MAD) from the median of the {w} samples around it is an outlier, replaced by that median"
+        ),
+        ["detrend", "segmented", n] => format!(
+            "average-point trend per {n}-sample segment (paper eq. 6): slope K = (P2 - P1)/(n/2) from the two half-segment means, removed about each segment's centre"
+        ),
+        ["detrend", "classic", ..] => "average-point trend over the whole record (paper eq. 6)".to_string(),
+        ["detrend", "lsq", n] => format!("least-squares line per {n}-sample segment"),
+        ["smooth", "sg5", p] => format!(
+            "five-point quadratic smoother (paper eqs. 7-11, Savitzky-Golay 5/2), {}",
+            passes(p)
+        ),
+        ["smooth", "sg", w, o, p] => format!(
+            "Savitzky-Golay smoother, window {w}, order {o}, {}",
+            passes(p)
+        ),
+        _ => String::new(),
+    }
+}
+
 /// The first column of a row that is not finite (finite input can
 /// overflow: a segment mean of values near f64::MAX), with its value.
 pub(crate) fn first_non_finite(r: &Row) -> Option<(&'static str, f64)> {
@@ -448,24 +482,16 @@ pub(crate) fn first_non_finite(r: &Row) -> Option<(&'static str, f64)> {
     .find(|(_, v)| !v.is_finite())
 }
 
-fn finite_or_null(v: f64) -> serde_json::Value {
-    if v.is_finite() {
-        json!(v)
-    } else {
-        serde_json::Value::Null
-    }
-}
-
 /// The summary in °/h (`k` °/h per input unit): mean, standard deviation,
 /// variance in (°/h)², min, max (a negative scale factor swaps min and max).
 pub(crate) fn stats_in(s: &Summary, k: f64) -> serde_json::Value {
     let (a, b) = (s.min() * k, s.max() * k);
     json!({
-        "mean": finite_or_null(s.mean() * k),
-        "std": finite_or_null(s.variance().sqrt() * k.abs()),
-        "variance": finite_or_null(s.variance() * k * k),
-        "min": finite_or_null(a.min(b)),
-        "max": finite_or_null(a.max(b)),
+        "mean": finite(s.mean() * k),
+        "std": finite(s.variance().sqrt() * k.abs()),
+        "variance": finite(s.variance() * k * k),
+        "min": finite(a.min(b)),
+        "max": finite(a.max(b)),
         "unit": "deg/h",
         "variance_unit": "(deg/h)^2",
     })
@@ -473,19 +499,12 @@ pub(crate) fn stats_in(s: &Summary, k: f64) -> serde_json::Value {
 
 /// The summary in input units: mean, standard deviation, variance, min, max.
 pub(crate) fn stats_json(s: &Summary) -> serde_json::Value {
-    let f = |v: f64| {
-        if v.is_finite() {
-            json!(v)
-        } else {
-            serde_json::Value::Null
-        }
-    };
     json!({
-        "mean": f(s.mean()),
-        "std": f(s.variance().sqrt()),
-        "variance": f(s.variance()),
-        "min": f(s.min()),
-        "max": f(s.max()),
+        "mean": finite(s.mean()),
+        "std": finite(s.variance().sqrt()),
+        "variance": finite(s.variance()),
+        "min": finite(s.min()),
+        "max": finite(s.max()),
     })
 }
 

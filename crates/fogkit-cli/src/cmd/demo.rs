@@ -107,7 +107,7 @@ pub fn run(args: Args) -> CliResult {
         .unwrap_or_default();
     say!(out, "and compensated it: {}", stages.join(" -> "));
     for st in &stages {
-        say!(out, "  {st:<24} {}", explain_stage(st));
+        say!(out, "  {st:<24} {}", compensate::explain_stage(st));
     }
     out.push('\n');
     let k = r["raw_deg_h"]["mean"]
@@ -234,43 +234,12 @@ pub fn run(args: Args) -> CliResult {
     pending.commit()
 }
 
-fn passes(p: &str) -> String {
-    if p == "1" {
-        "1 pass".to_string()
-    } else {
-        format!("{p} passes")
-    }
-}
-
-/// A stage label (`despike:hampel:15:4.5`) in words.
-fn explain_stage(label: &str) -> String {
-    let f: Vec<&str> = label.split(':').collect();
-    match f.as_slice() {
-        ["despike", "hampel", w, t, ..] => format!(
-            "Hampel filter: a sample more than {t} robust sigma (1.4826 x MAD) from the median of the {w} samples around it is an outlier, replaced by that median"
-        ),
-        ["detrend", "segmented", n] => format!(
-            "average-point trend per {n}-sample segment (paper eq. 6): slope K = (P2 - P1)/(n/2) from the two half-segment means, removed about each segment's centre"
-        ),
-        ["detrend", "classic", ..] => "average-point trend over the whole record (paper eq. 6)".to_string(),
-        ["detrend", "lsq", n] => format!("least-squares line per {n}-sample segment"),
-        ["smooth", "sg5", p] => format!(
-            "five-point quadratic smoother (paper eqs. 7-11, Savitzky-Golay 5/2), {}",
-            passes(p)
-        ),
-        ["smooth", "sg", w, o, p] => format!(
-            "Savitzky-Golay smoother, window {w}, order {o}, {}",
-            passes(p)
-        ),
-        _ => String::new(),
-    }
-}
-
 struct TrendErrors {
-    /// The true trend's largest change over one segment, LSB.
+    /// RMS over the segments of the true trend's change across one
+    /// segment (its average-point slope × length), LSB.
     drift_per_segment: f64,
-    /// The standard deviation of the trend change one average-point slope
-    /// estimates over a segment, from the white part of the noise, LSB.
+    /// RMS over the segments of the estimated minus the true slope, times
+    /// the segment length: what one average-point slope resolves, LSB.
     slope_noise_per_segment: f64,
     classic_slope: f64,
     rms_segmented: f64,
@@ -290,15 +259,6 @@ fn column(path: &Path, name: &str) -> Result<Vec<f64>, fogkit::io::ReadError> {
         .values)
 }
 
-/// The paper's average-point slope of `x` (eq. 6): K = (P2 − P1)/(n/2).
-fn average_point_slope(x: &[f64]) -> f64 {
-    let n = x.len();
-    let h = n.div_ceil(2);
-    let p1 = x[..h].iter().sum::<f64>() / h as f64;
-    let p2 = x[h..].iter().sum::<f64>() / (n - h).max(1) as f64;
-    (p2 - p1) / (n as f64 / 2.0)
-}
-
 /// Compare the compensated output with the simulator's truth; `segs` are
 /// the report's segments (start, length, slope).
 fn trend_errors(
@@ -311,7 +271,7 @@ fn trend_errors(
     let (mut drift, mut err, mut m) = (0.0, 0.0, 0usize);
     for &(s, len, k) in segs {
         if len >= 2 && s + len <= true_trend.len() {
-            let kt = average_point_slope(&true_trend[s..s + len]);
+            let kt = fogkit::detrend::average_point_slope(&true_trend[s..s + len]);
             drift += (kt * len as f64).powi(2);
             err += ((k - kt) * len as f64).powi(2);
             m += 1;

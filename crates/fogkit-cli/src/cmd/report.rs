@@ -540,30 +540,6 @@ fn bytes_text(b: u64) -> String {
     format!("{b} bytes")
 }
 
-/// What a stage label means, in a line.
-fn stage_text(label: &str) -> String {
-    let parts: Vec<&str> = label.split(':').collect();
-    match parts.as_slice() {
-        ["despike", "hampel", w, t] => format!(
-            "Hampel filter: a sample further than {t} × 1.4826 MAD from the median of the \
-             {w}-sample window centred on it is an outlier and is replaced by that median"
-        ),
-        ["detrend", "segmented", n] => format!(
-            "average-point slope K = (P2 − P1)/(n/2) per segment of {n} samples, each segment \
-             keeping its mean"
-        ),
-        ["detrend", "classic"] => {
-            "average-point slope over the whole record (one segment), keeping its mean".into()
-        }
-        ["detrend", "lsq", n] => format!("least-squares line per segment of {n} samples"),
-        ["smooth", "sg5", p] => format!(
-            "the paper's five-point quadratic smoother (eqs. 7–11, end rows included), {p} pass{}",
-            if *p == "1" { "" } else { "es" }
-        ),
-        _ => String::new(),
-    }
-}
-
 /// The symbol, gyro unit and input-unit form of a noise term.
 fn term_symbol(k: TermKind) -> (&'static str, &'static str, &'static str) {
     match k {
@@ -863,7 +839,7 @@ impl Page<'_> {
                 h,
                 "<li><code>{}</code>: {}</li>",
                 esc(l),
-                esc(&stage_text(l))
+                esc(&super::compensate::explain_stage(l))
             );
         }
         h.push_str("</ol>\n");
@@ -1305,7 +1281,7 @@ mod tests {
             "detrend:lsq:1500",
             "smooth:sg5:1",
         ] {
-            assert!(!stage_text(l).is_empty(), "{l}");
+            assert!(!crate::cmd::compensate::explain_stage(l).is_empty(), "{l}");
         }
     }
 }

@@ -650,6 +650,12 @@ impl TimeBase {
     }
 }
 
+/// The rows `total` bytes of text hold, at the bytes per row of the
+/// `parsed` rows in the first `bytes` (a guess, to reserve memory).
+fn rows_in(total: u64, bytes: u64, parsed: u64) -> Option<u64> {
+    (parsed > 0 && bytes > 0).then(|| (total as f64 / bytes as f64 * parsed as f64) as u64)
+}
+
 /// How many nominal intervals `m` an interval `dt` counts as: the nearest
 /// whole number, at least 1.
 #[inline]
@@ -1020,9 +1026,7 @@ impl<R: Read> RecordingReader<R> {
             Side::Binary(b) => Some(total / b.format().size() as u64),
             Side::Text(t) => {
                 let parsed = self.summary.rows + (t.block.len() - t.block_at) as u64;
-                let bytes = t.rows.bytes_consumed();
-                (parsed > 0 && bytes > 0)
-                    .then(|| (total as f64 / bytes as f64 * parsed as f64) as u64)
+                rows_in(total, t.rows.bytes_consumed(), parsed)
             }
         }
     }
@@ -1276,10 +1280,10 @@ fn fill_text<R: Read>(
             if let (Some(total), true) = (rows.total_bytes(), !extra_out.is_empty()) {
                 // the extra columns of a file: reserved once, for the rows
                 // the first block says there are
-                let bytes = rows.bytes_consumed();
                 let parsed = summary.rows + block.len() as u64;
-                if extra_out[0].capacity() == 0 && bytes > 0 && parsed > 0 {
-                    let est = (total as f64 / bytes as f64 * parsed as f64 * 1.02) as usize;
+                let est = rows_in(total, rows.bytes_consumed(), parsed);
+                if let (Some(est), 0) = (est, extra_out[0].capacity()) {
+                    let est = (est as f64 * 1.02) as usize;
                     for o in extra_out.iter_mut() {
                         let _ = o.try_reserve_exact(est);
                     }
