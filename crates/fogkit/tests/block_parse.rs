@@ -44,6 +44,17 @@ enum Kind {
     RepeatTime,
     Gap,
     Crlf,
+    /// The rate in double quotes.
+    Quoted,
+    /// Spaces around the rate, a tab before `pos`.
+    Padded,
+    /// A quoted rate with the delimiter inside (one field, not a number).
+    QuotedDelim,
+    /// A space-padded last field before `\r\n`.
+    PaddedCrlf,
+    /// An unterminated quote at the start: one field for the row path
+    /// (ragged), three delimited pieces for a splitter that ignores quotes.
+    OpenQuote,
 }
 
 fn kind() -> impl Strategy<Value = Kind> {
@@ -61,16 +72,22 @@ fn kind() -> impl Strategy<Value = Kind> {
         1 => Just(Kind::RepeatTime),
         3 => Just(Kind::Gap),
         2 => Just(Kind::Crlf),
+        2 => Just(Kind::Quoted),
+        2 => Just(Kind::Padded),
+        1 => Just(Kind::QuotedDelim),
+        1 => Just(Kind::PaddedCrlf),
+        1 => Just(Kind::OpenQuote),
     ]
 }
 
-/// How a record is written: comma CSV, whitespace, or the European
-/// `;` with decimal commas.
+/// How a record is written: comma CSV, whitespace, the European `;` with
+/// decimal commas, or tab-delimited.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Style {
     Csv,
     Blanks,
     Euro,
+    Tab,
 }
 
 /// A record with columns t, rate, pos in `style`.
@@ -80,6 +97,7 @@ fn record(kinds: &[Kind], header: bool, style: Style, trailing_newline: bool) ->
         Style::Csv => ",",
         Style::Blanks => " ",
         Style::Euro => ";",
+        Style::Tab => "\t",
     };
     let num = |x: String| {
         if style == Style::Euro {
@@ -123,6 +141,21 @@ fn record(kinds: &[Kind], header: bool, style: Style, trailing_newline: bool) ->
                 tt = num(format!("{t}"));
             }
             Kind::Crlf => end = "\r\n".into(),
+            Kind::Quoted => r = format!("\"{r}\""),
+            Kind::Padded if csv => {
+                r = format!("  {r} ");
+                p = format!("\t{p}");
+            }
+            Kind::Padded => {}
+            Kind::QuotedDelim if csv => r = format!("\"{r}{sep}5\""),
+            Kind::QuotedDelim => {}
+            Kind::PaddedCrlf if csv => {
+                p = format!("{p}  ");
+                end = "\r\n".into();
+            }
+            Kind::PaddedCrlf => {}
+            Kind::OpenQuote if csv => tt = format!("\"{tt}"),
+            Kind::OpenQuote => {}
         }
         s.push_str(&[tt, r, p].join(sep));
         s.push_str(&end);
@@ -195,7 +228,7 @@ proptest! {
         mut kinds in proptest::collection::vec(kind(), 1..12000),
         quiet in 0.0f64..1.0,
         header in any::<bool>(),
-        style in prop_oneof![Just(Style::Csv), Just(Style::Blanks), Just(Style::Euro)],
+        style in prop_oneof![Just(Style::Csv), Just(Style::Blanks), Just(Style::Euro), Just(Style::Tab)],
         ms in any::<bool>(),
         trailing in any::<bool>(),
         sizes in prop_oneof![
@@ -216,7 +249,11 @@ proptest! {
         let data = record(&kinds, header, style, trailing);
         let opts = ReadOptions {
             missing,
-            delimiter: (style == Style::Euro).then_some(b';'),
+            delimiter: match style {
+                Style::Euro => Some(b';'),
+                Style::Tab => Some(b'\t'),
+                _ => None,
+            },
             decimal_comma: style == Style::Euro,
             time_unit: if ms { TimeUnit::Ms } else { TimeUnit::S },
             time_column: if time_off || !header { TimeColumn::Off } else { TimeColumn::Auto },

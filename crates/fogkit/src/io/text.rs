@@ -426,19 +426,38 @@ fn parse_piece(buf: &[u8], s: usize, e: usize, first_line: u64, lay: Layout, p: 
     let mut spans = Vec::with_capacity(lay.ncols);
     let mut line = first_line - 1;
     let mut i = s;
+    // one pass over the bytes for lines and fields where the separator
+    // allows it (see `Structural`); else a line at a time
+    let mut one_pass = match lay.dialect.sep {
+        Sep::Byte(d) if Structural::fits(d) => Some(Structural::new(buf, s, e, d)),
+        _ => None,
+    };
     while i < e {
-        let nl = find_byte(&buf[i..e], b'\n').map_or(e, |k| i + k);
-        let (ls, mut le) = (i, nl);
-        if le > ls && buf[le - 1] == b'\r' {
-            le -= 1;
-        }
+        let ls = i;
         let stop = Stop { at: ls, line };
         line += 1;
-        i = nl + 1;
-        if skippable(&buf[ls..le]) {
-            continue;
+        if let Some(st) = &mut one_pass {
+            let (le, next) = st.line(ls, &mut spans);
+            i = next;
+            if (le == ls || is_blank(buf[ls]) || buf[ls] == b'#') && skippable(&buf[ls..le]) {
+                continue;
+            }
+            if !st.plain(&spans) {
+                // quotes or padding: the row path's splitter decides
+                split(buf, ls, le, lay.dialect.sep, &mut spans);
+            }
+        } else {
+            let nl = find_byte(&buf[i..e], b'\n').map_or(e, |k| i + k);
+            let mut le = nl;
+            if le > ls && buf[le - 1] == b'\r' {
+                le -= 1;
+            }
+            i = nl + 1;
+            if skippable(&buf[ls..le]) {
+                continue;
+            }
+            split(buf, ls, le, lay.dialect.sep, &mut spans);
         }
-        split(buf, ls, le, lay.dialect.sep, &mut spans);
         let mut ok = spans.len() == lay.ncols;
         // check every wanted cell before pushing any, so that a stopped
         // row leaves the columns the same length
@@ -483,6 +502,122 @@ fn parse_piece(buf: &[u8], s: usize, e: usize, first_line: u64, lay: Layout, p: 
         p.lines.push(line);
     }
     p.lines_seen = line + 1 - first_line;
+}
+
+/// The delimiters and newlines of `buf[s..e]` found in one pass, eight
+/// bytes at a time (an exact zero-byte mask of `word ^ byte×8` for each of
+/// the two bytes), for [`parse_piece`]: a line's fields are the spans
+/// between them, with no second scan of the line for its fields.
+///
+/// It gives the row path's spans (`split_delim` on the line cut at `\n`,
+/// without its `\r`) whenever every field is [`plain`](Self::plain): no
+/// quote and no padding at its ends; otherwise the caller re-splits the
+/// line with the row path's splitter. Held by the property tests of
+/// `tests/block_parse.rs` (blocks against rows).
+struct Structural<'b> {
+    buf: &'b [u8],
+    end: usize,
+    /// Start of the word of `mask`.
+    base: usize,
+    /// One high bit per matching byte of the word at `base` not yet taken.
+    mask: u64,
+    delim: u8,
+}
+
+impl<'b> Structural<'b> {
+    /// Whether `delim` can be split this way: not a byte that the row
+    /// path treats otherwise (a pad, a quote, the comment or line bytes).
+    fn fits(delim: u8) -> bool {
+        !matches!(delim, b' ' | b'"' | b'#' | b'\n' | b'\r')
+    }
+
+    fn new(buf: &'b [u8], s: usize, e: usize, delim: u8) -> Self {
+        let mut st = Structural {
+            buf,
+            end: e,
+            base: s,
+            mask: 0,
+            delim,
+        };
+        st.mask = st.load(s);
+        st
+    }
+
+    /// High bit of each byte of the word at `at` (within `end`) that is
+    /// the delimiter or `\n`.
+    #[inline(always)]
+    fn load(&self, at: usize) -> u64 {
+        const LO: u64 = 0x0101_0101_0101_0101;
+        const M: u64 = 0x7f7f_7f7f_7f7f_7f7f;
+        // exact: the high bit of a byte is set iff the byte is zero
+        let zeros = |x: u64| !(((x & M).wrapping_add(M)) | x | M);
+        let n = self.end - at;
+        let mut a = [0u8; 8];
+        if n >= 8 {
+            a.copy_from_slice(&self.buf[at..at + 8]);
+        } else {
+            a[..n].copy_from_slice(&self.buf[at..self.end]);
+        }
+        let w = u64::from_le_bytes(a);
+        let m = zeros(w ^ (LO * u64::from(self.delim))) | zeros(w ^ (LO * u64::from(b'\n')));
+        if n >= 8 {
+            m
+        } else {
+            m & ((1u64 << (8 * n)) - 1)
+        }
+    }
+
+    /// The next delimiter or newline at or after the current position.
+    #[inline(always)]
+    fn next(&mut self) -> Option<usize> {
+        while self.mask == 0 {
+            self.base += 8;
+            if self.base >= self.end {
+                return None;
+            }
+            self.mask = self.load(self.base);
+        }
+        let p = self.base + (self.mask.trailing_zeros() / 8) as usize;
+        self.mask &= self.mask - 1;
+        Some(p)
+    }
+
+    /// The fields of the line starting at `ls` (at the current position)
+    /// into `spans`; returns the line's end (before its `\r\n` or `\n`)
+    /// and the start of the next line.
+    #[inline(always)]
+    fn line(&mut self, ls: usize, spans: &mut Vec<(usize, usize)>) -> (usize, usize) {
+        spans.clear();
+        let mut fs = ls;
+        let (mut le, next) = loop {
+            match self.next() {
+                Some(p) if self.buf[p] == b'\n' => break (p, p + 1),
+                Some(p) => {
+                    spans.push((fs, p));
+                    fs = p + 1;
+                }
+                None => break (self.end, self.end),
+            }
+        };
+        // (the byte before the last field is a delimiter or the line's
+        // start, so a `\r` that ends the line is always in that field)
+        if le > fs && self.buf[le - 1] == b'\r' {
+            le -= 1;
+        }
+        spans.push((fs, le));
+        (le, next)
+    }
+
+    /// Whether no field starts with a quote and none has padding at its
+    /// ends (the row path's splitter would trim or unquote it).
+    #[inline(always)]
+    fn plain(&self, spans: &[(usize, usize)]) -> bool {
+        let tab_pads = self.delim != b'\t';
+        let pad = |b: u8| b == b' ' || (b == b'\t' && tab_pads);
+        spans.iter().all(|&(a, b)| {
+            a == b || !(pad(self.buf[a]) || self.buf[a] == b'"' || pad(self.buf[b - 1]))
+        })
+    }
 }
 
 /// How a column is named in messages: its header name, or its 1-based
@@ -1265,6 +1400,43 @@ mod tests {
         // a tab delimiter: tabs separate (empty cells), spaces pad
         assert_eq!(delim("1\t\t 3 ", b'\t'), ["1", "", "3"]);
         assert_eq!(delim("t\trate", b'\t'), ["t", "rate"]);
+    }
+
+    #[test]
+    fn one_pass_lines_match_the_row_splitter() {
+        let text: &[u8] = b"1,2,3\n,,\n\r\n4,5\r\na b,c\t,d\n\"q,r\",s\n#c,1\n\n7,\r\n8";
+        for d in [b',', b';', b'\t'] {
+            let buf: Vec<u8> = text
+                .iter()
+                .map(|&b| if b == b',' { d } else { b })
+                .collect();
+            let mut st = Structural::new(&buf, 0, buf.len(), d);
+            let (mut i, mut fast, mut rows) = (0, Vec::new(), Vec::new());
+            let mut lines = 0;
+            while i < buf.len() {
+                let (le, next) = st.line(i, &mut fast);
+                // the row path: cut at `\n`, drop the `\r`, split
+                let nl = buf[i..]
+                    .iter()
+                    .position(|&b| b == b'\n')
+                    .map_or(buf.len(), |k| i + k);
+                let le_row = if nl > i && buf[nl - 1] == b'\r' {
+                    nl - 1
+                } else {
+                    nl
+                };
+                assert_eq!((le, next), (le_row, (nl + 1).min(buf.len())), "line at {i}");
+                split_delim(&buf, i, le_row, d, &mut rows);
+                if st.plain(&fast) {
+                    assert_eq!(fast, rows, "line at {i} with {:?}", d as char);
+                } else {
+                    assert_ne!(fast, rows, "only lines the splitters disagree on re-split");
+                }
+                i = next;
+                lines += 1;
+            }
+            assert_eq!(lines, 10);
+        }
     }
 
     #[test]
