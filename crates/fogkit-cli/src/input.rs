@@ -462,18 +462,31 @@ impl Opened {
         self.given_rate.or_else(|| self.summary.time_rate_hz())
     }
 
+    /// The reader's summary as of the last chunk delivered.
+    pub fn summary(&self) -> &fogkit::io::ReadSummary {
+        &self.summary
+    }
+
     /// End of reading: clear the bar, print the summary's notes (skipped or
     /// interpolated values, gaps) to standard error, and return them as JSON.
     pub fn finish(&self) -> serde_json::Value {
+        self.finish_with(true)
+    }
+
+    /// [`Opened::finish`], printing the notes only with `print` (a batch
+    /// keeps them in its per-recording JSON instead).
+    pub fn finish_with(&self, print: bool) -> serde_json::Value {
         self.pb.finish_and_clear();
         let s = &self.summary;
         let notes = s.notes();
-        for n in &notes {
-            eprintln!("note: {}: {n}", self.name());
-        }
         let warnings: Vec<String> = s.time_unit_warning().into_iter().collect();
-        for w in &warnings {
-            eprintln!("warning: {}: {w}", self.name());
+        if print {
+            for n in &notes {
+                eprintln!("note: {}: {n}", self.name());
+            }
+            for w in &warnings {
+                eprintln!("warning: {}: {w}", self.name());
+            }
         }
         serde_json::json!({
             "rows": s.rows,

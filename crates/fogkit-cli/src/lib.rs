@@ -43,6 +43,8 @@ enum Command {
     Budget(cmd::budget::Args),
     /// One-page HTML test report: record, Table 1, bias, Allan noise terms, figures.
     Report(cmd::report::Args),
+    /// Many recordings from a manifest: one summary row each (Table 1, bias, noise terms).
+    Batch(cmd::batch::Args),
 }
 
 /// Run `fogkit` with the process's arguments; the exit code of CLI.md.
@@ -78,6 +80,7 @@ pub fn main_entry() -> ExitCode {
         Command::Northfind(_) => "northfind",
         Command::Budget(_) => "budget",
         Command::Report(_) => "report",
+        Command::Batch(_) => "batch",
     });
     let r = match cli.command {
         Command::Compensate(a) => cmd::compensate::run(a),
@@ -88,6 +91,7 @@ pub fn main_entry() -> ExitCode {
         Command::Northfind(a) => cmd::northfind::run(a),
         Command::Budget(a) => cmd::budget::run(a),
         Command::Report(a) => cmd::report::run(a),
+        Command::Batch(a) => cmd::batch::run(a),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,
@@ -161,6 +165,9 @@ pub fn check_args(argv: &[std::ffi::OsString]) -> Result<(), String> {
             check(input(&a.input))?;
             check(a.latitude().map(|_| ()))?;
             check(a.pipeline().map(|_| ()))?;
+        }
+        Command::Batch(a) => {
+            check(crate::cmd::report::default_pipeline(a.detrend, a.segment).map(|_| ()))?
         }
         Command::Demo(_) => {}
     }

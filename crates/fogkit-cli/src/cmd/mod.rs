@@ -1,6 +1,7 @@
 //! One module per subcommand, each with its clap `Args` and `run`.
 
 pub mod allan;
+pub mod batch;
 pub mod budget;
 pub mod compensate;
 pub mod demo;

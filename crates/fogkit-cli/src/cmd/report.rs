@@ -95,16 +95,7 @@ pub struct Args {
 impl Args {
     /// The validated pipeline: compensate's defaults with this detrender.
     pub fn pipeline(&self) -> CliResult<PipelineConfig> {
-        let cfg = PipelineConfig {
-            despike: Some((
-                HampelConfig::default(),
-                fogkit::pipeline::DEFAULT_DESPIKE_PASSES,
-            )),
-            detrend: self.detrend.method(self.segment),
-            smooth: Some(("sg5".parse::<SavGol>().map_err(CliError::input)?, 1)),
-        };
-        Pipeline::new(&cfg).map_err(|e| CliError::input(format!("--segment: {e}")))?;
-        Ok(cfg)
+        default_pipeline(self.detrend, self.segment)
     }
 
     /// The latitude, checked.
@@ -116,6 +107,21 @@ impl Args {
             l => Ok(l),
         }
     }
+}
+
+/// Compensate's default pipeline with `detrend` and `segment`, validated
+/// (the report's and the batch's).
+pub(crate) fn default_pipeline(detrend: DetrendKind, segment: usize) -> CliResult<PipelineConfig> {
+    let cfg = PipelineConfig {
+        despike: Some((
+            HampelConfig::default(),
+            fogkit::pipeline::DEFAULT_DESPIKE_PASSES,
+        )),
+        detrend: detrend.method(segment),
+        smooth: Some(("sg5".parse::<SavGol>().map_err(CliError::input)?, 1)),
+    };
+    Pipeline::new(&cfg).map_err(|e| CliError::input(format!("--segment: {e}")))?;
+    Ok(cfg)
 }
 
 /// The fewest samples the report runs on: the Hampel window (the
