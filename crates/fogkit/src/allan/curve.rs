@@ -228,15 +228,34 @@ pub fn fit_record(phase: &[f64], tau0_s: f64) -> Result<RecordFit, AllanError> {
         .filter(|p| p.dev > 0.0 && p.dev.is_finite())
         .collect();
     let n_phase = phase.len();
-    let points_for = |terms: Option<&fit::NoiseTerms>| -> Vec<fit::CurvePoint> {
-        devs.par_iter()
-            .map(|p| {
+    // each point's (noise type, EDF) of the pass before: a pass whose model
+    // gives a point the same type reuses its EDF (the same number: the
+    // EDF depends on the type, m and the record length only)
+    let mut known: Vec<Option<(i32, f64)>> = vec![None; devs.len()];
+    let mut points_for = |terms: Option<&fit::NoiseTerms>| -> Vec<fit::CurvePoint> {
+        let edfs: Vec<(i32, f64)> = devs
+            .par_iter()
+            .zip(known.par_iter())
+            .map(|(p, k)| {
                 let alpha = terms.and_then(|t| t.dominant_alpha(p.tau)).unwrap_or(0);
-                fit::CurvePoint {
-                    tau_s: p.tau,
-                    dev: p.dev,
-                    edf: edf::edf(DevKind::Oadev, alpha, p.m, n_phase).unwrap_or(0.0),
+                match *k {
+                    Some((a, e)) if a == alpha => (a, e),
+                    _ => (
+                        alpha,
+                        edf::edf(DevKind::Oadev, alpha, p.m, n_phase).unwrap_or(0.0),
+                    ),
                 }
+            })
+            .collect();
+        for (k, e) in known.iter_mut().zip(&edfs) {
+            *k = Some(*e);
+        }
+        devs.iter()
+            .zip(&edfs)
+            .map(|(p, &(_, edf))| fit::CurvePoint {
+                tau_s: p.tau,
+                dev: p.dev,
+                edf,
             })
             .filter(|p| p.edf > 0.0 && p.edf.is_finite())
             .collect()
