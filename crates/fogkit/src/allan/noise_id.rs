@@ -87,8 +87,16 @@ pub fn lag1_acf(z: &[f64]) -> Option<f64> {
     }
     let n = z.len() as f64;
     let mean = z.iter().sum::<f64>() / n;
-    let den: f64 = z.iter().map(|v| (v - mean) * (v - mean)).sum();
-    let num: f64 = z.windows(2).map(|w| (w[0] - mean) * (w[1] - mean)).sum();
+    // Σ(z_i − z̄)² and Σ(z_i − z̄)(z_{i+1} − z̄), each summed left to
+    // right, in one pass (the same sums as two separate ones)
+    let mut prev = z[0] - mean;
+    let (mut den, mut num) = (prev * prev, 0.0f64);
+    for &v in &z[1..] {
+        let c = v - mean;
+        den += c * c;
+        num += prev * c;
+        prev = c;
+    }
     let r = num / den;
     if den > 0.0 && r.is_finite() {
         Some(r)
@@ -132,7 +140,11 @@ pub fn lag1_alpha_estimate(phase: &[f64], m: usize, dmax: usize) -> Option<f64> 
             let p = -2.0 * (delta + d as f64);
             return Some(p + 2.0);
         }
-        z = z.windows(2).map(|w| w[1] - w[0]).collect();
+        // first differences, in place
+        for i in 0..z.len() - 1 {
+            z[i] = z[i + 1] - z[i];
+        }
+        z.pop();
         d += 1;
     }
 }
