@@ -74,6 +74,10 @@ pub(crate) struct BinarySource<R> {
     offset: u64,
     bytes_read: u64,
     total: Option<u64>,
+    /// `WouldBlock` from the source is a pause, not an error.
+    pausable: bool,
+    /// The source paused: no more reads until [`BinarySource::resume`].
+    paused: bool,
 }
 
 impl<R: Read> BinarySource<R> {
@@ -96,6 +100,8 @@ impl<R: Read> BinarySource<R> {
             offset: 0,
             bytes_read: 0,
             total,
+            pausable: false,
+            paused: false,
         };
         let es = format.size() as u64;
         if let Some(size) = total {
@@ -144,6 +150,21 @@ impl<R: Read> BinarySource<R> {
         self.total
     }
 
+    /// Treat `WouldBlock` from the source as a pause.
+    pub(crate) fn set_pausable(&mut self, on: bool) {
+        self.pausable = on;
+    }
+
+    /// Whether the source paused since the last [`BinarySource::resume`].
+    pub(crate) fn paused(&self) -> bool {
+        self.paused
+    }
+
+    /// Read from the source again after a pause.
+    pub(crate) fn resume(&mut self) {
+        self.paused = false;
+    }
+
     /// Append up to `max` elements to `out`; 0 means end of stream.
     /// Trailing bytes at the end of the stream are an error.
     pub(crate) fn read(&mut self, out: &mut Vec<f64>, max: usize) -> Result<usize, ReadError> {
@@ -161,6 +182,10 @@ impl<R: Read> BinarySource<R> {
                             offset: self.offset,
                         });
                     }
+                    break;
+                }
+                if self.paused {
+                    // a partial element waits for its other bytes
                     break;
                 }
                 self.refill()?;
@@ -182,11 +207,17 @@ impl<R: Read> BinarySource<R> {
             self.end -= self.start;
             self.start = 0;
         }
+        if self.paused {
+            return Ok(());
+        }
         match read_some(&mut self.inner, &mut self.buf[self.end..]) {
             Ok(0) => self.eof = true,
             Ok(n) => {
                 self.end += n;
                 self.bytes_read += n as u64;
+            }
+            Err(e) if self.pausable && e.kind() == std::io::ErrorKind::WouldBlock => {
+                self.paused = true
             }
             Err(source) => {
                 return Err(ReadError::Io {

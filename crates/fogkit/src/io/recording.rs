@@ -1047,10 +1047,81 @@ impl<R: Read> RecordingReader<R> {
         }
     }
 
+    /// Let the source pause: with `on`, a read of the source that fails
+    /// with [`std::io::ErrorKind::WouldBlock`] means "no bytes now, more
+    /// may come" rather than an error. [`read_chunk`](Self::read_chunk)
+    /// then returns at once with the samples that are complete (possibly
+    /// none: see [`paused`](Self::paused)); a partial last line (or
+    /// element) is kept until its newline (its other bytes) or the end of
+    /// the input arrives, so the samples are the same, row for row, as
+    /// those of a source that never pauses. The next `read_chunk` reads the
+    /// source again. For following a growing file or a pipe
+    /// (`compensate --follow`): the source decides when to pause (e.g.
+    /// when no bytes are waiting) and when to block. Construction never
+    /// pauses: set this after [`new`](Self::new).
+    ///
+    /// # Examples
+    /// ```
+    /// use fogkit::io::{ReadOptions, RecordingReader};
+    /// use std::io::{self, Read};
+    /// // gives its pieces in turn, pausing after each
+    /// struct Pieces(Vec<&'static [u8]>, bool);
+    /// impl Read for Pieces {
+    ///     fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
+    ///         self.1 = !self.1;
+    ///         if !self.1 && !self.0.is_empty() {
+    ///             return Err(io::ErrorKind::WouldBlock.into());
+    ///         }
+    ///         let Some(p) = self.0.first().copied() else { return Ok(0) };
+    ///         self.0.remove(0);
+    ///         buf[..p.len()].copy_from_slice(p);
+    ///         Ok(p.len())
+    ///     }
+    /// }
+    /// let src = Pieces(vec![b"rate\n1\n", b"2\n3", b".5\n4\n"], false);
+    /// let mut r = RecordingReader::new(src, "live.csv", &ReadOptions::default())?;
+    /// r.set_pausable(true);
+    /// let (mut v, mut t) = (Vec::new(), Vec::new());
+    /// assert_eq!(r.read_chunk(&mut v, &mut t, 100)?, 1); // "1"; then a pause
+    /// assert!(r.paused());
+    /// assert_eq!(r.read_chunk(&mut v, &mut t, 100)?, 1); // "2"; "3" waits
+    /// assert_eq!(v, [2.0]);
+    /// assert_eq!(r.read_chunk(&mut v, &mut t, 100)?, 2); // "3.5", "4", the end
+    /// assert_eq!(v, [3.5, 4.0]);
+    /// assert_eq!(r.read_chunk(&mut v, &mut t, 100)?, 0);
+    /// assert!(!r.paused());
+    /// # Ok::<(), fogkit::io::ReadError>(())
+    /// ```
+    pub fn set_pausable(&mut self, on: bool) {
+        match &mut self.side {
+            Side::Text(t) => t.rows.set_pausable(on),
+            Side::Binary(b) => b.set_pausable(on),
+        }
+    }
+
+    /// Whether the last [`read_chunk`](Self::read_chunk) returned because
+    /// the source paused ([`set_pausable`](Self::set_pausable)): then its
+    /// count, even 0, does not mean the end of the input.
+    pub fn paused(&self) -> bool {
+        !self.done
+            && match &self.side {
+                Side::Text(t) => t.rows.paused(),
+                Side::Binary(b) => b.paused(),
+            }
+    }
+
+    fn resume(&mut self) {
+        match &mut self.side {
+            Side::Text(t) => t.rows.resume(),
+            Side::Binary(b) => b.resume(),
+        }
+    }
+
     /// Replace the contents of `values` (and of `times`, when there is a
     /// time column; otherwise `times` is left empty) with the next up to
     /// `max` samples. Returns how many; 0 only at the end of the input (or
-    /// for `max` 0).
+    /// for `max` 0, or at a pause of a [pausable](Self::set_pausable)
+    /// source).
     ///
     /// # Errors
     /// Any [`ReadError`]: a bad cell, a ragged row, a non-finite value with
@@ -1082,8 +1153,12 @@ impl<R: Read> RecordingReader<R> {
                 self.ready_pos = 0;
             }
         }
+        self.resume();
         while values.len() < max && !self.done {
             self.fill(values, times, max)?;
+            if self.paused() {
+                break;
+            }
         }
         if values.len() > max {
             // A released run of held values overflowed the chunk.
@@ -1220,7 +1295,7 @@ impl<R: Read> RecordingReader<R> {
                     }
                 };
                 summary.rows += n as u64;
-                n == 0
+                n == 0 && !src.paused()
             }
         };
         if ended {
@@ -1346,6 +1421,10 @@ fn fill_text<R: Read>(
             continue;
         }
         let Some(row) = rows.next_row()? else {
+            if rows.paused() {
+                // not the end: the source has no more bytes for now
+                return Ok(false);
+            }
             if let Some((_, tlabel)) = time.as_ref() {
                 tb.finish(rows.file(), tlabel, summary)?;
             }

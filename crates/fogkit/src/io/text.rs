@@ -70,6 +70,11 @@ pub struct TextRows<R = DynRead> {
     spans: Vec<(usize, usize)>,
     /// The first data row, split during construction, not yet returned.
     pending: bool,
+    /// A read failing with `WouldBlock` is a pause of the source, not an
+    /// error ([`RecordingReader::set_pausable`](super::RecordingReader::set_pausable)).
+    pausable: bool,
+    /// The source paused: no more reads until [`TextRows::resume`].
+    paused: bool,
 }
 
 /// One row of a [`TextRows`]: its line number and its fields.
@@ -890,7 +895,26 @@ impl<R: Read> TextRows<R> {
             has_header: false,
             spans: Vec::new(),
             pending: false,
+            pausable: false,
+            paused: false,
         }
+    }
+
+    /// Treat `WouldBlock` from the source as a pause (see
+    /// [`RecordingReader::set_pausable`](super::RecordingReader::set_pausable)).
+    pub(crate) fn set_pausable(&mut self, on: bool) {
+        self.pausable = on;
+    }
+
+    /// Whether the source paused since the last [`TextRows::resume`]: the
+    /// rows it gave are taken, a partial last line waits for its newline.
+    pub(crate) fn paused(&self) -> bool {
+        self.paused
+    }
+
+    /// Read from the source again after a pause.
+    pub(crate) fn resume(&mut self) {
+        self.paused = false;
     }
 
     /// Read the header (if any) and the first data row.
@@ -1273,6 +1297,10 @@ impl<R: Read> TextRows<R> {
                 }
                 return Ok(None);
             }
+            if self.paused {
+                // a partial line waits for its newline (or the end)
+                return Ok(None);
+            }
             self.refill()?;
         }
     }
@@ -1311,6 +1339,9 @@ impl<R: Read> TextRows<R> {
             let n = (self.buf.len() - SLACK) * 2 + SLACK;
             self.buf.resize(n, 0);
         }
+        if self.paused {
+            return Ok(());
+        }
         let cap = self.buf.len() - SLACK;
         match read_some(&mut self.inner, &mut self.buf[self.end..cap]) {
             Ok(0) => self.eof = true,
@@ -1318,6 +1349,7 @@ impl<R: Read> TextRows<R> {
                 self.end += n;
                 self.bytes_read += n as u64;
             }
+            Err(e) if self.pausable && e.kind() == io::ErrorKind::WouldBlock => self.paused = true,
             Err(source) => {
                 return Err(ReadError::Io {
                     file: self.file.clone(),
