@@ -6,14 +6,19 @@
 //! here while the registry's lock is held, and leaves it when it is renamed
 //! into place ([`commit_all`]) or removed (its [`Temp`] is dropped). The
 //! signal thread takes the same lock, so a file is either committed or
-//! removed, never left half-way. SIGXFSZ (the file-size limit, `ulimit -f`)
-//! is caught rather than left to kill the process: the write then fails
+//! removed, never left half-way. A command that reads until it is told to
+//! stop (`compensate --follow`, `record`) arms [`stop_on_signal`]: the
+//! first signal then sets its [`Stop`] and the command ends normally.
+//! SIGXFSZ (the file-size limit, `ulimit -f`) is caught rather than left
+//! to kill the process: the write then fails
 //! with "File too large" and the normal error path removes the file.
 
 use crate::error::{CliError, CliResult};
 use std::io;
 use std::path::{Path, PathBuf};
-use std::sync::{Mutex, MutexGuard};
+use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
+use std::sync::{Arc, Mutex, MutexGuard};
+use std::time::{Duration, Instant};
 
 struct Entry {
     id: u64,
@@ -105,6 +110,31 @@ pub fn temp_in(
         .permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666))
         .tempfile_in(dir)?;
     let (file, tmp) = f.into_parts();
+    let id = reg.add(tmp.to_path_buf(), shown.to_string(), false);
+    Ok((file, Temp { tmp: Some(tmp), id }))
+}
+
+/// Create (or truncate) `path` itself as a registered output: written in
+/// place while the run goes on (`compensate --follow`: `tail -f` shows the
+/// rows), removed like a temporary file if the run fails or is aborted;
+/// [`commit_all`] keeps it (the rename into place is to itself). `shown`
+/// is the target as the user named it.
+pub fn live_at(path: &Path, shown: &str) -> io::Result<(std::fs::File, Temp)> {
+    let tmp = tempfile::TempPath::try_from_path(path)?;
+    let mut reg = lock();
+    let file = match std::fs::OpenOptions::new()
+        .write(true)
+        .create(true)
+        .truncate(true)
+        .open(path)
+    {
+        Ok(f) => f,
+        Err(e) => {
+            // not ours to remove: it may be someone's file we cannot write
+            let _ = tmp.keep();
+            return Err(e);
+        }
+    };
     let id = reg.add(tmp.to_path_buf(), shown.to_string(), false);
     Ok((file, Temp { tmp: Some(tmp), id }))
 }
@@ -226,7 +256,8 @@ pub fn commit_all(items: Vec<Ready>) -> CliResult {
 }
 
 /// Install the handlers: SIGINT, SIGTERM and SIGHUP remove the temporary
-/// files, say what was interrupted and exit 128 + the signal number;
+/// files, say what was interrupted and exit 128 + the signal number —
+/// unless the command asked to be stopped instead ([`stop_on_signal`]);
 /// SIGXFSZ is caught so that an over-long write fails with EFBIG.
 pub fn install(command: &'static str) {
     use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM, SIGXFSZ};
@@ -235,21 +266,162 @@ pub fn install(command: &'static str) {
     let _ = signal_hook::flag::register(SIGXFSZ, flag);
     if let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP]) {
         std::thread::spawn(move || {
-            if let Some(sig) = signals.forever().next() {
-                interrupted(sig);
+            for sig in signals.forever() {
+                let armed = STOP.lock().unwrap_or_else(|e| e.into_inner()).clone();
+                match armed {
+                    // the first signal of a stoppable command: a normal end
+                    Some((stop, quiet)) if stop.signal.load(Ordering::SeqCst) == 0 => {
+                        stop.signal.store(sig, Ordering::SeqCst);
+                        stop.set.store(true, Ordering::SeqCst);
+                        if !quiet {
+                            let reg = lock();
+                            let what = if reg.command.is_empty() {
+                                "fogkit".to_string()
+                            } else {
+                                format!("fogkit {}", reg.command)
+                            };
+                            drop(reg);
+                            eprintln!(
+                                "note: {what}: {}: stopping, finishing the outputs ({} again aborts without them)",
+                                signal_name(sig),
+                                signal_name(sig)
+                            );
+                        }
+                    }
+                    _ => interrupted(sig),
+                }
             }
         });
     }
 }
 
-fn interrupted(sig: i32) -> ! {
+/// The stop request of a stoppable command, armed by [`stop_on_signal`].
+static STOP: Mutex<Option<(Arc<StopState>, bool)>> = Mutex::new(None);
+
+#[derive(Debug, Default)]
+struct StopState {
+    set: AtomicBool,
+    /// The signal that asked (0: none yet).
+    signal: AtomicI32,
+}
+
+/// A request to stop: set by the first SIGINT, SIGTERM or SIGHUP once
+/// [`stop_on_signal`] has armed it, or by the command itself
+/// ([`Stop::request`], e.g. at the end of `--duration`, or when its
+/// deadline passes). Cheap to clone and to poll (one atomic load; with a
+/// deadline, a clock read).
+#[derive(Debug, Clone)]
+pub struct Stop {
+    state: Arc<StopState>,
+    deadline: Option<Instant>,
+}
+
+impl Stop {
+    /// A request that only the command sets (not armed for signals).
+    pub fn new() -> Self {
+        Stop {
+            state: Arc::default(),
+            deadline: None,
+        }
+    }
+
+    /// The same request, also set once `after` has passed from now
+    /// (`--duration S`).
+    pub fn with_deadline(mut self, after: Option<Duration>) -> Self {
+        self.deadline = after.map(|d| Instant::now() + d);
+        self
+    }
+
+    /// Ask to stop.
+    pub fn request(&self) {
+        self.state.set.store(true, Ordering::SeqCst);
+    }
+
+    /// Whether a stop was asked for (by a signal, by [`Stop::request`], or
+    /// by the deadline passing, which sets it).
+    pub fn is_set(&self) -> bool {
+        if self.state.set.load(Ordering::Relaxed) {
+            return true;
+        }
+        if self.deadline.is_some_and(|d| Instant::now() >= d) {
+            self.request();
+            return true;
+        }
+        false
+    }
+
+    /// The name of the signal that asked to stop (`SIGINT`, …), if one did.
+    pub fn signal(&self) -> Option<&'static str> {
+        match self.state.signal.load(Ordering::SeqCst) {
+            0 => None,
+            s => Some(signal_name(s)),
+        }
+    }
+
+    /// Sleep for at most `d`, waking early (within about 10 ms) when a
+    /// stop is asked for; whether it is.
+    pub fn sleep(&self, d: Duration) -> bool {
+        let end = Instant::now() + d;
+        loop {
+            if self.is_set() {
+                return true;
+            }
+            let now = Instant::now();
+            if now >= end {
+                return false;
+            }
+            std::thread::sleep((end - now).min(Duration::from_millis(10)));
+        }
+    }
+}
+
+impl Default for Stop {
+    fn default() -> Self {
+        Stop::new()
+    }
+}
+
+/// Make SIGINT, SIGTERM and SIGHUP a normal end of this command: from now
+/// on the first of them sets the returned [`Stop`] (and, unless `quiet`,
+/// says so on standard error) instead of removing the temporary outputs
+/// and exiting; a second one still aborts as [`install`] describes (exit
+/// 128 + the signal number, no outputs). A signal before this call aborts.
+///
+/// The signal handler only sets a flag: the command must notice it, so
+/// nothing it waits on may block for long. `compensate --follow` reads its
+/// input on a thread of its own and waits for it on a channel with a
+/// timeout ([`crate::follow`]), checking [`Stop::is_set`] between waits;
+/// a read blocked on a silent pipe or serial port is then simply left
+/// behind (the process exits with it).
+///
+/// For `fogkit record` (a serial port until Ctrl-C or `--duration`): call
+/// `let stop = cleanup::stop_on_signal(quiet).with_deadline(duration)`
+/// once the port is open and the outputs created; read the port on its own
+/// thread, e.g. with [`crate::follow::Feed::spawn`] (which stops taking
+/// bytes when `stop` is set: a stream ends at the stop) or with the port's
+/// own read timeout and `stop.is_set()` between reads; on the main thread
+/// decode what arrives, waiting with a timeout (`Feed::recv`), and when the
+/// feed ends (or `stop.is_set()`), finish the decoder (its truncated tail
+/// counted), write STATS.json, commit the outputs and return `Ok` (exit 0).
+/// [`Stop::signal`] names the signal for the closing message.
+pub fn stop_on_signal(quiet: bool) -> Stop {
+    let stop = Stop::new();
+    *STOP.lock().unwrap_or_else(|e| e.into_inner()) = Some((stop.state.clone(), quiet));
+    stop
+}
+
+fn signal_name(sig: i32) -> &'static str {
     use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
-    let name = match sig {
+    match sig {
         SIGINT => "SIGINT",
         SIGTERM => "SIGTERM",
         SIGHUP => "SIGHUP",
         _ => "a signal",
-    };
+    }
+}
+
+fn interrupted(sig: i32) -> ! {
+    let name = signal_name(sig);
     // hold the lock to the end: no output is committed after this
     let reg = lock();
     let mut unwritten = Vec::new();

@@ -219,8 +219,6 @@ const AHEAD_CHUNKS: usize = 2;
 impl Opened {
     /// Open the recording the flags name.
     pub fn open(args: &InputArgs, quiet: bool) -> CliResult<Self> {
-        let opts = args.read_options()?;
-        let unit = args.rate_unit()?;
         let path = args.path();
         let reader: Box<dyn std::io::Read + Send> = if path == "-" {
             Box::new(std::io::stdin())
@@ -230,12 +228,6 @@ impl Opened {
                     .map_err(|e| CliError::input(format!("{path}: cannot open: {e}")))?,
             )
         };
-        let name = if path == "-" {
-            fogkit::io::STDIN_NAME.to_string()
-        } else {
-            path.clone()
-        };
-        let reader = RecordingReader::new(reader, &name, &opts).map_err(CliError::input)?;
         let total = if path == "-" {
             None
         } else {
@@ -243,6 +235,49 @@ impl Opened {
                 .ok()
                 .map(|m| m.len())
         };
+        Self::build(args, reader, total, quiet, false)
+    }
+
+    /// Open the recording to follow it ([`crate::follow`]): a regular file
+    /// (named, or on standard input) from its beginning, waiting at its
+    /// end for more; a pipe until its writer closes it; either until
+    /// `stop`. Every chunk holds the rows complete when it was read: a
+    /// row waits only for its own newline. Opening waits for the header
+    /// and the first row. No progress bar (there is no known end).
+    pub fn open_follow(args: &InputArgs, stop: &crate::cleanup::Stop) -> CliResult<Self> {
+        let path = args.path();
+        let file = if path == "-" {
+            crate::follow::stdin_file()
+        } else {
+            std::fs::File::open(args.read_from.as_ref().unwrap_or(&args.input))
+        }
+        .map_err(|e| CliError::input(format!("{path}: cannot open: {e}")))?;
+        let feed = crate::follow::Feed::spawn(file, stop)
+            .map_err(|e| CliError::input(format!("{path}: cannot read: {e}")))?;
+        let follow = crate::follow::FollowRead::new(feed);
+        let switch = follow.pause_switch();
+        let o = Self::build(args, Box::new(follow), None, true, true)?;
+        switch.store(true, std::sync::atomic::Ordering::Relaxed);
+        Ok(o)
+    }
+
+    fn build(
+        args: &InputArgs,
+        reader: Box<dyn std::io::Read + Send>,
+        total: Option<u64>,
+        quiet: bool,
+        pausable: bool,
+    ) -> CliResult<Self> {
+        let opts = args.read_options()?;
+        let unit = args.rate_unit()?;
+        let path = args.path();
+        let name = if path == "-" {
+            fogkit::io::STDIN_NAME.to_string()
+        } else {
+            path.clone()
+        };
+        let mut reader = RecordingReader::new(reader, &name, &opts).map_err(CliError::input)?;
+        reader.set_pausable(pausable);
         // a bar only for inputs that take more than about a second to read
         let big = total.is_some_and(|t| t > 64 << 20);
         let pb = crate::progress::bytes_bar(total, "reading", quiet || !big);
@@ -281,6 +316,8 @@ impl Opened {
             .spawn(move || loop {
                 let (mut v, mut t) = (Vec::with_capacity(CHUNK), Vec::new());
                 match reader.read_chunk(&mut v, &mut t, CHUNK) {
+                    // a pause with no complete row: the next read waits
+                    Ok(0) if reader.paused() => {}
                     Ok(n) => {
                         let a = Ahead {
                             n,

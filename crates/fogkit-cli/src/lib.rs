@@ -8,6 +8,7 @@
 mod cleanup;
 mod cmd;
 mod error;
+mod follow;
 mod input;
 mod output;
 mod plot;

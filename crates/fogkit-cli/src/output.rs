@@ -149,6 +149,20 @@ impl Output {
     /// [`Output::create`], naming the output `what` ("output", "figure")
     /// in messages.
     pub fn create_as(path: &Path, what: &'static str) -> CliResult<Self> {
+        Self::open(path, what, false)
+    }
+
+    /// [`Output::create`] for an output that is read while it is written
+    /// (`compensate --follow`): a regular file is written in place, not
+    /// through a temporary file, so that `tail -f` shows what is
+    /// [flushed](Output::flush); it is still removed if the run fails or
+    /// is aborted, and an existing file is replaced at once (its mode
+    /// kept), not at the end.
+    pub fn create_live(path: &Path) -> CliResult<Self> {
+        Self::open(path, "output", true)
+    }
+
+    fn open(path: &Path, what: &'static str, live: bool) -> CliResult<Self> {
         let shown = path.display().to_string();
         let fail = |e: &io::Error| {
             CliError::input(format!("{shown}: cannot write {what}: {}", io_message(e)))
@@ -194,6 +208,18 @@ impl Output {
                 )));
             }
             keep_mode = Some(m);
+        }
+        if live {
+            let (file, temp) = cleanup::live_at(&real, &shown).map_err(|e| fail(&e))?;
+            return Ok(Output {
+                target: Target::File {
+                    path: real,
+                    w: BufWriter::with_capacity(1 << 16, file),
+                    temp,
+                },
+                shown,
+                what,
+            });
         }
         let name = real
             .file_name()
@@ -261,6 +287,40 @@ impl Output {
             },
             Target::Direct(w) => w.write_all(buf),
             Target::File { w, .. } => w.write_all(buf),
+        };
+        r.map_err(|e| {
+            CliError::input(format!(
+                "{}: cannot write {}: {}",
+                self.shown,
+                self.what,
+                io_message(&e)
+            ))
+        })
+    }
+
+    /// Hand what is buffered to the file or stream now (a live output's
+    /// reader sees it). A closed standard output is treated as in
+    /// [`Output::write_all`].
+    pub fn flush(&mut self) -> CliResult {
+        let r = match &mut self.target {
+            Target::Stream { closed: true, .. } => return Ok(()),
+            Target::Stream {
+                w,
+                closed,
+                keep_going,
+            } => match w.flush() {
+                Err(e) if e.kind() == io::ErrorKind::BrokenPipe => {
+                    *closed = true;
+                    return if *keep_going {
+                        Ok(())
+                    } else {
+                        Err(CliError::closed_pipe())
+                    };
+                }
+                r => r,
+            },
+            Target::Direct(w) => w.flush(),
+            Target::File { w, .. } => w.flush(),
         };
         r.map_err(|e| {
             CliError::input(format!(

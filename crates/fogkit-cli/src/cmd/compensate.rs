@@ -6,7 +6,7 @@ use crate::input::{InputArgs, Opened};
 use crate::output::{self, Output, Pending};
 use crate::plot::{CompensateContext, CompensatePlots};
 use fogkit::despike::HampelConfig;
-use fogkit::detrend::DetrendMethod;
+use fogkit::detrend::{DetrendMethod, Segment};
 use fogkit::pipeline::{Pipeline, PipelineConfig, PipelineError, Row};
 use fogkit::savgol::SavGol;
 use fogkit::stats::Summary;
@@ -32,11 +32,28 @@ Stages, in this fixed order (spikes first: a spike biases the group means of the
            sg:W:P: Savitzky-Golay window W (odd), order P < W; --passes N repeats it.
 
 Outputs: all are written to temporary files and renamed together at the end; a failed or
-  interrupted run leaves none. If the reader closes standard output (| head), the rest of
+  interrupted run leaves none (with --follow, see below). If the reader closes standard output (| head), the rest of
   it is discarded and --report and --plot are still finished (exit 0 only if they are).
+
+Following (--follow):
+  A row is written once no later input can change it: at most one and a half segments
+  (the short-tail rule decides a segment only then) plus the despiker's and the smoother's
+  look-ahead behind the input (with the defaults 2249 + 2250 + 2 = 4501 samples), and the
+  output is flushed as rows are written, so `tail -f OUT.csv` shows them. A partial last
+  line waits for its newline. The rows are those compensate gives for the same data
+  without --follow, byte for byte. A regular -o file is written in place as it grows (not
+  renamed at the end; a failed or aborted run still removes it, and an existing file is
+  replaced when following starts); --report and --plot are written at the end. On a stop
+  (Ctrl-C, SIGTERM, SIGHUP, --duration) a file is read on to the size it has then; a pipe
+  ends at once. Memory does not grow with the stream (with --plot the trend figure keeps
+  at most 16384 segments, thinned beyond). Not with --detrend classic (one line through
+  the whole record: no row is final before the end) or --truth. A followed file that
+  shrinks is an error.
 
 Examples:
   fogkit compensate rec.csv -o out.csv --report report.json --plot figs
+  fogkit compensate --follow live.csv -o out.csv --report report.json   (then: tail -f out.csv)
+  my_logger | fogkit compensate --follow - --sample-rate 1000 --duration 3600 -o out.csv
   fogkit compensate rec.f64 --format f64le --sample-rate 1000 --output-format f64le -o out.f64
   fogkit compensate rec.csv --detrend classic --smooth sg:7:2 --passes 2 -o out.csv";
 
@@ -94,6 +111,18 @@ pub struct Args {
     /// Number of smoothing passes (1 to 100).
     #[arg(long, value_name = "N", default_value_t = 1)]
     pub passes: usize,
+    /// Follow the input like `tail -f`: a growing file (from its beginning, like
+    /// `tail -f -n +1`; standard input redirected from a file too) or a pipe, writing each
+    /// row as soon as it is final and flushing the output as rows come. Ends when a pipe's
+    /// writer closes it, at --duration, or on Ctrl-C/SIGTERM/SIGHUP, all normal ends
+    /// (exit 0): the stages' tails are written as at the end of input, then the report and
+    /// figures; a second Ctrl-C aborts without outputs. See "Following" below.
+    #[arg(long)]
+    pub follow: bool,
+    /// With --follow: stop after S seconds of following (wall-clock time from the start of
+    /// the command, not sample time); a file is then read to the size it has at that moment.
+    #[arg(long, value_name = "S", requires = "follow", allow_negative_numbers = true)]
+    pub duration: Option<f64>,
     /// No progress bar.
     #[arg(short, long)]
     pub quiet: bool,
@@ -231,9 +260,13 @@ fn success_line(args: &Args, r: &serde_json::Value) -> String {
     if let Some(p) = &args.plot {
         wrote.push(format!("figures in {}", p.display()));
     }
+    let followed = match (r["followed_s"].as_f64(), r["stopped_by"].as_str()) {
+        (Some(t), Some(by)) => format!("; followed {} s, until {by}", fogkit::io::sig(t, 3)),
+        _ => String::new(),
+    };
     format!(
         "fogkit compensate: {}: {} samples, {} outliers replaced ({} up, {} down); \
-         variance {} -> {} {} ({}x lower); wrote {}",
+         variance {} -> {} {} ({}x lower){followed}; wrote {}",
         r["input"].as_str().unwrap_or(""),
         r["samples"],
         r["outliers"],
@@ -249,13 +282,88 @@ fn success_line(args: &Args, r: &serde_json::Value) -> String {
     )
 }
 
+/// `--follow`'s checks, before anything is opened: `--duration` (as a
+/// wall-clock time), and the settings with which no row is ever final
+/// before the end.
+fn follow_duration(args: &Args) -> CliResult<Option<std::time::Duration>> {
+    if !args.follow {
+        return Ok(None);
+    }
+    if args.detrend == DetrendKind::Classic {
+        return Err(CliError::input(
+            "--follow: --detrend classic fits one line through the whole record, so no row is \
+             final before the input ends; use --detrend segmented (the default) or lsq to follow",
+        ));
+    }
+    if args.truth.is_some() {
+        return Err(CliError::input(
+            "--follow: --truth describes a whole recorded file; compensate the file without \
+             --follow to draw it",
+        ));
+    }
+    args.duration
+        .map(|d| {
+            if !(d.is_finite() && d > 0.0) {
+                return Err(CliError::input(format!(
+                    "--duration: expected a positive number of seconds, found {d}"
+                )));
+            }
+            std::time::Duration::try_from_secs_f64(d).map_err(|_| {
+                CliError::input(format!("--duration: {d} seconds is too long"))
+            })
+        })
+        .transpose()
+}
+
+/// `--follow` reading the file it writes would never end (and a live
+/// output truncates it first): refused when `-o` is the input.
+fn check_not_input(args: &Args) -> CliResult {
+    use std::os::unix::fs::MetadataExt;
+    let o = &args.output;
+    if o.as_os_str() == "-" {
+        return Ok(());
+    }
+    let Ok(out) = std::fs::metadata(o) else {
+        return Ok(());
+    };
+    let input = if args.input.path() == "-" {
+        crate::follow::stdin_file().and_then(|f| f.metadata())
+    } else {
+        std::fs::metadata(&args.input.input)
+    };
+    match input {
+        Ok(i) if out.is_file() && i.dev() == out.dev() && i.ino() == out.ino() => {
+            Err(CliError::input(format!(
+                "{}: --follow would write the file it reads (-o is the input); give another output",
+                o.display()
+            )))
+        }
+        _ => Ok(()),
+    }
+}
+
 /// Run the pipeline as `args` say; used by `demo` too.
 pub fn compensate(args: &Args) -> CliResult<Outcome> {
     let cfg = args.pipeline()?;
     let mut pipeline = Pipeline::new(&cfg).map_err(CliError::input)?;
-    let mut opened = Opened::open(&args.input, args.quiet)?;
+    let duration = follow_duration(args)?;
+    let stop = if args.follow {
+        check_not_input(args)?;
+        Some(crate::cleanup::stop_on_signal(args.quiet).with_deadline(duration))
+    } else {
+        None
+    };
+    let started = std::time::Instant::now();
+    let mut opened = match &stop {
+        Some(stop) => Opened::open_follow(&args.input, stop)?,
+        None => Opened::open(&args.input, args.quiet)?,
+    };
     // create every output before the work, so an unwritable path fails at once
-    let mut out = Output::create(&args.output)?;
+    let mut out = if args.follow {
+        Output::create_live(&args.output)?
+    } else {
+        Output::create(&args.output)?
+    };
     let mut report_out = args.report.as_deref().map(Output::create).transpose()?;
     let plot_dir = args.plot.as_deref().map(check_plot_dir).transpose()?;
     let truth = args
@@ -300,6 +408,13 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
     let mut pieces: Vec<Vec<u8>> = Vec::new();
     let mut tbuf: Vec<f64> = Vec::new();
     let mut vals: Vec<f64> = Vec::new();
+    // --follow: the segments go out as they complete (to a spool for the
+    // report, a thinned copy for the trend figure), not kept
+    let mut spool = match (args.follow, report_out.is_some()) {
+        (true, true) => Some(SegmentSpool::new()?),
+        _ => None,
+    };
+    let mut plot_segs = PlotSegments::default();
     let mut ended = false;
     while !ended {
         vals.clear();
@@ -350,14 +465,31 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
                 out.write_all(p)?;
             }
         }
-        if buf.len() >= 1 << 20 {
+        if buf.len() >= 1 << 20 || (args.follow && !rows.is_empty()) {
             out.write_all(&buf)?;
             buf.clear();
+        }
+        if args.follow {
+            // every row final so far is out (`tail -f` shows it)
+            if !rows.is_empty() {
+                out.flush()?;
+            }
+            let done = pipeline.take_segments();
+            if let Some(sp) = spool.as_mut() {
+                sp.add(&done)?;
+            }
+            if plots.is_some() {
+                plot_segs.add(&done);
+            }
         }
     }
     out.write_all(&buf)?;
     let summary = opened.finish();
-    let segments = pipeline.segments().to_vec();
+    let segments = if args.follow {
+        std::mem::take(&mut plot_segs.kept)
+    } else {
+        pipeline.segments().to_vec()
+    };
     let samples = raw_sum.count();
     if samples == 0 {
         return Err(CliError::input(format!("{}: no samples", opened.name())));
@@ -365,19 +497,12 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
     let fs = opened.sample_rate();
     let k = opened.unit().to_deg_h();
     let unit = opened.unit_label();
-    let seg_json: Vec<_> = segments
-        .iter()
-        .map(|s| {
-            let per_s = fs.map(|fs| s.slope * fs);
-            json!({
-                "start": s.start,
-                "len": s.len,
-                "slope": s.slope,
-                "slope_per_s": per_s.map(finite),
-                "slope_deg_h_per_h": per_s.zip(k).map(|(d, k)| finite(d * k * 3600.0)),
-            })
-        })
-        .collect();
+    let seg_json: serde_json::Value = if args.follow {
+        // written from the spool with the report (see `write_report`)
+        serde_json::Value::Null
+    } else {
+        segments.iter().map(|s| segment_json(s, fs, k)).collect()
+    };
     let variance_reduction = raw_sum.variance() / comp_sum.variance();
     let report = json!({
         "input": opened.name(),
@@ -427,13 +552,218 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
         pending.add(crate::plot::write_compensate_figures(path, p, &ctx)?);
     }
     if let Some(mut r) = report_out.take() {
-        let mut s = serde_json::to_string_pretty(&report).expect("report serialises");
-        s.push('\n');
-        r.write_all(s.as_bytes())?;
+        match spool.as_mut() {
+            Some(sp) => {
+                sp.flush()?;
+                write_report(&mut r, &report, sp, fs, k)?
+            }
+            None => {
+                let mut s = serde_json::to_string_pretty(&report).expect("report serialises");
+                s.push('\n');
+                r.write_all(s.as_bytes())?;
+            }
+        }
         pending.finish(r)?;
     }
     pending.finish(out)?;
+    let mut report = report;
+    if let Some(stop) = &stop {
+        report["followed_s"] = json!(started.elapsed().as_secs_f64());
+        report["stopped_by"] = json!(match stop.signal() {
+            Some(sig) => sig.to_string(),
+            None if stop.is_set() => "--duration".to_string(),
+            None => "end of input".to_string(),
+        });
+    }
     Ok(Outcome { report, pending })
+}
+
+/// One entry of the report's `segments`.
+fn segment_json(s: &Segment, fs: Option<f64>, k: Option<f64>) -> serde_json::Value {
+    let per_s = fs.map(|fs| s.slope * fs);
+    json!({
+        "start": s.start,
+        "len": s.len,
+        "slope": s.slope,
+        "slope_per_s": per_s.map(finite),
+        "slope_deg_h_per_h": per_s.zip(k).map(|(d, k)| finite(d * k * 3600.0)),
+    })
+}
+
+/// The segments of a followed stream, as they complete, in an unnamed
+/// temporary file (40 bytes each), for the report's `segments` at the end:
+/// memory stays the same however long the stream.
+struct SegmentSpool {
+    w: std::io::BufWriter<std::fs::File>,
+    count: usize,
+}
+
+impl SegmentSpool {
+    fn new() -> CliResult<Self> {
+        let f = tempfile::tempfile().map_err(|e| {
+            CliError::input(format!(
+                "cannot create a temporary file for the report's segments: {}",
+                output::io_message(&e)
+            ))
+        })?;
+        Ok(SegmentSpool {
+            w: std::io::BufWriter::new(f),
+            count: 0,
+        })
+    }
+
+    fn fail(e: &std::io::Error) -> CliError {
+        CliError::input(format!(
+            "cannot write the temporary file of the report's segments: {}",
+            output::io_message(e)
+        ))
+    }
+
+    fn add(&mut self, segs: &[Segment]) -> CliResult {
+        use std::io::Write;
+        for s in segs {
+            let mut b = [0u8; 40];
+            b[..8].copy_from_slice(&(s.start as u64).to_le_bytes());
+            b[8..16].copy_from_slice(&(s.len as u64).to_le_bytes());
+            b[16..24].copy_from_slice(&s.slope.to_le_bytes());
+            b[24..32].copy_from_slice(&s.centre.to_le_bytes());
+            b[32..40].copy_from_slice(&s.mean.to_le_bytes());
+            self.w.write_all(&b).map_err(|e| Self::fail(&e))?;
+        }
+        self.count += segs.len();
+        Ok(())
+    }
+
+    /// Make every segment added readable.
+    fn flush(&mut self) -> CliResult {
+        use std::io::Write;
+        self.w.flush().map_err(|e| Self::fail(&e))
+    }
+
+    /// Read the segments back, in order, one at a time (after
+    /// [`SegmentSpool::flush`]).
+    fn for_each(&self, mut f: impl FnMut(Segment) -> CliResult) -> CliResult {
+        use std::io::{Read, Seek};
+        let mut file = self.w.get_ref();
+        file.seek(std::io::SeekFrom::Start(0))
+            .map_err(|e| Self::fail(&e))?;
+        let mut r = std::io::BufReader::new(file);
+        let word = |b: &[u8; 40], i: usize| {
+            u64::from_le_bytes(b[i..i + 8].try_into().expect("8 bytes"))
+        };
+        let f64_at = |b: &[u8; 40], i: usize| f64::from_bits(word(b, i));
+        for _ in 0..self.count {
+            let mut b = [0u8; 40];
+            r.read_exact(&mut b).map_err(|e| Self::fail(&e))?;
+            f(Segment {
+                start: word(&b, 0) as usize,
+                len: word(&b, 8) as usize,
+                slope: f64_at(&b, 16),
+                centre: f64_at(&b, 24),
+                mean: f64_at(&b, 32),
+            })?;
+        }
+        Ok(())
+    }
+}
+
+/// The report as `serde_json::to_string_pretty` writes it, its `segments`
+/// read from the spool one at a time (not built in memory): the same
+/// bytes as the report of the same data without `--follow`.
+fn write_report(
+    r: &mut Output,
+    report: &serde_json::Value,
+    spool: &SegmentSpool,
+    fs: Option<f64>,
+    k: Option<f64>,
+) -> CliResult {
+    use serde::ser::{Error as _, SerializeMap, SerializeSeq};
+    use serde::{Serialize, Serializer};
+    struct Segs<'a>(&'a SegmentSpool, Option<f64>, Option<f64>);
+    impl Serialize for Segs<'_> {
+        fn serialize<S: Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
+            let mut seq = ser.serialize_seq(Some(self.0.count))?;
+            let mut err = None;
+            let res = self.0.for_each(|s| {
+                seq.serialize_element(&segment_json(&s, self.1, self.2))
+                    .map_err(|e| {
+                        err = Some(e);
+                        CliError::input("")
+                    })
+            });
+            if let Some(e) = err {
+                return Err(e);
+            }
+            res.map_err(|e| S::Error::custom(e.msg))?;
+            seq.end()
+        }
+    }
+    struct Report<'a>(&'a serde_json::Value, Segs<'a>);
+    impl Serialize for Report<'_> {
+        fn serialize<S: Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
+            let obj = self.0.as_object().expect("the report is an object");
+            let mut m = ser.serialize_map(Some(obj.len()))?;
+            for (key, v) in obj {
+                if key == "segments" {
+                    m.serialize_entry(key, &self.1)?;
+                } else {
+                    m.serialize_entry(key, v)?;
+                }
+            }
+            m.end()
+        }
+    }
+    /// `io::Write` into an `Output`, keeping its error.
+    struct W<'a>(&'a mut Output, Option<CliError>);
+    impl std::io::Write for W<'_> {
+        fn write(&mut self, b: &[u8]) -> std::io::Result<usize> {
+            match self.0.write_all(b) {
+                Ok(()) => Ok(b.len()),
+                Err(e) => {
+                    self.1 = Some(e);
+                    Err(std::io::Error::other("output failed"))
+                }
+            }
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+    let mut w = W(r, None);
+    let res = serde_json::to_writer_pretty(&mut w, &Report(report, Segs(spool, fs, k)));
+    if let Some(e) = w.1.take() {
+        return Err(e);
+    }
+    res.map_err(|e| CliError::input(e.to_string()))?;
+    r.write_all(b"\n")
+}
+
+/// The segments the trend figure draws under `--follow`: every one up to
+/// [`PlotSegments::CAP`], then every second, fourth, … (memory bounded).
+#[derive(Default)]
+struct PlotSegments {
+    kept: Vec<Segment>,
+    stride: usize,
+    seen: usize,
+}
+
+impl PlotSegments {
+    /// The most segments kept (16384 × 40 bytes).
+    const CAP: usize = 1 << 14;
+
+    fn add(&mut self, segs: &[Segment]) {
+        self.stride = self.stride.max(1);
+        for s in segs {
+            if self.seen % self.stride == 0 {
+                self.kept.push(*s);
+                if self.kept.len() >= Self::CAP {
+                    self.kept = self.kept.iter().copied().step_by(2).collect();
+                    self.stride *= 2;
+                }
+            }
+            self.seen += 1;
+        }
+    }
 }
 
 fn passes(p: &str) -> String {

@@ -91,6 +91,8 @@ pub fn run(args: Args) -> CliResult {
         segment: 1500,
         smooth: "sg5".into(),
         passes: 1,
+        follow: false,
+        duration: None,
         quiet: true,
     };
     let mut outcome = compensate::compensate(&cargs)?;
