@@ -15,6 +15,7 @@ mod cli {
     mod common;
     mod compensate;
     mod demo;
+    mod follow;
     mod fuzz_args;
     mod help;
     mod northfind;

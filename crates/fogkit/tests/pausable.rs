@@ -149,7 +149,10 @@ proptest! {
 /// A line is delivered only once its newline has arrived.
 #[test]
 fn partial_line_waits_for_its_newline() {
-    let (src, armed) = Pieces::new(b"rate\n1\n2\n34\n", vec![(7, false), (3, true), (100, true)]);
+    let (src, armed) = Pieces::new(
+        b"rate\n1\n2\n34\n",
+        vec![(7, false), (3, true), (100, true)],
+    );
     let mut r = RecordingReader::new(src, "x", &ReadOptions::default()).unwrap();
     r.set_pausable(true);
     armed.set(true);

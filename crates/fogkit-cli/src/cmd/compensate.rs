@@ -121,7 +121,12 @@ pub struct Args {
     pub follow: bool,
     /// With --follow: stop after S seconds of following (wall-clock time from the start of
     /// the command, not sample time); a file is then read to the size it has at that moment.
-    #[arg(long, value_name = "S", requires = "follow", allow_negative_numbers = true)]
+    #[arg(
+        long,
+        value_name = "S",
+        requires = "follow",
+        allow_negative_numbers = true
+    )]
     pub duration: Option<f64>,
     /// No progress bar.
     #[arg(short, long)]
@@ -308,9 +313,8 @@ fn follow_duration(args: &Args) -> CliResult<Option<std::time::Duration>> {
                     "--duration: expected a positive number of seconds, found {d}"
                 )));
             }
-            std::time::Duration::try_from_secs_f64(d).map_err(|_| {
-                CliError::input(format!("--duration: {d} seconds is too long"))
-            })
+            std::time::Duration::try_from_secs_f64(d)
+                .map_err(|_| CliError::input(format!("--duration: {d} seconds is too long")))
         })
         .transpose()
 }
@@ -648,9 +652,8 @@ impl SegmentSpool {
         file.seek(std::io::SeekFrom::Start(0))
             .map_err(|e| Self::fail(&e))?;
         let mut r = std::io::BufReader::new(file);
-        let word = |b: &[u8; 40], i: usize| {
-            u64::from_le_bytes(b[i..i + 8].try_into().expect("8 bytes"))
-        };
+        let word =
+            |b: &[u8; 40], i: usize| u64::from_le_bytes(b[i..i + 8].try_into().expect("8 bytes"));
         let f64_at = |b: &[u8; 40], i: usize| f64::from_bits(word(b, i));
         for _ in 0..self.count {
             let mut b = [0u8; 40];
