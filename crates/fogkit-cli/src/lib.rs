@@ -20,7 +20,7 @@ use std::process::ExitCode;
 
 /// fogkit: compensate and analyse fiber-optic gyroscope output.
 #[derive(Parser, Debug)]
-#[command(name = "fogkit", version, about, long_about = None, after_help = "Outputs: written to temporary files beside their targets and renamed together\nwhen all are complete; a replaced file keeps its mode. -o - and -o /dev/stdout write to\nstandard output in place. SIGINT/SIGTERM/SIGHUP remove the temporary files (exit\n130/143/129). See README \"How outputs are written\".\n\nExamples:\n  fogkit demo\n  fogkit simulate --preset paper --seed 1 -o rec.csv --truth truth.csv\n  fogkit compensate rec.csv -o out.csv --report report.json --plot figs")]
+#[command(name = "fogkit", version, about, long_about = None, after_help = "Outputs: written to temporary files beside their targets and renamed together\nwhen all are complete; a replaced file keeps its mode. -o - and -o /dev/stdout write to\nstandard output in place. SIGINT/SIGTERM/SIGHUP remove the temporary files (exit\n130/143/129), except that the first ends `compensate --follow` normally. See README \"How outputs are written\".\n\nExamples:\n  fogkit demo\n  fogkit simulate --preset paper --seed 1 -o rec.csv --truth truth.csv\n  fogkit compensate rec.csv -o out.csv --report report.json --plot figs")]
 struct Cli {
     #[command(subcommand)]
     command: Command,
