@@ -12,6 +12,8 @@
 //!   under the reader (truncated, rewritten) is an error.
 //! * A pipe, FIFO, terminal or socket ends when its writer closes it, or at
 //!   a stop (at once: what its writer sends after that is not read).
+//! * At a stop, a row torn by it (a last line without its newline, part of
+//!   a binary element) is dropped and counted ([`FollowRead`]).
 //!
 //! [`FollowRead`] turns a feed into the `Read` a
 //! [`RecordingReader`](fogkit::io::RecordingReader) reads, pausing it
@@ -205,29 +207,99 @@ fn pump_stream<R: Read>(mut src: R, tx: &SyncSender<io::Result<Vec<u8>>>) {
     }
 }
 
+/// Where a followed input may be cut: after a newline (text), or after a
+/// whole element of this many bytes (binary).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Cut {
+    /// Text: whole lines.
+    Line,
+    /// Binary: whole elements of this size.
+    Element(usize),
+}
+
 /// A [`Feed`] as a `Read`: when no bytes are waiting it answers
 /// `WouldBlock` once — once [`FollowRead::pause_switch`] is on — so that a
 /// pausable reader delivers the rows it has, and blocks on the next call
 /// until bytes arrive or the input ends. `Ok(0)` only at the end.
+///
+/// Only whole lines (whole elements) are handed on: the bytes after the
+/// last cut wait for the rest. When a pipe's writer closes it they are
+/// handed on (the last line may lack its newline, as in any file); at a
+/// stop they are dropped — a row torn by the timing of Ctrl-C is not data
+/// — and counted ([`FollowRead::dropped`]).
 pub struct FollowRead {
     feed: Feed,
+    cut: Cut,
     cur: Vec<u8>,
     pos: usize,
+    /// Received bytes after the last cut.
+    held: Vec<u8>,
     pausable: Arc<AtomicBool>,
     paused: bool,
     ended: bool,
+    dropped: Arc<std::sync::atomic::AtomicU64>,
 }
 
 impl FollowRead {
-    /// Read `feed`; blocking (never pausing) until the switch is set.
-    pub fn new(feed: Feed) -> Self {
+    /// Read `feed`, cutting it as `cut` says; blocking (never pausing)
+    /// until the switch is set.
+    pub fn new(feed: Feed, cut: Cut) -> Self {
         FollowRead {
             feed,
+            cut,
             cur: Vec::new(),
             pos: 0,
+            held: Vec::new(),
             pausable: Arc::default(),
             paused: false,
             ended: false,
+            dropped: Arc::default(),
+        }
+    }
+
+    /// The count of bytes dropped at a stop (an incomplete last line or
+    /// element), readable once the input has ended.
+    pub fn dropped(&self) -> Arc<std::sync::atomic::AtomicU64> {
+        self.dropped.clone()
+    }
+
+    /// Take the bytes of `b` up to its last cut (after those held before)
+    /// as the next to hand on; hold the rest. What is held never holds a
+    /// whole line (element).
+    fn take(&mut self, mut b: Vec<u8>) {
+        let cut = match self.cut {
+            Cut::Line => b.iter().rposition(|&c| c == b'\n').map(|k| k + 1),
+            Cut::Element(es) => {
+                let whole = (self.held.len() + b.len()) / es.max(1) * es.max(1);
+                (whole > self.held.len()).then(|| whole - self.held.len())
+            }
+        };
+        let Some(k) = cut else {
+            self.held.extend_from_slice(&b);
+            return;
+        };
+        let rest = b.split_off(k);
+        if self.held.is_empty() {
+            self.cur = b;
+        } else {
+            let mut c = std::mem::take(&mut self.held);
+            c.extend_from_slice(&b);
+            self.cur = c;
+        }
+        self.pos = 0;
+        self.held = rest;
+    }
+
+    /// The input ended: hand on what is held (`natural`: its writer closed
+    /// it) or drop it (a stop).
+    fn end(&mut self, natural: bool) {
+        self.ended = true;
+        let held = std::mem::take(&mut self.held);
+        if natural {
+            self.cur = held;
+            self.pos = 0;
+        } else {
+            self.dropped.fetch_add(held.len() as u64, Ordering::Relaxed);
         }
     }
 
@@ -254,18 +326,17 @@ impl Read for FollowRead {
             let may_pause = !self.paused && self.pausable.load(Ordering::Relaxed);
             let wait = if may_pause { Duration::ZERO } else { WAKE };
             match self.feed.recv(wait)? {
-                Piece::Bytes(b) => {
-                    self.cur = b;
-                    self.pos = 0;
-                }
+                Piece::Bytes(b) => self.take(b),
                 Piece::Idle if may_pause => {
                     self.paused = true;
                     return Err(io::ErrorKind::WouldBlock.into());
                 }
                 Piece::Idle => {}
                 Piece::End => {
-                    self.ended = true;
-                    return Ok(0);
+                    // a file ends only at a stop; a stream at a stop, or
+                    // when its writer closes it
+                    let natural = self.feed.kind == Kind::Stream && !self.feed.stop.is_set();
+                    self.end(natural);
                 }
             }
         }

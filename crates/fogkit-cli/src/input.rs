@@ -208,6 +208,8 @@ pub struct Opened {
     estimated: Option<u64>,
     /// The added columns' values delivered so far.
     extras: Vec<Vec<f64>>,
+    /// Under `--follow`: the bytes dropped at a stop.
+    dropped: Option<std::sync::Arc<std::sync::atomic::AtomicU64>>,
 }
 
 /// Samples per read.
@@ -254,11 +256,28 @@ impl Opened {
         .map_err(|e| CliError::input(format!("{path}: cannot open: {e}")))?;
         let feed = crate::follow::Feed::spawn(file, stop)
             .map_err(|e| CliError::input(format!("{path}: cannot read: {e}")))?;
-        let follow = crate::follow::FollowRead::new(feed);
+        let format = args
+            .format
+            .unwrap_or_else(|| Format::from_path(&args.path()));
+        let cut = match format {
+            Format::Binary(b) => crate::follow::Cut::Element(b.size()),
+            Format::Csv | Format::Tsv => crate::follow::Cut::Line,
+        };
+        let follow = crate::follow::FollowRead::new(feed, cut);
         let switch = follow.pause_switch();
-        let o = Self::build(args, Box::new(follow), None, true, true)?;
+        let dropped = follow.dropped();
+        let mut o = Self::build(args, Box::new(follow), None, true, true)?;
         switch.store(true, std::sync::atomic::Ordering::Relaxed);
+        o.dropped = Some(dropped);
         Ok(o)
+    }
+
+    /// Under `--follow`, the bytes of an incomplete last line (or
+    /// element) dropped at a stop; once the input has ended.
+    pub fn dropped_at_stop(&self) -> u64 {
+        self.dropped
+            .as_ref()
+            .map_or(0, |d| d.load(std::sync::atomic::Ordering::Relaxed))
     }
 
     fn build(
@@ -293,6 +312,7 @@ impl Opened {
             summary: reader.summary().clone(),
             estimated: None,
             extras: Vec::new(),
+            dropped: None,
             source: Source::Ready(Box::new(reader)),
         })
     }

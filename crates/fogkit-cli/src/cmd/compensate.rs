@@ -45,7 +45,8 @@ Following (--follow):
   renamed at the end; a failed or aborted run still removes it, and an existing file is
   replaced when following starts); --report and --plot are written at the end. On a stop
   (Ctrl-C, SIGTERM, SIGHUP, --duration) a file is read on to the size it has then; a pipe
-  ends at once. Memory does not grow with the stream (with --plot the trend figure keeps
+  ends at once; a row torn by the stop (no newline yet, part of a binary element) is
+  dropped, with a note. Memory does not grow with the stream (with --plot the trend figure keeps
   at most 16384 segments, thinned beyond). Not with --detrend classic (one line through
   the whole record: no row is final before the end) or --truth. A followed file that
   shrinks is an error.
@@ -489,6 +490,13 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
     }
     out.write_all(&buf)?;
     let summary = opened.finish();
+    let dropped = opened.dropped_at_stop();
+    if dropped > 0 && !args.quiet {
+        eprintln!(
+            "note: {}: stopped inside a row: its {dropped} bytes received so far are not read",
+            opened.name()
+        );
+    }
     let segments = if args.follow {
         std::mem::take(&mut plot_segs.kept)
     } else {

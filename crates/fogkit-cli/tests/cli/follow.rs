@@ -530,3 +530,69 @@ fn a_followed_file_truncated_under_it_is_an_error() {
     );
     assert!(!d.path().join("out.csv").exists());
 }
+
+/// A stop while a pipe's writer is in the middle of a row (a line, a
+/// binary element): that torn row is dropped (a note says so), the rows
+/// before it are the batch output of the complete rows, exit 0.
+#[test]
+fn a_stop_inside_a_row_drops_the_torn_row() {
+    let d = tmp();
+    let data = recording(7000, 17);
+    let nl: Vec<usize> = data
+        .iter()
+        .enumerate()
+        .filter(|(_, &b)| b == b'\n')
+        .map(|(i, _)| i)
+        .collect();
+    // 6000 complete rows, then 4 bytes of the next
+    let whole = &data[..nl[6000] + 1];
+    write(d.path(), "whole.csv", whole);
+    let (want, _) = batch(d.path(), "whole.csv", &[]);
+    let mut c = spawn(
+        d.path(),
+        &["compensate", "--follow", "-", "-o", "out.csv"],
+        Stdio::piped(),
+    );
+    let mut stdin = c.stdin.take().unwrap();
+    stdin.write_all(&data[..nl[6000] + 5]).unwrap();
+    stdin.flush().unwrap();
+    // the rows final so far are out: following is under way
+    let out = d.path().join("out.csv");
+    wait_for("rows", || data_rows(&out) > 0);
+    signal_to(&c, "-INT");
+    let (code, err) = finish(c);
+    drop(stdin);
+    assert_eq!(code, Some(0), "stderr: {err}");
+    assert!(err.contains("stopped inside a row: its 4 bytes"), "{err}");
+    assert_eq!(fs::read(&out).unwrap(), want);
+
+    // f64le: 5000 elements and 3 bytes of the next
+    let x = signal(6000, 18, &[77]);
+    let bytes: Vec<u8> = x.iter().flat_map(|v| v.to_le_bytes()).collect();
+    write(d.path(), "whole.f64", &bytes[..5000 * 8]);
+    let (want, _) = batch(d.path(), "whole.f64", &[]);
+    let mut c = spawn(
+        d.path(),
+        &[
+            "compensate",
+            "--follow",
+            "-",
+            "--format",
+            "f64le",
+            "-o",
+            "b.csv",
+        ],
+        Stdio::piped(),
+    );
+    let mut stdin = c.stdin.take().unwrap();
+    stdin.write_all(&bytes[..5000 * 8 + 3]).unwrap();
+    stdin.flush().unwrap();
+    let out = d.path().join("b.csv");
+    wait_for("rows", || data_rows(&out) > 0);
+    signal_to(&c, "-INT");
+    let (code, err) = finish(c);
+    drop(stdin);
+    assert_eq!(code, Some(0), "stderr: {err}");
+    assert!(err.contains("its 3 bytes"), "{err}");
+    assert_eq!(fs::read(&out).unwrap(), want);
+}
