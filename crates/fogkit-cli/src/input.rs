@@ -221,6 +221,9 @@ const AHEAD_CHUNKS: usize = 2;
 impl Opened {
     /// Open the recording the flags name.
     pub fn open(args: &InputArgs, quiet: bool) -> CliResult<Self> {
+        // bad flags are reported before the file is looked at
+        args.read_options()?;
+        args.rate_unit()?;
         let path = args.path();
         let reader: Box<dyn std::io::Read + Send> = if path == "-" {
             Box::new(std::io::stdin())
@@ -247,6 +250,8 @@ impl Opened {
     /// row waits only for its own newline. Opening waits for the header
     /// and the first row. No progress bar (there is no known end).
     pub fn open_follow(args: &InputArgs, stop: &crate::cleanup::Stop) -> CliResult<Self> {
+        args.read_options()?;
+        args.rate_unit()?;
         let path = args.path();
         let file = if path == "-" {
             crate::follow::stdin_file()
