@@ -208,6 +208,8 @@ pub struct Opened {
     estimated: Option<u64>,
     /// The added columns' values delivered so far.
     extras: Vec<Vec<f64>>,
+    /// Under `--follow`: the bytes dropped at a stop.
+    dropped: Option<std::sync::Arc<std::sync::atomic::AtomicU64>>,
 }
 
 /// Samples per read.
@@ -219,8 +221,9 @@ const AHEAD_CHUNKS: usize = 2;
 impl Opened {
     /// Open the recording the flags name.
     pub fn open(args: &InputArgs, quiet: bool) -> CliResult<Self> {
-        let opts = args.read_options()?;
-        let unit = args.rate_unit()?;
+        // bad flags are reported before the file is looked at
+        args.read_options()?;
+        args.rate_unit()?;
         let path = args.path();
         let reader: Box<dyn std::io::Read + Send> = if path == "-" {
             Box::new(std::io::stdin())
@@ -230,12 +233,6 @@ impl Opened {
                     .map_err(|e| CliError::input(format!("{path}: cannot open: {e}")))?,
             )
         };
-        let name = if path == "-" {
-            fogkit::io::STDIN_NAME.to_string()
-        } else {
-            path.clone()
-        };
-        let reader = RecordingReader::new(reader, &name, &opts).map_err(CliError::input)?;
         let total = if path == "-" {
             None
         } else {
@@ -243,6 +240,68 @@ impl Opened {
                 .ok()
                 .map(|m| m.len())
         };
+        Self::build(args, reader, total, quiet, false)
+    }
+
+    /// Open the recording to follow it ([`crate::follow`]): a regular file
+    /// (named, or on standard input) from its beginning, waiting at its
+    /// end for more; a pipe until its writer closes it; either until
+    /// `stop`. Every chunk holds the rows complete when it was read: a
+    /// row waits only for its own newline. Opening waits for the header
+    /// and the first row. No progress bar (there is no known end).
+    pub fn open_follow(args: &InputArgs, stop: &crate::cleanup::Stop) -> CliResult<Self> {
+        args.read_options()?;
+        args.rate_unit()?;
+        let path = args.path();
+        let file = if path == "-" {
+            crate::follow::stdin_file()
+        } else {
+            std::fs::File::open(args.read_from.as_ref().unwrap_or(&args.input))
+        }
+        .map_err(|e| CliError::input(format!("{path}: cannot open: {e}")))?;
+        let feed = crate::follow::Feed::spawn(file, stop)
+            .map_err(|e| CliError::input(format!("{path}: cannot read: {e}")))?;
+        let format = args
+            .format
+            .unwrap_or_else(|| Format::from_path(&args.path()));
+        let cut = match format {
+            Format::Binary(b) => crate::follow::Cut::Element(b.size()),
+            Format::Csv | Format::Tsv => crate::follow::Cut::Line,
+        };
+        let follow = crate::follow::FollowRead::new(feed, cut);
+        let switch = follow.pause_switch();
+        let dropped = follow.dropped();
+        let mut o = Self::build(args, Box::new(follow), None, true, true)?;
+        switch.store(true, std::sync::atomic::Ordering::Relaxed);
+        o.dropped = Some(dropped);
+        Ok(o)
+    }
+
+    /// Under `--follow`, the bytes of an incomplete last line (or
+    /// element) dropped at a stop; once the input has ended.
+    pub fn dropped_at_stop(&self) -> u64 {
+        self.dropped
+            .as_ref()
+            .map_or(0, |d| d.load(std::sync::atomic::Ordering::Relaxed))
+    }
+
+    fn build(
+        args: &InputArgs,
+        reader: Box<dyn std::io::Read + Send>,
+        total: Option<u64>,
+        quiet: bool,
+        pausable: bool,
+    ) -> CliResult<Self> {
+        let opts = args.read_options()?;
+        let unit = args.rate_unit()?;
+        let path = args.path();
+        let name = if path == "-" {
+            fogkit::io::STDIN_NAME.to_string()
+        } else {
+            path.clone()
+        };
+        let mut reader = RecordingReader::new(reader, &name, &opts).map_err(CliError::input)?;
+        reader.set_pausable(pausable);
         // a bar only for inputs that take more than about a second to read
         let big = total.is_some_and(|t| t > 64 << 20);
         let pb = crate::progress::bytes_bar(total, "reading", quiet || !big);
@@ -258,6 +317,7 @@ impl Opened {
             summary: reader.summary().clone(),
             estimated: None,
             extras: Vec::new(),
+            dropped: None,
             source: Source::Ready(Box::new(reader)),
         })
     }
@@ -281,6 +341,8 @@ impl Opened {
             .spawn(move || loop {
                 let (mut v, mut t) = (Vec::with_capacity(CHUNK), Vec::new());
                 match reader.read_chunk(&mut v, &mut t, CHUNK) {
+                    // a pause with no complete row: the next read waits
+                    Ok(0) if reader.paused() => {}
                     Ok(n) => {
                         let a = Ahead {
                             n,

@@ -16,6 +16,7 @@ mod cli {
     mod common;
     mod compensate;
     mod demo;
+    mod follow;
     mod fuzz_args;
     mod help;
     mod northfind;
