@@ -13,6 +13,7 @@ pub mod allan;
 pub mod budget;
 pub mod despike;
 pub mod detrend;
+pub mod frames;
 pub mod io;
 pub mod north;
 pub mod pipeline;

@@ -51,6 +51,17 @@ pub enum ReadError {
         #[source]
         source: io::Error,
     },
+    /// Serial frames input in which the decoder found no valid frame.
+    NoFrames {
+        /// File name as given.
+        file: String,
+        /// The frame format's name.
+        format: String,
+        /// The bytes read.
+        bytes: u64,
+        /// The decoder's counts ([`crate::frames::FrameStats::summary`]).
+        counts: String,
+    },
     /// No data at all (text: nothing but comments and blank lines).
     Empty {
         /// File name as given.
@@ -478,6 +489,15 @@ impl fmt::Display for ReadError {
             Open { file, source } => write!(f, "{file}: cannot open: {source}"),
             Io { file, at, source } => write!(f, "{file}{at}: read error: {source}"),
             Empty { file, expected } => write!(f, "{file}: empty file: expected {expected}"),
+            NoFrames {
+                file,
+                format,
+                bytes,
+                counts,
+            } => write!(
+                f,
+                "{file}: no valid {format} frame in {bytes} bytes ({counts}): is it a {format} capture?"
+            ),
             CrLineEndings { file, line } => write!(
                 f,
                 "{file}:{line}: lines end in a lone CR (carriage return, classic Mac OS): expected LF or CRLF line endings; convert the file first, e.g. tr '\\r' '\\n' < IN > OUT"
@@ -733,6 +753,7 @@ impl ReadError {
             Open { file, .. }
             | Io { file, .. }
             | Empty { file, .. }
+            | NoFrames { file, .. }
             | HeaderOnly { file, .. }
             | NotText { file, .. }
             | CrLineEndings { file, .. }

@@ -188,6 +188,10 @@ pub enum Format {
     Tsv,
     /// Raw binary elements.
     Binary(BinaryFormat),
+    /// Serial frames, decoded by a [`crate::frames::FrameDecoder`]
+    /// (read with [`RecordingReader::from_frames`]; never chosen by
+    /// extension or by name).
+    Frames,
 }
 
 impl Format {
@@ -226,6 +230,7 @@ impl Format {
             Format::Csv => "csv",
             Format::Tsv => "tsv",
             Format::Binary(b) => b.name(),
+            Format::Frames => "frames",
         }
     }
 }

@@ -4,6 +4,7 @@
 use std::io::Read;
 
 use super::binary::BinarySource;
+use crate::frames::{FrameDecoder, FrameError, FrameReader, FrameStats};
 use super::error::unit_words;
 use super::error::{cell_text, sig};
 use super::source::{open_input, DynRead};
@@ -673,6 +674,56 @@ fn nominal_count(dt: f64, m: f64) -> u64 {
 enum Side<R> {
     Text(Box<TextSide<R>>),
     Binary(BinarySource<R>),
+    Frames(Box<FrameSide<R>>),
+}
+
+/// Serial frames: the decoder's rows, the rate field and the added ones.
+struct FrameSide<R> {
+    reader: FrameReader<R>,
+    /// Fields per row.
+    nf: usize,
+    rate: usize,
+    extra: Vec<usize>,
+    /// Decoded rows not yet delivered from `at` on, row-major.
+    rows: Vec<f64>,
+    at: usize,
+    /// The rows' input offsets.
+    offsets: Vec<u64>,
+}
+
+impl<R: Read> FrameSide<R> {
+    /// Decode the next rows; `false` at the end of the input.
+    fn refill(&mut self) -> Result<bool, ReadError> {
+        self.rows.clear();
+        self.at = 0;
+        let n = self.reader.read_frames(&mut self.rows).map_err(frame_read_error)?;
+        self.offsets.clear();
+        self.offsets
+            .extend_from_slice(self.reader.decoder().frame_offsets());
+        Ok(n > 0)
+    }
+
+    fn len(&self) -> usize {
+        self.rows.len() / self.nf
+    }
+}
+
+fn frame_read_error(e: FrameError) -> ReadError {
+    match e {
+        FrameError::Io {
+            file,
+            offset,
+            source,
+        } => ReadError::Io {
+            file,
+            at: Location::Byte(offset),
+            source,
+        },
+        other => ReadError::BadOption {
+            file: String::new(),
+            message: other.to_string(),
+        },
+    }
 }
 
 /// A streaming reader of the rate series (and timestamps) of a text or
@@ -783,6 +834,137 @@ impl<R: Read> RecordingReader<R> {
         Self::build(reader, name, opts, format, None)
     }
 
+    /// Read serial frames: `decoder`'s fields become the columns, and the
+    /// field `opts.column` (by name or 1-based number; default: the
+    /// decoder's [`default_field`](FrameDecoder::default_field)) the rate
+    /// series. Frames carry no time: there is no time column, and the
+    /// sample rate is `opts.sample_rate_hz` or the decoder's
+    /// ([`frame_rate_hz`](Self::frame_rate_hz)). Other fields (e.g. a
+    /// temperature) are read with [`add_column`](Self::add_column).
+    /// Missing-value rules apply to the rate field (a NaN f32 is
+    /// non-finite); an error names the frame's byte offset. The counts of
+    /// what the decoder dropped are in [`frame_stats`](Self::frame_stats).
+    /// Construction decodes until the first frame, so input without one
+    /// fails here ([`ReadError::NoFrames`]).
+    ///
+    /// # Errors
+    /// [`ReadError::NoColumn`] for a field that is not there (the message
+    /// lists the fields), [`ReadError::BadOption`] for text or binary
+    /// options (a format, delimiter, time column or time unit).
+    ///
+    /// # Examples
+    /// ```
+    /// use fogkit::frames::{self, kvh1750};
+    /// use fogkit::io::{ColumnSel, ReadOptions, RecordingReader};
+    /// let mut cap = Vec::new();
+    /// for i in 0..3u8 {
+    ///     let f = kvh1750::Kvh1750Frame { gyro: [0.0, 0.0, i as f32], sequence: i, temp: 20 + i as i16, ..Default::default() };
+    ///     cap.extend_from_slice(&kvh1750::encode(&f));
+    /// }
+    /// let mut r = RecordingReader::from_frames(&cap[..], "cap.bin", frames::decoder("kvh1750")?, &ReadOptions::default())?;
+    /// r.add_column(&ColumnSel::Name("temp".into()))?;
+    /// assert_eq!(r.rate_column(), "gyro_z");
+    /// assert_eq!(r.read_all()?.values, [0.0, 1.0, 2.0]);
+    /// assert_eq!(r.take_columns(), [vec![20.0, 21.0, 22.0]]);
+    /// assert_eq!(r.frame_stats().unwrap().frames, 3);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn from_frames(
+        reader: R,
+        name: &str,
+        decoder: Box<dyn FrameDecoder>,
+        opts: &ReadOptions,
+    ) -> Result<Self, ReadError> {
+        let bad = |message: String| {
+            Err(ReadError::BadOption {
+                file: name.to_string(),
+                message,
+            })
+        };
+        if let Some(f) = opts.format {
+            return bad(format!("serial frames are decoded from raw bytes: --format {f} does not apply"));
+        }
+        if opts.delimiter.is_some() || opts.decimal_comma {
+            return bad("--delimiter and --decimal-comma are for text input, not serial frames".into());
+        }
+        if let TimeColumn::Column(c) = &opts.time_column {
+            return bad(format!("time column {c} asked for, but serial frames carry no time"));
+        }
+        if opts.time_unit != TimeUnit::S {
+            return bad(format!("--time-unit {} given, but serial frames carry no time", opts.time_unit));
+        }
+        check_options(name, &ReadOptions { format: None, ..opts.clone() }, Format::Csv)?;
+        let columns = decoder.fields().to_vec();
+        let rate = match &opts.column {
+            None => columns
+                .iter()
+                .position(|c| c == decoder.default_field())
+                .unwrap_or(0),
+            Some(c) => find_field(name, &columns, c)?,
+        };
+        let nf = columns.len();
+        let format_name = decoder.name().to_string();
+        let mut side = FrameSide {
+            reader: FrameReader::new(reader, name, decoder),
+            nf,
+            rate,
+            extra: Vec::new(),
+            rows: Vec::new(),
+            at: 0,
+            offsets: Vec::new(),
+        };
+        if !side.refill()? {
+            return Err(ReadError::NoFrames {
+                file: name.to_string(),
+                format: format_name,
+                bytes: side.reader.bytes_read(),
+                counts: side.reader.stats().summary(),
+            });
+        }
+        Ok(RecordingReader {
+            file: name.to_string(),
+            format: Format::Frames,
+            side: Side::Frames(Box::new(side)),
+            missing: opts.missing,
+            filler: Filler {
+                mode: opts.missing,
+                has_time: false,
+                held: 0,
+                held_t: Vec::new(),
+                last: None,
+            },
+            summary: ReadSummary {
+                gap_factor: opts.gap_factor,
+                time_unit: opts.time_unit,
+                ..ReadSummary::default()
+            },
+            columns,
+            ready_v: Vec::new(),
+            ready_t: Vec::new(),
+            ready_pos: 0,
+            raw: Vec::new(),
+            extra_out: Vec::new(),
+            done: false,
+        })
+    }
+
+    /// The counts of the frame decoder, for serial frames input.
+    pub fn frame_stats(&self) -> Option<&FrameStats> {
+        match &self.side {
+            Side::Frames(f) => Some(f.reader.stats()),
+            _ => None,
+        }
+    }
+
+    /// The frame rate the decoder's format fixes (a spec's
+    /// `sample_rate`), for serial frames input.
+    pub fn frame_rate_hz(&self) -> Option<f64> {
+        match &self.side {
+            Side::Frames(f) => f.reader.decoder().sample_rate_hz(),
+            _ => None,
+        }
+    }
+
     fn build(
         reader: R,
         name: &str,
@@ -791,6 +973,12 @@ impl<R: Read> RecordingReader<R> {
         size: Option<u64>,
     ) -> Result<Self, ReadError> {
         let (side, columns, has_time) = match format {
+            Format::Frames => {
+                return Err(ReadError::BadOption {
+                    file: name.to_string(),
+                    message: "serial frames are read with RecordingReader::from_frames".into(),
+                })
+            }
             Format::Binary(b) => {
                 let columns = vec!["1".to_string()];
                 match &opts.column {
@@ -879,7 +1067,7 @@ impl<R: Read> RecordingReader<R> {
             time_unit: opts.time_unit,
             time_column: match &side {
                 Side::Text(t) => t.time.as_ref().map(|(i, _)| columns[*i].clone()),
-                Side::Binary(_) => None,
+                Side::Binary(_) | Side::Frames(_) => None,
             },
             nominal_interval_s: match &side {
                 Side::Text(t) if t.time.is_some() => t.tb.given,
@@ -942,6 +1130,18 @@ impl<R: Read> RecordingReader<R> {
     /// [`ReadError::NoColumn`] for a column that is not there (binary input
     /// has only the rate), [`ReadError::BadOption`] after reading started.
     pub fn add_column(&mut self, sel: &ColumnSel) -> Result<(), ReadError> {
+        if let Side::Frames(fs) = &mut self.side {
+            if self.summary.rows > 0 {
+                return Err(ReadError::BadOption {
+                    file: self.file.clone(),
+                    message: "a column is added before reading".to_string(),
+                });
+            }
+            let i = find_field(&self.file, &self.columns, sel)?;
+            fs.extra.push(i);
+            self.extra_out.push(Vec::new());
+            return Ok(());
+        }
         let Side::Text(ts) = &mut self.side else {
             return Err(ReadError::NoColumn {
                 file: self.file.clone(),
@@ -995,6 +1195,7 @@ impl<R: Read> RecordingReader<R> {
         match &self.side {
             Side::Text(t) => &self.columns[t.rate],
             Side::Binary(_) => &self.columns[0],
+            Side::Frames(f) => &self.columns[f.rate],
         }
     }
 
@@ -1002,7 +1203,7 @@ impl<R: Read> RecordingReader<R> {
     pub fn time_column(&self) -> Option<&str> {
         match &self.side {
             Side::Text(t) => t.time.as_ref().map(|(i, _)| self.columns[*i].as_str()),
-            Side::Binary(_) => None,
+            Side::Binary(_) | Side::Frames(_) => None,
         }
     }
 
@@ -1024,6 +1225,7 @@ impl<R: Read> RecordingReader<R> {
         let total = self.total_bytes()?;
         match &self.side {
             Side::Binary(b) => Some(total / b.format().size() as u64),
+            Side::Frames(_) => None,
             Side::Text(t) => {
                 let parsed = self.summary.rows + (t.block.len() - t.block_at) as u64;
                 rows_in(total, t.rows.bytes_consumed(), parsed)
@@ -1036,6 +1238,7 @@ impl<R: Read> RecordingReader<R> {
         match &self.side {
             Side::Text(t) => t.rows.bytes_read(),
             Side::Binary(b) => b.bytes_read(),
+            Side::Frames(f) => f.reader.bytes_read(),
         }
     }
 
@@ -1044,6 +1247,7 @@ impl<R: Read> RecordingReader<R> {
         match &self.side {
             Side::Text(t) => t.rows.total_bytes(),
             Side::Binary(b) => b.total_bytes(),
+            Side::Frames(_) => None,
         }
     }
 
@@ -1161,9 +1365,19 @@ impl<R: Read> RecordingReader<R> {
             raw,
             extra_out,
             done,
+            columns,
             ..
         } = self;
         let ended = match side {
+            Side::Frames(fs) => fill_frames(
+                fs,
+                (file, columns),
+                *missing,
+                filler,
+                summary,
+                (values, times, extra_out),
+                max,
+            )?,
             Side::Text(ts) => fill_text(
                 ts,
                 *missing,
@@ -1230,6 +1444,7 @@ impl<R: Read> RecordingReader<R> {
                     column: match side {
                         Side::Text(ts) => Some(ts.rate_label.clone()),
                         Side::Binary(_) => None,
+                        Side::Frames(fs) => Some(ColumnSel::Name(columns[fs.rate].clone())),
                     },
                     missing: summary.skipped + filler.held,
                 });
@@ -1237,6 +1452,62 @@ impl<R: Read> RecordingReader<R> {
             *done = true;
         }
         Ok(())
+    }
+}
+
+/// The field `sel` of a frame decoder's `fields`.
+fn find_field(file: &str, fields: &[String], sel: &ColumnSel) -> Result<usize, ReadError> {
+    let i = match sel {
+        ColumnSel::Name(n) => fields.iter().position(|f| f == n),
+        ColumnSel::Index(i) => (*i <= fields.len()).then(|| i - 1),
+    };
+    i.ok_or_else(|| ReadError::NoColumn {
+        file: file.to_string(),
+        column: sel.clone(),
+        columns: fields.to_vec(),
+        hint: None,
+    })
+}
+
+/// The frames half of `fill`; `true` at the end of the input.
+fn fill_frames<R: Read>(
+    fs: &mut FrameSide<R>,
+    (file, columns): (&str, &[String]),
+    missing: Missing,
+    filler: &mut Filler,
+    summary: &mut ReadSummary,
+    (values, times, extra_out): Outs,
+    max: usize,
+) -> Result<bool, ReadError> {
+    loop {
+        let nf = fs.nf;
+        while fs.at < fs.len() && values.len() < max {
+            let row = &fs.rows[fs.at * nf..(fs.at + 1) * nf];
+            let v = row[fs.rate];
+            if !v.is_finite() && missing == Missing::Error {
+                return Err(ReadError::NonFinite {
+                    file: file.to_string(),
+                    at: Location::Byte(fs.offsets.get(fs.at).copied().unwrap_or(0)),
+                    column: Some(ColumnSel::Name(columns[fs.rate].clone())),
+                    found: v.to_string(),
+                });
+            }
+            let keep = missing == Missing::Interpolate || v.is_finite();
+            filler.push(v, 0.0, values, times, summary);
+            if keep {
+                for (o, &i) in extra_out.iter_mut().zip(&fs.extra) {
+                    o.push(row[i]);
+                }
+            }
+            summary.rows += 1;
+            fs.at += 1;
+        }
+        if values.len() >= max {
+            return Ok(false);
+        }
+        if !fs.refill()? {
+            return Ok(true);
+        }
     }
 }
 
