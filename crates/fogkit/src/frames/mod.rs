@@ -210,9 +210,8 @@ impl FrameStats {
     /// assert_eq!(s.summary(), "3 frames, 1 bad checksum, 36 bytes skipped");
     /// ```
     pub fn summary(&self) -> String {
-        let plural = |n: u64, one: &str, many: &str| {
-            format!("{n} {}", if n == 1 { one } else { many })
-        };
+        let plural =
+            |n: u64, one: &str, many: &str| format!("{n} {}", if n == 1 { one } else { many });
         let mut parts = vec![plural(self.frames, "frame", "frames")];
         for (n, one, many) in [
             (self.bad_checksum, "bad checksum", "bad checksums"),

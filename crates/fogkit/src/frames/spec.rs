@@ -322,7 +322,12 @@ impl Ctx<'_> {
             + 1
     }
 
-    fn err<T>(&self, span: Range<usize>, key: &str, message: impl Into<String>) -> Result<T, FrameError> {
+    fn err<T>(
+        &self,
+        span: Range<usize>,
+        key: &str,
+        message: impl Into<String>,
+    ) -> Result<T, FrameError> {
         Err(FrameError::Spec {
             file: self.file.to_string(),
             line: self.line(span.start),
@@ -334,7 +339,13 @@ impl Ctx<'_> {
     /// A TOML or deserialisation error: its line, and the key on that
     /// line (with the table it is in).
     fn toml_error(&self, e: &toml::de::Error) -> FrameError {
-        let message = e.message().split('\n').next().unwrap_or("").trim().to_string();
+        let message = e
+            .message()
+            .split('\n')
+            .next()
+            .unwrap_or("")
+            .trim()
+            .to_string();
         let Some(span) = e.span() else {
             return FrameError::Spec {
                 file: self.file.to_string(),
@@ -454,18 +465,29 @@ impl FrameSpec {
         for b in raw.header.get_ref() {
             let v = *b.get_ref();
             if !(0..=255).contains(&v) {
-                return ctx.err(b.span(), "header", format!("expected bytes 0 to 255 (0x00 to 0xFF), found {v}"));
+                return ctx.err(
+                    b.span(),
+                    "header",
+                    format!("expected bytes 0 to 255 (0x00 to 0xFF), found {v}"),
+                );
             }
             header.push(v as u8);
         }
         if header.is_empty() {
-            return ctx.err(raw.header.span(), "header", "expected at least one header byte (frames are found by their header)");
+            return ctx.err(
+                raw.header.span(),
+                "header",
+                "expected at least one header byte (frames are found by their header)",
+            );
         }
         if header.len() >= length {
             return ctx.err(
                 raw.header.span(),
                 "header",
-                format!("the {}-byte header leaves no room in the {length}-byte frame", header.len()),
+                format!(
+                    "the {}-byte header leaves no room in the {length}-byte frame",
+                    header.len()
+                ),
             );
         }
         let endian = match &raw.endian {
@@ -474,7 +496,11 @@ impl FrameSpec {
         };
         let sample_rate_hz = match &raw.sample_rate {
             Some(r) if !(r.get_ref().is_finite() && *r.get_ref() > 0.0) => {
-                return ctx.err(r.span(), "sample_rate", format!("expected a positive number of Hz, found {}", r.get_ref()))
+                return ctx.err(
+                    r.span(),
+                    "sample_rate",
+                    format!("expected a positive number of Hz, found {}", r.get_ref()),
+                )
             }
             r => r.as_ref().map(|r| *r.get_ref()),
         };
@@ -512,7 +538,11 @@ impl FrameSpec {
                     None => None,
                     Some(kind) => {
                         let Some(at) = &c.at else {
-                            return ctx.err(c_span, "checksum.at", "missing: where the checksum is stored (its first byte)");
+                            return ctx.err(
+                                c_span,
+                                "checksum.at",
+                                "missing: where the checksum is stored (its first byte)",
+                            );
                         };
                         let a = *at.get_ref();
                         let stored_end = a.checked_add(kind.size() as i64).unwrap_or(i64::MAX);
@@ -533,7 +563,11 @@ impl FrameSpec {
                             Some(r) => {
                                 let v = r.get_ref();
                                 let [s, e] = v[..] else {
-                                    return ctx.err(r.span(), "checksum.range", format!("expected [start, end], found {} numbers", v.len()));
+                                    return ctx.err(
+                                        r.span(),
+                                        "checksum.range",
+                                        format!("expected [start, end], found {} numbers", v.len()),
+                                    );
                                 };
                                 if s < 0 || e > length as i64 || s >= e {
                                     return ctx.err(
@@ -546,18 +580,33 @@ impl FrameSpec {
                             }
                         };
                         if range.is_empty() {
-                            return ctx.err(c_span, "checksum.range", "the checksum covers no bytes (give range = [start, end])");
+                            return ctx.err(
+                                c_span,
+                                "checksum.range",
+                                "the checksum covers no bytes (give range = [start, end])",
+                            );
                         }
                         let stored = at_u..at_u + kind.size();
                         if overlaps(&stored, &range) {
                             return ctx.err(
                                 c.range.as_ref().map_or(at.span(), |r| r.span()),
                                 "checksum.range",
-                                format!("the range {} contains the stored checksum ({})", show(&range), show(&stored)),
+                                format!(
+                                    "the range {} contains the stored checksum ({})",
+                                    show(&range),
+                                    show(&stored)
+                                ),
                             );
                         }
                         if overlaps(&stored, &(0..header.len())) {
-                            return ctx.err(at.span(), "checksum.at", format!("the stored checksum ({}) overlaps the header", show(&stored)));
+                            return ctx.err(
+                                at.span(),
+                                "checksum.at",
+                                format!(
+                                    "the stored checksum ({}) overlaps the header",
+                                    show(&stored)
+                                ),
+                            );
                         }
                         let endian = match &c.endian {
                             Some(e) => parse_endian(&ctx, e, "checksum.endian")?,
@@ -578,7 +627,11 @@ impl FrameSpec {
             let f = f.get_ref();
             let name = f.name.get_ref().trim().to_string();
             let shown = crate::io::escape_input(&name);
-            if name.is_empty() || name == "index" || name.contains(',') || name.contains(['\n', '\r', '"']) {
+            if name.is_empty()
+                || name == "index"
+                || name.contains(',')
+                || name.contains(['\n', '\r', '"'])
+            {
                 return ctx.err(
                     f.name.span(),
                     "field.name",
@@ -586,7 +639,11 @@ impl FrameSpec {
                 );
             }
             if fields.iter().any(|g| g.name == name) {
-                return ctx.err(f.name.span(), "field.name", format!("a second field named '{shown}'"));
+                return ctx.err(
+                    f.name.span(),
+                    "field.name",
+                    format!("a second field named '{shown}'"),
+                );
             }
             let tyname = f.ty.get_ref().to_ascii_lowercase();
             let Some(ty) = FieldType::ALL.into_iter().find(|t| t.name() == tyname) else {
@@ -601,7 +658,11 @@ impl FrameSpec {
             };
             let off = *f.offset.get_ref();
             if off < 0 {
-                return ctx.err(f.offset.span(), "field.offset", format!("field '{shown}': expected an offset ≥ 0, found {off}"));
+                return ctx.err(
+                    f.offset.span(),
+                    "field.offset",
+                    format!("field '{shown}': expected an offset ≥ 0, found {off}"),
+                );
             }
             let offset = off as usize;
             let bytes = offset..offset.saturating_add(ty.size());
@@ -609,14 +670,21 @@ impl FrameSpec {
                 return ctx.err(
                     f.offset.span(),
                     "field.offset",
-                    format!("field '{shown}' ({}) runs past the end of the {length}-byte frame", show(&bytes)),
+                    format!(
+                        "field '{shown}' ({}) runs past the end of the {length}-byte frame",
+                        show(&bytes)
+                    ),
                 );
             }
             if overlaps(&bytes, &(0..header.len())) {
                 return ctx.err(
                     f.offset.span(),
                     "field.offset",
-                    format!("field '{shown}' ({}) overlaps the header ({})", show(&bytes), show(&(0..header.len()))),
+                    format!(
+                        "field '{shown}' ({}) overlaps the header ({})",
+                        show(&bytes),
+                        show(&(0..header.len()))
+                    ),
                 );
             }
             if let Some(c) = &checksum {
@@ -624,7 +692,11 @@ impl FrameSpec {
                     return ctx.err(
                         f.offset.span(),
                         "field.offset",
-                        format!("field '{shown}' ({}) overlaps the stored checksum ({})", show(&bytes), show(&c.stored())),
+                        format!(
+                            "field '{shown}' ({}) overlaps the stored checksum ({})",
+                            show(&bytes),
+                            show(&c.stored())
+                        ),
                     );
                 }
             }
@@ -646,7 +718,14 @@ impl FrameSpec {
             };
             let scale = match &f.scale {
                 Some(s) if !(s.get_ref().is_finite() && *s.get_ref() != 0.0) => {
-                    return ctx.err(s.span(), "field.scale", format!("field '{shown}': expected a finite, non-zero scale, found {}", s.get_ref()))
+                    return ctx.err(
+                        s.span(),
+                        "field.scale",
+                        format!(
+                            "field '{shown}': expected a finite, non-zero scale, found {}",
+                            s.get_ref()
+                        ),
+                    )
                 }
                 s => s.as_ref().map(|s| *s.get_ref()),
             };
@@ -668,7 +747,11 @@ impl FrameSpec {
                         format!(
                             "no field '{}'; fields are: {}",
                             crate::io::escape_input(name),
-                            fields.iter().map(|f| f.name.as_str()).collect::<Vec<_>>().join(", ")
+                            fields
+                                .iter()
+                                .map(|f| f.name.as_str())
+                                .collect::<Vec<_>>()
+                                .join(", ")
                         ),
                     )
                 },
@@ -694,7 +777,11 @@ impl FrameSpec {
                 }
                 let m = *c.modulus.get_ref();
                 if !(2..=1i64 << 32).contains(&m) {
-                    return ctx.err(c.modulus.span(), "counter.modulus", format!("expected a modulus of 2 to 2^32, found {m}"));
+                    return ctx.err(
+                        c.modulus.span(),
+                        "counter.modulus",
+                        format!("expected a modulus of 2 to 2^32, found {m}"),
+                    );
                 }
                 Some(CounterSpec {
                     field: i,
@@ -702,7 +789,9 @@ impl FrameSpec {
                 })
             }
         };
-        let name = raw.name.map_or_else(|| file.to_string(), |n| n.into_inner());
+        let name = raw
+            .name
+            .map_or_else(|| file.to_string(), |n| n.into_inner());
         Ok(FrameSpec {
             name,
             length,
@@ -748,10 +837,26 @@ impl FrameSpec {
             let b: Vec<u8> = match spec.ty {
                 FieldType::I8 => (raw.round() as i8).to_be_bytes().to_vec(),
                 FieldType::U8 => (raw.round() as u8).to_be_bytes().to_vec(),
-                FieldType::I16 => pick(be, (raw.round() as i16).to_be_bytes(), (raw.round() as i16).to_le_bytes()),
-                FieldType::U16 => pick(be, (raw.round() as u16).to_be_bytes(), (raw.round() as u16).to_le_bytes()),
-                FieldType::I32 => pick(be, (raw.round() as i32).to_be_bytes(), (raw.round() as i32).to_le_bytes()),
-                FieldType::U32 => pick(be, (raw.round() as u32).to_be_bytes(), (raw.round() as u32).to_le_bytes()),
+                FieldType::I16 => pick(
+                    be,
+                    (raw.round() as i16).to_be_bytes(),
+                    (raw.round() as i16).to_le_bytes(),
+                ),
+                FieldType::U16 => pick(
+                    be,
+                    (raw.round() as u16).to_be_bytes(),
+                    (raw.round() as u16).to_le_bytes(),
+                ),
+                FieldType::I32 => pick(
+                    be,
+                    (raw.round() as i32).to_be_bytes(),
+                    (raw.round() as i32).to_le_bytes(),
+                ),
+                FieldType::U32 => pick(
+                    be,
+                    (raw.round() as u32).to_be_bytes(),
+                    (raw.round() as u32).to_le_bytes(),
+                ),
                 FieldType::F32 => pick(be, (raw as f32).to_be_bytes(), (raw as f32).to_le_bytes()),
                 FieldType::F64 => pick(be, raw.to_be_bytes(), raw.to_le_bytes()),
             };

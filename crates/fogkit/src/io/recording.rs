@@ -4,7 +4,6 @@
 use std::io::Read;
 
 use super::binary::BinarySource;
-use crate::frames::{FrameDecoder, FrameError, FrameReader, FrameStats};
 use super::error::unit_words;
 use super::error::{cell_text, sig};
 use super::source::{open_input, DynRead};
@@ -14,6 +13,7 @@ use super::{
     is_time_name, ColumnSel, Format, Location, Missing, ReadError, ReadOptions, TimeColumn,
     TimeUnit, TIME_COLUMN_NAMES,
 };
+use crate::frames::{FrameDecoder, FrameError, FrameReader, FrameStats};
 
 /// Most raw binary elements decoded at once when they are filtered.
 const RAW_CHUNK: usize = 1 << 16;
@@ -696,7 +696,10 @@ impl<R: Read> FrameSide<R> {
     fn refill(&mut self) -> Result<bool, ReadError> {
         self.rows.clear();
         self.at = 0;
-        let n = self.reader.read_frames(&mut self.rows).map_err(frame_read_error)?;
+        let n = self
+            .reader
+            .read_frames(&mut self.rows)
+            .map_err(frame_read_error)?;
         self.offsets.clear();
         self.offsets
             .extend_from_slice(self.reader.decoder().frame_offsets());
@@ -882,18 +885,34 @@ impl<R: Read> RecordingReader<R> {
             })
         };
         if let Some(f) = opts.format {
-            return bad(format!("serial frames are decoded from raw bytes: --format {f} does not apply"));
+            return bad(format!(
+                "serial frames are decoded from raw bytes: --format {f} does not apply"
+            ));
         }
         if opts.delimiter.is_some() || opts.decimal_comma {
-            return bad("--delimiter and --decimal-comma are for text input, not serial frames".into());
+            return bad(
+                "--delimiter and --decimal-comma are for text input, not serial frames".into(),
+            );
         }
         if let TimeColumn::Column(c) = &opts.time_column {
-            return bad(format!("time column {c} asked for, but serial frames carry no time"));
+            return bad(format!(
+                "time column {c} asked for, but serial frames carry no time"
+            ));
         }
         if opts.time_unit != TimeUnit::S {
-            return bad(format!("--time-unit {} given, but serial frames carry no time", opts.time_unit));
+            return bad(format!(
+                "--time-unit {} given, but serial frames carry no time",
+                opts.time_unit
+            ));
         }
-        check_options(name, &ReadOptions { format: None, ..opts.clone() }, Format::Csv)?;
+        check_options(
+            name,
+            &ReadOptions {
+                format: None,
+                ..opts.clone()
+            },
+            Format::Csv,
+        )?;
         let columns = decoder.fields().to_vec();
         let rate = match &opts.column {
             None => columns
