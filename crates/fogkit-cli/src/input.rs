@@ -2,6 +2,7 @@
 //! reads one, and an opened recording with its progress bar.
 
 use crate::error::{CliError, CliResult};
+use fogkit::frames::FrameStats;
 use fogkit::io::{
     parse_delimiter, ColumnSel, Format, Missing, ReadOptions, ReadSummary, RecordingReader,
     TimeColumn, TimeUnit,
@@ -56,6 +57,12 @@ pub struct InputArgs {
     /// an error by default, naming the first; or skip or interpolate them (counted).
     #[arg(long, value_name = "skip|interpolate")]
     pub missing: Option<Missing>,
+    /// Read serial frames instead of a recording: kvh1750, dsp3000, or a SPEC.toml file
+    /// (see `fogkit decode --help`). --column picks the frame's field (default: kvh1750
+    /// gyro_z, dsp3000 rate, a spec its `default` or first field); --sample-rate is needed
+    /// unless the spec gives `sample_rate`. Not with --format.
+    #[arg(long, value_name = "kvh1750|dsp3000|SPEC.toml")]
+    pub frame: Option<String>,
     /// Read the content from this file instead, still named `input` (the
     /// demo's recording before it is renamed into place).
     #[arg(skip)]
@@ -93,6 +100,33 @@ impl InputArgs {
             .map(str::parse::<TimeUnit>)
             .transpose()
             .map_err(|e| CliError::input(format!("--time-unit: {e}")))?;
+        if let Some(frame) = &self.frame {
+            for (given, flag) in [
+                (self.format.is_some(), "--format"),
+                (delimiter.is_some(), "--delimiter"),
+                (self.decimal_comma, "--decimal-comma"),
+                (self.time_unit.is_some(), "--time-unit"),
+                (
+                    !matches!(time_column, TimeColumn::Auto | TimeColumn::Off),
+                    "--time-column",
+                ),
+            ] {
+                if given {
+                    return Err(CliError::input(format!(
+                        "{flag} cannot be used with --frame {}: serial frames are decoded from \
+                         raw bytes and carry no time (give one of --frame and {flag})",
+                        fogkit::io::escape_input(frame)
+                    )));
+                }
+            }
+            return Ok(ReadOptions {
+                column: self.column.clone(),
+                time_column: TimeColumn::Off,
+                sample_rate_hz: self.sample_rate,
+                missing: self.missing.unwrap_or(Missing::Error),
+                ..ReadOptions::default()
+            });
+        }
         let format = self
             .format
             .unwrap_or_else(|| Format::from_path(&self.path()));
@@ -174,6 +208,7 @@ struct Ahead {
     summary: ReadSummary,
     bytes_read: u64,
     estimated: Option<u64>,
+    frames: Option<FrameStats>,
 }
 
 /// Where the chunks come from.
@@ -208,6 +243,8 @@ pub struct Opened {
     estimated: Option<u64>,
     /// The added columns' values delivered so far.
     extras: Vec<Vec<f64>>,
+    /// Serial frames: the decoder's name and counts as of the last chunk.
+    frames: Option<(String, FrameStats)>,
 }
 
 /// Samples per read.
@@ -235,7 +272,25 @@ impl Opened {
         } else {
             path.clone()
         };
-        let reader = RecordingReader::new(reader, &name, &opts).map_err(CliError::input)?;
+        let mut frames = None;
+        let reader = match &args.frame {
+            Some(f) => {
+                let d = fogkit::frames::decoder(f).map_err(CliError::input)?;
+                let label = d.name().to_string();
+                let r = RecordingReader::from_frames(reader, &name, d, &opts)
+                    .map_err(CliError::input)?;
+                frames = Some((label, r.frame_stats().cloned().unwrap_or_default()));
+                r
+            }
+            None => RecordingReader::new(reader, &name, &opts).map_err(CliError::input)?,
+        };
+        let given_rate = args.sample_rate.or(reader.frame_rate_hz());
+        if let (Some(f), None) = (&args.frame, given_rate) {
+            return Err(CliError::input(format!(
+                "{name}: --frame {}: serial frames carry no time: give --sample-rate HZ (the frame rate)",
+                fogkit::io::escape_input(f)
+            )));
+        }
         let total = if path == "-" {
             None
         } else {
@@ -248,7 +303,8 @@ impl Opened {
         let pb = crate::progress::bytes_bar(total, "reading", quiet || !big);
         Ok(Opened {
             unit,
-            given_rate: args.sample_rate,
+            given_rate,
+            frames,
             pb,
             total,
             name: reader.file().to_string(),
@@ -290,6 +346,7 @@ impl Opened {
                             summary: reader.summary().clone(),
                             bytes_read: reader.bytes_read(),
                             estimated: reader.estimated_samples(),
+                            frames: reader.frame_stats().cloned(),
                         };
                         // a closed channel: the command stopped reading
                         if tx.send(Ok(a)).is_err() || n == 0 {
@@ -329,6 +386,9 @@ impl Opened {
                     o.extend_from_slice(e);
                 }
                 self.summary = a.summary;
+                if let (Some((_, s)), Some(f)) = (self.frames.as_mut(), a.frames) {
+                    *s = f;
+                }
                 self.estimated = a.estimated;
                 self.pb.set_position(a.bytes_read);
                 *done = a.n == 0;
@@ -471,12 +531,22 @@ impl Opened {
         for n in &notes {
             eprintln!("note: {}: {n}", self.name());
         }
+        if let Some((label, f)) = &self.frames {
+            if f.bytes_skipped > 0 || f.counter_gaps > 0 {
+                eprintln!("note: {}: {label}: {}", self.name(), f.summary());
+            }
+        }
         let warnings: Vec<String> = s.time_unit_warning().into_iter().collect();
         for w in &warnings {
             eprintln!("warning: {}: {w}", self.name());
         }
+        let frames = self
+            .frames
+            .as_ref()
+            .map(|(label, f)| crate::cmd::decode::stats_json(&self.name(), label, f));
         serde_json::json!({
             "rows": s.rows,
+            "frames": frames,
             "warnings": warnings,
             "skipped": s.skipped,
             "interpolated": s.interpolated,

@@ -43,6 +43,8 @@ enum Command {
     Budget(cmd::budget::Args),
     /// One-page HTML test report: record, Table 1, bias, Allan noise terms, figures.
     Report(cmd::report::Args),
+    /// Serial frames (kvh1750, dsp3000, a TOML spec) from a raw capture to CSV.
+    Decode(cmd::decode::Args),
 }
 
 /// Run `fogkit` with the process's arguments; the exit code of CLI.md.
@@ -78,6 +80,7 @@ pub fn main_entry() -> ExitCode {
         Command::Northfind(_) => "northfind",
         Command::Budget(_) => "budget",
         Command::Report(_) => "report",
+        Command::Decode(_) => "decode",
     });
     let r = match cli.command {
         Command::Compensate(a) => cmd::compensate::run(a),
@@ -88,6 +91,7 @@ pub fn main_entry() -> ExitCode {
         Command::Northfind(a) => cmd::northfind::run(a),
         Command::Budget(a) => cmd::budget::run(a),
         Command::Report(a) => cmd::report::run(a),
+        Command::Decode(a) => cmd::decode::run(a),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,
@@ -162,6 +166,11 @@ pub fn check_args(argv: &[std::ffi::OsString]) -> Result<(), String> {
             check(a.latitude().map(|_| ()))?;
             check(a.pipeline().map(|_| ()))?;
         }
+        Command::Decode(a) => check(
+            fogkit::frames::decoder(&a.frame)
+                .map(|_| ())
+                .map_err(error::CliError::input),
+        )?,
         Command::Demo(_) => {}
     }
     Ok(())

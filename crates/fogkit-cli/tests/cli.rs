@@ -14,6 +14,7 @@ mod cli {
     mod budget;
     mod common;
     mod compensate;
+    mod decode;
     mod demo;
     mod fuzz_args;
     mod help;

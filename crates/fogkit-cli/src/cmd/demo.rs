@@ -75,6 +75,7 @@ pub fn run(args: Args) -> CliResult {
             },
             scale: Some(sim.scale_lsb_per_deg_s),
             missing: None,
+            frame: None,
             read_from: Some(staged(&rec, &pending)),
         },
         output: dir.join("compensated.csv"),

@@ -3,6 +3,7 @@
 pub mod allan;
 pub mod budget;
 pub mod compensate;
+pub mod decode;
 pub mod demo;
 pub mod fit;
 pub mod northfind;

@@ -1,0 +1,336 @@
+//! `fogkit decode`: serial frames (a raw capture) to CSV, with the counts
+//! of what could not be used.
+
+use crate::error::{CliError, CliResult};
+use crate::output::{Output, Pending};
+use fogkit::frames::{self, FrameDecoder, FrameStats};
+use serde_json::json;
+use std::io::Read;
+use std::path::PathBuf;
+
+const AFTER_HELP: &str = "\
+Frames (--frame):
+  kvh1750    36-byte binary frames, header FE 81 FF 55, CRC-32/MPEG-2; columns
+             gyro_x,gyro_y,gyro_z,accel_x,accel_y,accel_z,status,sequence,temp
+             (f32 values widened exactly to f64; sequence counts 0..127)
+  dsp3000    ASCII lines '<rate> <status>\\r\\n'; columns rate,status (1 good, 0 fault)
+  SPEC.toml  any fixed-length binary frame: header, length, fields, checksum,
+             counter (format: README \"Serial frames\"; example
+             examples/frames/fog38400.toml)
+
+The CSV has `index` (0, 1, ... over the decoded frames), then the frame's fields,
+in shortest round-trip form. Bytes that are not part of a valid frame are skipped
+and counted: frames whose checksum fails are never written. STATS.json has
+frames, bad_checksum, resyncs, bytes_skipped, counter_gaps, truncated_tail,
+malformed_lines and bytes (the definitions: README \"Serial frames\").
+Input without any valid frame is an error.
+
+Examples:
+  fogkit decode cap.bin --frame kvh1750 -o cap.csv --stats stats.json
+  cat /dev/ttyUSB0 | fogkit decode - --frame dsp3000 -o -
+  fogkit decode cap.bin --frame examples/frames/fog38400.toml -o cap.csv";
+
+/// Arguments of `fogkit decode`.
+#[derive(clap::Args, Debug)]
+#[command(after_help = AFTER_HELP)]
+pub struct Args {
+    /// The raw capture (`-`: standard input).
+    #[arg(value_name = "INPUT")]
+    pub input: PathBuf,
+    /// The frame format: kvh1750, dsp3000, or a SPEC.toml file.
+    #[arg(long, value_name = "kvh1750|dsp3000|SPEC.toml")]
+    pub frame: String,
+    /// Output CSV (`-`: standard output).
+    #[arg(short, long, default_value = "-")]
+    pub output: PathBuf,
+    /// Write the counts as JSON here.
+    #[arg(long, value_name = "STATS.json")]
+    pub stats: Option<PathBuf>,
+    /// No summary line on standard error.
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+/// Bytes read and decoded at a time.
+const BATCH_BYTES: usize = 4 << 20;
+
+/// Rows per formatting piece (one rayon task).
+const PIECE_ROWS: usize = 8192;
+
+/// One decoded batch: rows (row-major) and the decoder's counts after it.
+struct Batch {
+    rows: Vec<f64>,
+    stats: FrameStats,
+    end: bool,
+}
+
+/// Run `fogkit decode`.
+pub fn run(args: Args) -> CliResult {
+    let decoder = frames::decoder(&args.frame).map_err(CliError::input)?;
+    let path = args.input.to_string_lossy().into_owned();
+    let name = if path == "-" {
+        fogkit::io::STDIN_NAME.to_string()
+    } else {
+        path.clone()
+    };
+    let input: Box<dyn Read + Send> = if path == "-" {
+        Box::new(std::io::stdin())
+    } else {
+        let f = std::fs::File::open(&args.input)
+            .map_err(|e| CliError::input(format!("{name}: cannot open: {e}")))?;
+        if f.metadata().is_ok_and(|m| m.is_dir()) {
+            return Err(CliError::input(format!(
+                "{name}: cannot open: is a directory"
+            )));
+        }
+        Box::new(f)
+    };
+    let mut out = Output::create(&args.output)?;
+    let mut stats_out = args.stats.as_deref().map(Output::create).transpose()?;
+    if stats_out.is_some() {
+        out.keep_going_if_closed();
+    }
+    let fields = decoder.fields().to_vec();
+    let format = decoder.name().to_string();
+    let nf = fields.len();
+    let mut head = String::from("index");
+    for f in &fields {
+        head.push(',');
+        head.push_str(f);
+    }
+    head.push('\n');
+    out.write_all(head.as_bytes())?;
+
+    // reading and decoding on their own thread, a batch or two ahead
+    let (tx, rx) = std::sync::mpsc::sync_channel::<Result<Batch, CliError>>(2);
+    let reader_name = name.clone();
+    let reader = std::thread::Builder::new()
+        .name("fogkit-decode".into())
+        .spawn(move || decode_batches(input, decoder, &reader_name, &tx))
+        .map_err(|e| CliError::input(format!("cannot start the reading thread: {e}")))?;
+
+    let mut index: u64 = 0;
+    let mut pieces: Vec<Vec<u8>> = Vec::new();
+    let mut spare: Vec<Vec<u8>> = Vec::new();
+    let mut stats = FrameStats::default();
+    let mut result = Ok(());
+    loop {
+        let batch = match rx.recv() {
+            Ok(Ok(b)) => b,
+            Ok(Err(e)) => {
+                result = Err(e);
+                break;
+            }
+            Err(_) => break,
+        };
+        let n = batch.rows.len() / nf;
+        // format this batch on rayon's threads while the previous one is
+        // written here (the output is not Send: it stays on this thread)
+        let mut next = std::mem::take(&mut spare);
+        let prev = std::mem::take(&mut pieces);
+        let mut write_result = Ok(());
+        rayon::in_place_scope(|s| {
+            s.spawn(|_| format_rows(&batch.rows, nf, index, &mut next));
+            for p in &prev {
+                if write_result.is_ok() {
+                    write_result = out.write_all(p);
+                }
+            }
+        });
+        spare = prev;
+        pieces = next;
+        index += n as u64;
+        stats = batch.stats;
+        if let Err(e) = write_result {
+            result = Err(e);
+            break;
+        }
+        if batch.end {
+            break;
+        }
+    }
+    drop(rx);
+    let _ = reader.join();
+    result?;
+    for p in &pieces {
+        out.write_all(p)?;
+    }
+    if stats.frames == 0 {
+        return Err(CliError::input(fogkit::io::ReadError::NoFrames {
+            file: name,
+            format,
+            bytes: stats.bytes_in,
+            counts: stats.summary(),
+        }));
+    }
+    let mut pending = Pending::default();
+    if let Some(mut s) = stats_out.take() {
+        let j = stats_json(&name, &format, &stats);
+        let mut text = serde_json::to_string_pretty(&j).expect("stats serialise");
+        text.push('\n');
+        s.write_all(text.as_bytes())?;
+        pending.finish(s)?;
+    }
+    pending.finish(out)?;
+    pending.commit()?;
+    if !args.quiet {
+        let o = args.output.to_string_lossy();
+        let mut wrote = vec![if o == "-" {
+            "standard output".to_string()
+        } else {
+            o.into_owned()
+        }];
+        if let Some(p) = &args.stats {
+            wrote.push(p.to_string_lossy().into_owned());
+        }
+        eprintln!(
+            "fogkit decode: {name}: {format}: {} in {} bytes; wrote {}",
+            stats.summary(),
+            stats.bytes_in,
+            wrote.join(", ")
+        );
+    }
+    Ok(())
+}
+
+/// The STATS.json object: the CLI.md keys first.
+pub(crate) fn stats_json(name: &str, format: &str, s: &FrameStats) -> serde_json::Value {
+    json!({
+        "frames": s.frames,
+        "bad_checksum": s.bad_checksum,
+        "resyncs": s.resyncs,
+        "bytes_skipped": s.bytes_skipped,
+        "counter_gaps": s.counter_gaps,
+        "truncated_tail": s.truncated_tail,
+        "malformed_lines": s.malformed_lines,
+        "bytes": s.bytes_in,
+        "input": name,
+        "frame": format,
+    })
+}
+
+/// The reading thread: read, decode, send batches (the last one with
+/// `end`), or the read error.
+fn decode_batches(
+    mut input: Box<dyn Read + Send>,
+    mut decoder: Box<dyn FrameDecoder>,
+    name: &str,
+    tx: &std::sync::mpsc::SyncSender<Result<Batch, CliError>>,
+) {
+    let mut buf = vec![0u8; BATCH_BYTES];
+    let mut offset: u64 = 0;
+    loop {
+        // fill the buffer (a pipe gives less per read)
+        let mut got = 0;
+        let mut eof = false;
+        while got < buf.len() {
+            match input.read(&mut buf[got..]) {
+                Ok(0) => {
+                    eof = true;
+                    break;
+                }
+                Ok(k) => got += k,
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                Err(e) => {
+                    let _ = tx.send(Err(CliError::input(format!(
+                        "{name}: byte {}: read error: {e}",
+                        offset + got as u64
+                    ))));
+                    return;
+                }
+            }
+        }
+        offset += got as u64;
+        let mut rows = Vec::new();
+        decoder.push(&buf[..got], &mut rows);
+        if eof {
+            decoder.finish(&mut rows);
+        }
+        let b = Batch {
+            rows,
+            stats: decoder.stats().clone(),
+            end: eof,
+        };
+        if tx.send(Ok(b)).is_err() || eof {
+            return;
+        }
+    }
+}
+
+/// The CSV rows of `rows` (`nf` values each, the first with index
+/// `first`), formatted in pieces on rayon's threads; `pieces` are reused.
+fn format_rows(rows: &[f64], nf: usize, first: u64, pieces: &mut Vec<Vec<u8>>) {
+    let n = rows.len() / nf;
+    let k = n.div_ceil(PIECE_ROWS);
+    pieces.resize_with(k, Vec::new);
+    use rayon::prelude::*;
+    pieces.par_iter_mut().enumerate().for_each(|(p, out)| {
+        out.clear();
+        let lo = p * PIECE_ROWS;
+        let hi = ((p + 1) * PIECE_ROWS).min(n);
+        out.reserve((hi - lo) * (8 + nf * 20));
+        for j in lo..hi {
+            write_row(out, first + j as u64, &rows[j * nf..(j + 1) * nf]);
+        }
+    });
+}
+
+/// One CSV row: the index, then the values.
+#[inline]
+fn write_row(out: &mut Vec<u8>, index: u64, values: &[f64]) {
+    fogkit::io::write::push_u64(out, index);
+    for &v in values {
+        out.push(b',');
+        push_value(out, v);
+    }
+    out.push(b'\n');
+}
+
+/// A value in the form of [`fogkit::io::write::push_f64`], with integers
+/// (status bytes, counters, temperatures) written by the integer path.
+#[inline]
+fn push_value(out: &mut Vec<u8>, v: f64) {
+    // |v| < 1e15: where ryu writes an integer as digits with `.0` (stripped)
+    if v.abs() < 1e15 && v == (v as i64) as f64 && !(v == 0.0 && v.is_sign_negative()) {
+        fogkit::io::write::push_i64(out, v as i64);
+    } else {
+        fogkit::io::write::push_f64(out, v);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The integer path writes what `push_f64` writes.
+    #[test]
+    fn integers_as_push_f64_writes_them() {
+        for v in [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            127.0,
+            -32768.0,
+            4294967295.0,
+            999999999999999.0,
+            1e15,
+            1e16,
+            -1e15,
+            0.5,
+            f64::NAN,
+            f64::INFINITY,
+            1e-300,
+            123456789012345.0,
+        ] {
+            let (mut a, mut b) = (Vec::new(), Vec::new());
+            push_value(&mut a, v);
+            fogkit::io::write::push_f64(&mut b, v);
+            assert_eq!(
+                String::from_utf8(a).unwrap(),
+                String::from_utf8(b).unwrap(),
+                "{v}"
+            );
+        }
+    }
+}
