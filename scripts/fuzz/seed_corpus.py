@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Write the seed corpus of the readers' fuzz targets (fuzz/corpus/).
+"""Write the seed corpus of the readers' and frame decoders' fuzz targets (fuzz/corpus/).
 
 Each file is one case: its first byte selects the reading options (see
 fuzz/harness/readers.rs), the rest is the input. The seeds are the hostile
@@ -131,6 +131,110 @@ def write_args():
             f.write(b"\x00".join(a.encode("utf-8", "surrogateescape") for a in argv))
 
 
+def crc32_mpeg2(data):
+    """CRC-32/MPEG-2: poly 0x04C11DB7, init 0xFFFFFFFF, no reflection, no final xor."""
+    crc = 0xFFFFFFFF
+    for b in data:
+        crc ^= b << 24
+        for _ in range(8):
+            crc = ((crc << 1) ^ 0x04C11DB7) & 0xFFFFFFFF if crc & 0x80000000 else (crc << 1) & 0xFFFFFFFF
+    return crc
+
+
+assert crc32_mpeg2(b"123456789") == 0x0376E6E7
+
+
+def kvh(seq, gyro=(0.5, -0.25, 1e-3), accel=(0.0, 0.0, -9.81), status=0x77, temp=25):
+    """One kvh1750 frame (fogkit::frames::kvh1750::encode)."""
+    b = bytes([0xFE, 0x81, 0xFF, 0x55]) + struct.pack(">6fBBh", *gyro, *accel, status, seq, temp)
+    return b + struct.pack(">I", crc32_mpeg2(b))
+
+
+def flip(b, i, bit=0):
+    b = bytearray(b)
+    b[i] ^= 1 << bit
+    return bytes(b)
+
+
+FRAMES_KVH = {
+    "one": kvh(0),
+    "three": kvh(0) + kvh(1) + kvh(2),
+    "garbage_first": b"\x00\x81\xffboot" + kvh(0) + kvh(1),
+    "bad_crc": kvh(0) + flip(kvh(1), 33) + kvh(2),
+    "bad_header": kvh(0) + flip(kvh(1), 1) + kvh(2),
+    "truncated": kvh(0) + kvh(1)[:20] + kvh(2),
+    "tail": kvh(0) + kvh(1)[:35],
+    "header_in_payload": kvh(0, gyro=(struct.unpack(">f", b"\xfe\x81\xff\x55")[0], 0.0, 0.0)) + kvh(1),
+    "header_in_payload_bad": flip(kvh(0, gyro=(struct.unpack(">f", b"\xfe\x81\xff\x55")[0], 0.0, 0.0)), 34) + kvh(1),
+    "wrap": b"".join(kvh(s % 128) for s in range(125, 131)),
+    "gap": kvh(3) + kvh(5) + kvh(5),
+    "nan": kvh(0, gyro=(float("nan"), float("inf"), -0.0)),
+    "headers_only": bytes([0xFE, 0x81, 0xFF, 0x55]) * 20,
+    "empty": b"",
+    "dropped_byte": kvh(0) + kvh(1)[:10] + kvh(1)[11:] + kvh(2),
+    "inserted_byte": kvh(0) + kvh(1)[:10] + b"\xfe" + kvh(1)[10:] + kvh(2),
+}
+
+FRAMES_DSP = {
+    "lines": b"0.5 1\r\n-0.25 0\r\n1e-7 1\r\n",
+    "fault": b"12.5 0\r\n12.5 0\r\n",
+    "banner": b"KVH DSP-3000 v1.2\r\n0.1 1\r\n",
+    "bare_lf": b"1 1\n2 1\n",
+    "blanks": b"  7 1  \r\n\t8\t1\r\n",
+    "bad_status": b"1 2\r\n1 -1\r\n1 1\r\n",
+    "nan": b"nan 1\r\ninf 1\r\n1 1\r\n",
+    "long": b"1" * 200 + b" 1\r\n2 1\r\n",
+    "tail": b"1 1\r\n2 1",
+    "empty_lines": b"\r\n\r\n\n1 1\r\n",
+    "cr_only": b"1 1\r2 1\r",
+    "binary": bytes(range(256)),
+    "empty": b"",
+}
+
+
+def spec_frame(v, n, s):
+    """A frame of the frames_spec harness spec (fuzz/harness/frames.rs)."""
+    b = bytes([0xA5]) + struct.pack(">hBb", v, n, s)
+    x = 0
+    for c in b:
+        x ^= c
+    return b + bytes([x])
+
+
+FRAMES_SPEC = {
+    "one": spec_frame(-2, 0, 4),
+    "many": b"".join(spec_frame(i * 100, i, -i) for i in range(10)),
+    "wrap": b"".join(spec_frame(0, n % 200, 0) for n in range(197, 203)),
+    "garbage": b"\x00\xa5\x01" + spec_frame(1, 1, 1) + b"zz",
+    "bad_xor": spec_frame(1, 0, 0)[:5] + b"\x00" + spec_frame(2, 1, 0),
+    "truncated": spec_frame(1, 0, 0) + spec_frame(2, 1, 0)[:3],
+    "headers": b"\xa5" * 40,
+    "empty": b"",
+    "toml_valid": b"length = 4\nheader = [0xA5]\n[[field]]\nname = \"x\"\noffset = 1\ntype = \"u8\"\n[checksum]\ntype = \"sum8\"\nat = 3\n",
+    "toml_bad_syntax": b"length = 6\nheader = [0xA5\n",
+    "toml_unknown_key": b"lenght = 6\nheader = [1]\n",
+    "toml_field_outside": b"length = 6\nheader = [1]\n[[field]]\nname = \"x\"\noffset = 5\ntype = \"f64\"\n",
+    "toml_huge_offset": b"length = 6\nheader = [1]\n[[field]]\nname = \"x\"\noffset = 9223372036854775807\ntype = \"u32\"\n",
+    "toml_checksum_range": b"length = 6\nheader = [1]\n[[field]]\nname = \"x\"\noffset = 1\ntype = \"u8\"\n[checksum]\ntype = \"crc32-mpeg2\"\nrange = [-5, 99]\nat = 2\n",
+    "toml_escape": b"length = 6\nheader = [1]\n[[field]]\nname = \"\\u001b[2J\"\noffset = 1\ntype = \"i99\"\n",
+}
+
+
+def write_frames():
+    for target, cases, selectors in (
+        ("frames_kvh1750", FRAMES_KVH, [0x00, 0x06, 0x22, 0x23, 0xFF]),
+        ("frames_dsp3000", FRAMES_DSP, [0x00, 0x02, 0x04, 0x10]),
+        ("frames_spec", FRAMES_SPEC, [0x00, 0x01, 0x04, 0x05]),
+    ):
+        d = os.path.join(ROOT, target)
+        os.makedirs(d, exist_ok=True)
+        for i, (name, data) in enumerate(sorted(cases.items())):
+            sel = selectors[i % len(selectors)]
+            with open(os.path.join(d, "seed_%s" % name), "wb") as f:
+                f.write(bytes([sel]) + data)
+
+
 if __name__ == "__main__":
     write_args()
     main()
+    write_frames()

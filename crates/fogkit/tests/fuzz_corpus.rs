@@ -1,9 +1,13 @@
 //! Replays the committed fuzz corpus (`fuzz/corpus/<target>/`) through the
-//! same harness the cargo-fuzz targets run (`fuzz/harness/readers.rs`):
+//! same harnesses the cargo-fuzz targets run (`fuzz/harness/readers.rs`,
+//! `fuzz/harness/frames.rs`):
 //! what the fuzzer found, or what was seeded by hand, stays fixed.
 
 #[path = "../../../fuzz/harness/readers.rs"]
 mod readers;
+
+#[path = "../../../fuzz/harness/frames.rs"]
+mod frames;
 
 use std::path::Path;
 
@@ -55,4 +59,22 @@ fn text_corpus_replays_with_text_options() {
 #[test]
 fn binary_corpus_replays() {
     replay("read_binary", readers::binary);
+}
+
+#[test]
+fn frames_kvh1750_corpus_replays() {
+    replay("frames_kvh1750", frames::kvh1750);
+}
+
+#[test]
+fn frames_dsp3000_corpus_replays() {
+    replay("frames_dsp3000", frames::dsp3000);
+}
+
+#[test]
+fn frames_spec_corpus_replays() {
+    replay("frames_spec", frames::spec);
+    // the other decoders' corpora through the spec harness too
+    replay("frames_kvh1750", frames::spec);
+    replay("frames_dsp3000", frames::spec);
 }
