@@ -46,6 +46,8 @@ enum Command {
     Report(cmd::report::Args),
     /// Many recordings from a manifest: one summary row each (Table 1, bias, noise terms).
     Batch(cmd::batch::Args),
+    /// Serial frames (kvh1750, dsp3000, a TOML spec) from a raw capture to CSV.
+    Decode(cmd::decode::Args),
 }
 
 /// Run `fogkit` with the process's arguments; the exit code of CLI.md.
@@ -82,6 +84,7 @@ pub fn main_entry() -> ExitCode {
         Command::Budget(_) => "budget",
         Command::Report(_) => "report",
         Command::Batch(_) => "batch",
+        Command::Decode(_) => "decode",
     });
     let r = match cli.command {
         Command::Compensate(a) => cmd::compensate::run(a),
@@ -93,6 +96,7 @@ pub fn main_entry() -> ExitCode {
         Command::Budget(a) => cmd::budget::run(a),
         Command::Report(a) => cmd::report::run(a),
         Command::Batch(a) => cmd::batch::run(a),
+        Command::Decode(a) => cmd::decode::run(a),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,
@@ -170,6 +174,11 @@ pub fn check_args(argv: &[std::ffi::OsString]) -> Result<(), String> {
         Command::Batch(a) => {
             check(crate::cmd::report::default_pipeline(a.detrend, a.segment).map(|_| ()))?
         }
+        Command::Decode(a) => check(
+            fogkit::frames::decoder(&a.frame)
+                .map(|_| ())
+                .map_err(error::CliError::input),
+        )?,
         Command::Demo(_) => {}
     }
     Ok(())

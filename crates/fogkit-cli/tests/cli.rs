@@ -15,6 +15,7 @@ mod cli {
     mod budget;
     mod common;
     mod compensate;
+    mod decode;
     mod demo;
     mod follow;
     mod fuzz_args;

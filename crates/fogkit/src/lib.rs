@@ -14,6 +14,7 @@ pub mod budget;
 pub mod despike;
 pub mod detrend;
 pub mod fleet;
+pub mod frames;
 pub mod io;
 pub mod north;
 pub mod pipeline;

@@ -6,7 +6,7 @@
 //!   file name without its extension); any reading option may be a column,
 //!   named like its flag with `_` or `-` (`scale`, `sample_rate`, `column`,
 //!   `unit`, `format`, `delimiter`, `decimal_comma`, `time_column`,
-//!   `time_unit`, `missing`). An empty cell means "not given": the
+//!   `time_unit`, `missing`, `frame`). An empty cell means "not given": the
 //!   command line's `--scale`, `--sample-rate`, `--unit`, `--format` and
 //!   `--column` then apply. An unknown column is an error for the whole
 //!   batch (a typo would otherwise be ignored on every row).
@@ -112,6 +112,7 @@ const OPTION_COLUMNS: &[&str] = &[
     "unit",
     "scale",
     "missing",
+    "frame",
 ];
 
 /// The summary's first columns, before the figures.
@@ -143,6 +144,8 @@ struct Entry {
     path: String,
     /// Resolved against the manifest's folder.
     resolved: PathBuf,
+    /// The manifest's folder.
+    base: PathBuf,
     /// Option column → cell (non-empty cells only).
     options: Vec<(String, String)>,
     /// Why the row cannot run (a duplicate id, a bad id), found up front.
@@ -406,6 +409,7 @@ fn read_manifest(path: &Path) -> CliResult<Vec<Entry>> {
             id,
             path: p,
             resolved,
+            base: base.clone(),
             options,
             invalid,
         });
@@ -469,6 +473,7 @@ fn input_args(e: &Entry, d: &Defaults) -> Result<InputArgs, String> {
         }),
         scale: d.scale,
         missing: None,
+        frame: None,
         read_from: None,
     };
     for (k, v) in &e.options {
@@ -498,6 +503,18 @@ fn input_args(e: &Entry, d: &Defaults) -> Result<InputArgs, String> {
                 )
             }
             "time_column" => a.time_column = Some(v.clone()),
+            "frame" => {
+                // a spec file, like `path`, is relative to the manifest
+                let builtin = fogkit::frames::BUILT_IN
+                    .iter()
+                    .any(|b| b.eq_ignore_ascii_case(v));
+                a.frame = Some(match (builtin, Path::new(v).is_absolute()) {
+                    (false, false) if e.base != Path::new(".") => {
+                        e.base.join(v).to_string_lossy().into_owned()
+                    }
+                    _ => v.clone(),
+                });
+            }
             "time_unit" => a.time_unit = Some(v.clone()),
             "sample_rate" => a.sample_rate = Some(num("a sample rate in Hz")?),
             "unit" => a.unit = v.parse::<RateUnit>().map_err(|x| bad("a unit", x))?,

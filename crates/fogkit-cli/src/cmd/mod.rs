@@ -4,6 +4,7 @@ pub mod allan;
 pub mod batch;
 pub mod budget;
 pub mod compensate;
+pub mod decode;
 pub mod demo;
 pub mod fit;
 pub mod northfind;

@@ -596,3 +596,55 @@ fn a_stop_inside_a_row_drops_the_torn_row() {
     assert!(err.contains("its 3 bytes"), "{err}");
     assert_eq!(fs::read(&out).unwrap(), want);
 }
+
+#[test]
+fn serial_frames_through_a_pipe_are_the_batch_output() {
+    use fogkit::frames::kvh1750::{self, Kvh1750Frame};
+    let d = tmp();
+    let x = signal(6000, 41, &[700, 3100]);
+    let mut cap: Vec<u8> = Vec::new();
+    for (i, v) in x.iter().enumerate() {
+        let f = Kvh1750Frame {
+            gyro: [0.0, 0.0, *v as f32],
+            accel: [0.0, 0.0, -9.81],
+            status: 0x77,
+            sequence: (i % 128) as u8,
+            temp: 21,
+        };
+        cap.extend_from_slice(&kvh1750::encode(&f));
+        if i % 997 == 0 {
+            // line noise between frames: resynchronised, counted
+            cap.extend_from_slice(&[0x00, 0xFE, 0x81, 0x13]);
+        }
+    }
+    write(d.path(), "cap.bin", &cap);
+    let flags = ["--frame", "kvh1750", "--sample-rate", "1000"];
+    let (want, want_report) = batch(d.path(), "cap.bin", &flags);
+    let mut args = vec![
+        "compensate",
+        "--follow",
+        "-",
+        "-o",
+        "out.csv",
+        "--report",
+        "out.json",
+    ];
+    args.extend_from_slice(&flags);
+    let mut c = spawn(d.path(), &args, Stdio::piped());
+    // pieces split frames anywhere
+    feed_pipe(&mut c, &cap, 5);
+    let (code, err) = finish(c);
+    assert_eq!(code, Some(0), "stderr: {err}");
+    assert_eq!(fs::read(d.path().join("out.csv")).unwrap(), want);
+    let mut got = report(d.path(), "out.json");
+    assert_eq!(got["input_report"]["frames"]["input"], "<stdin>");
+    got["input"] = want_report["input"].clone();
+    got["input_report"]["frames"]["input"] = want_report["input"].clone();
+    assert_eq!(got, want_report);
+    assert!(
+        want_report["input_report"]["frames"]["resyncs"]
+            .as_u64()
+            .unwrap()
+            >= 6
+    );
+}
