@@ -3,8 +3,7 @@
 
 use crate::error::{CliError, CliResult};
 use fogkit::io::{
-    parse_delimiter, ColumnSel, Format, Missing, ReadOptions, ReadSummary, RecordingReader,
-    TimeColumn, TimeUnit,
+    ColumnSel, Format, Missing, ReadFlags, ReadOptions, ReadSummary, RecordingReader,
 };
 use fogkit::units::RateUnit;
 use indicatif::ProgressBar;
@@ -63,95 +62,29 @@ pub struct InputArgs {
 }
 
 impl InputArgs {
-    /// The reader options these flags give.
+    /// The reader options these flags give ([`fogkit::io::ReadFlags`]).
     pub fn read_options(&self) -> CliResult<ReadOptions> {
-        if let Some(r) = self.sample_rate {
-            if !(r.is_finite() && r > 0.0) {
-                return Err(CliError::input(format!(
-                    "--sample-rate: expected a positive number of Hz, found {r}"
-                )));
-            }
-        }
-        let time_column = match self.time_column.as_deref() {
-            None => TimeColumn::Auto,
-            Some("none") => TimeColumn::Off,
-            Some(s) => TimeColumn::Column(s.parse::<ColumnSel>().map_err(|e| {
-                CliError::input(format!(
-                    "--time-column: expected a column name, a 1-based index or none: {e}"
-                ))
-            })?),
-        };
-        let delimiter = self
-            .delimiter
-            .as_deref()
-            .map(parse_delimiter)
-            .transpose()
-            .map_err(|e| CliError::input(format!("--delimiter: {e}")))?;
-        let time_unit = self
-            .time_unit
-            .as_deref()
-            .map(str::parse::<TimeUnit>)
-            .transpose()
-            .map_err(|e| CliError::input(format!("--time-unit: {e}")))?;
-        let format = self
-            .format
-            .unwrap_or_else(|| Format::from_path(&self.path()));
-        if let Format::Binary(b) = format {
-            for (given, flag) in [
-                (delimiter.is_some(), "--delimiter"),
-                (self.decimal_comma, "--decimal-comma"),
-                (self.time_unit.is_some(), "--time-unit"),
-            ] {
-                if given {
-                    return Err(CliError::input(format!(
-                        "{flag} is for text input, but {} is read as {b} binary \
-                         (give --format csv|tsv if it is text)",
-                        self.path()
-                    )));
-                }
-            }
-        }
-        if self.decimal_comma {
-            let comma = match delimiter {
-                Some(d) => d == b',',
-                None => format == Format::Csv,
-            };
-            if comma {
-                return Err(CliError::input(
-                    "--decimal-comma needs a delimiter other than ',': give --delimiter ';' \
-                     (as a European Excel writes CSV), or --format tsv for whitespace-separated text",
-                ));
-            }
-        }
-        Ok(ReadOptions {
-            delimiter,
-            decimal_comma: self.decimal_comma,
-            time_unit: time_unit.unwrap_or_default(),
+        self.flags().read_options().map_err(CliError::input)
+    }
+
+    /// The flags as the library checks them.
+    pub fn flags(&self) -> ReadFlags {
+        ReadFlags {
+            path: self.path(),
             format: self.format,
+            delimiter: self.delimiter.clone(),
+            decimal_comma: self.decimal_comma,
             column: self.column.clone(),
-            time_column,
-            sample_rate_hz: self.sample_rate,
-            rate_tolerance: Some(fogkit::io::RATE_TOLERANCE),
-            missing: self.missing.unwrap_or(Missing::Error),
-            ..ReadOptions::default()
-        })
+            time_column: self.time_column.clone(),
+            time_unit: self.time_unit.clone(),
+            sample_rate: self.sample_rate,
+            missing: self.missing,
+        }
     }
 
     /// The rate unit, with the scale factor for `lsb`.
     pub fn rate_unit(&self) -> CliResult<RateUnit> {
-        if let Some(d) = self.scale {
-            if !(d.is_finite() && d != 0.0) {
-                return Err(CliError::input(format!(
-                    "--scale: expected a non-zero LSB per deg/s, found {d}"
-                )));
-            }
-        }
-        Ok(match self.unit {
-            RateUnit::Lsb { .. } => RateUnit::Lsb {
-                scale_lsb_per_deg_s: self.scale,
-            },
-            u => u,
-        })
+        fogkit::io::rate_unit(self.unit, self.scale).map_err(CliError::input)
     }
 
     /// The input path as text (`-` for standard input).
@@ -211,7 +144,7 @@ pub struct Opened {
 }
 
 /// Samples per read.
-pub const CHUNK: usize = 1 << 16;
+pub const CHUNK: usize = fogkit::io::READ_CHUNK;
 
 /// Chunks the reading thread may hold ready.
 const AHEAD_CHUNKS: usize = 2;
@@ -475,14 +408,6 @@ impl Opened {
         for w in &warnings {
             eprintln!("warning: {}: {w}", self.name());
         }
-        serde_json::json!({
-            "rows": s.rows,
-            "warnings": warnings,
-            "skipped": s.skipped,
-            "interpolated": s.interpolated,
-            "gaps": s.gaps,
-            "first_gap_line": s.first_gap.map(|g| g.line),
-            "notes": notes,
-        })
+        fogkit::report::read_summary_json(s)
     }
 }

@@ -16,6 +16,8 @@ pub mod detrend;
 pub mod io;
 pub mod north;
 pub mod pipeline;
+#[cfg(feature = "json")]
+pub mod report;
 pub mod savgol;
 pub mod segment;
 pub mod sim;

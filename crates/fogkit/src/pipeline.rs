@@ -54,6 +54,25 @@ pub enum PipelineError {
     Smooth(#[from] SavGolError),
 }
 
+impl PipelineError {
+    /// The `fogkit compensate` flag(s) (and Python keyword arguments) that
+    /// set what is wrong, e.g. `--despike-passes`.
+    pub fn flag(&self) -> &'static str {
+        use crate::despike::HampelError;
+        match self {
+            PipelineError::Despike(HampelError::NoPasses | HampelError::TooManyPasses { .. }) => {
+                "--despike-passes"
+            }
+            PipelineError::Despike(_) => "--despike-window/--despike-threshold/--despike-block",
+            PipelineError::Detrend(_) => "--segment",
+            PipelineError::Smooth(SavGolError::ZeroPasses | SavGolError::TooManyPasses { .. }) => {
+                "--passes"
+            }
+            PipelineError::Smooth(_) => "--smooth/--passes",
+        }
+    }
+}
+
 /// One sample through every stage.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Row {
@@ -71,6 +90,21 @@ pub struct Row {
     pub detrended: f64,
     /// After smoothing: the pipeline's output.
     pub compensated: f64,
+}
+
+impl Row {
+    /// The first column that is not finite, with its value (finite input
+    /// can overflow: a segment mean of values near `f64::MAX`).
+    pub fn first_non_finite(&self) -> Option<(&'static str, f64)> {
+        [
+            ("despiked value", self.despiked),
+            ("trend", self.trend),
+            ("detrended value", self.detrended),
+            ("compensated value", self.compensated),
+        ]
+        .into_iter()
+        .find(|(_, v)| !v.is_finite())
+    }
 }
 
 impl Sample for Row {

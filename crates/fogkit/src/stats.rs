@@ -179,6 +179,31 @@ impl Summary {
         self.max = self.max.max(other.max);
     }
 
+    /// The summary of `x` formed as a reader delivers it: [`Summary::of`]
+    /// of each `chunk` samples, merged in order ([`Summary::merge`]). The
+    /// CLI's `stats` reads [`READ_CHUNK`](crate::io::READ_CHUNK) samples at
+    /// a time, so `of_chunks(x, READ_CHUNK)` is its summary to the last
+    /// bit (a chunk of 0 is taken as the whole).
+    ///
+    /// # Examples
+    /// ```
+    /// use fogkit::stats::Summary;
+    /// let x: Vec<f64> = (0..1000).map(|i| (i as f64).sqrt()).collect();
+    /// let mut s = Summary::default();
+    /// for c in x.chunks(64) {
+    ///     s.merge(&Summary::of(c));
+    /// }
+    /// let t = Summary::of_chunks(&x, 64);
+    /// assert_eq!((s.mean(), s.variance()), (t.mean(), t.variance()));
+    /// ```
+    pub fn of_chunks(x: &[f64], chunk: usize) -> Self {
+        let mut s = Summary::default();
+        for c in x.chunks(chunk.max(1).min(x.len().max(1))) {
+            s.merge(&Summary::of(c));
+        }
+        s
+    }
+
     /// Number of values.
     pub fn count(&self) -> u64 {
         self.n
@@ -231,6 +256,12 @@ fn block_sum(x: &[f64], f: impl Fn(f64) -> f64) -> f64 {
         total.add(s);
     }
     total.sum()
+}
+
+/// Samples in a window of `w_s` seconds at `fs` Hz: round(w_s·fs) (0: the
+/// window is shorter than one sample).
+pub fn window_len(w_s: f64, fs: f64) -> usize {
+    (w_s * fs).round() as usize
 }
 
 /// Bias stability, GJB 2426-style: the unbiased standard deviation (n − 1)

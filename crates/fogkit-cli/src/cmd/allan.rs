@@ -10,7 +10,7 @@ use fogkit::allan::dev::try_rate_to_phase;
 use fogkit::allan::taus::phase_len;
 use fogkit::allan::{DataKind, DevKind, TauGrid};
 use fogkit::io::write::push_f64;
-use serde_json::{json, Value};
+use fogkit::report::{bias_figures, fit_file_json, FitContext};
 use std::path::PathBuf;
 
 const AFTER_HELP: &str = "\
@@ -97,7 +97,7 @@ pub struct Args {
 /// pass over the whole record, so the work grows as n²/2 (measured on the
 /// project's 2-core machine: 3.3 s for 2·10⁴ samples, 5.6 s for 4·10⁴,
 /// 19 s for 8·10⁴ under load; 436 s for 3.6·10⁵).
-pub const ALL_TAUS_MAX_SAMPLES: usize = 50_000;
+pub const ALL_TAUS_MAX_SAMPLES: usize = fogkit::allan::taus::ALL_TAUS_MAX_SAMPLES;
 
 /// `--data`.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -299,32 +299,18 @@ pub fn run(args: Args) -> CliResult {
         t.warnings = warnings.clone();
     }
     if let Some(j) = json_out.as_mut() {
-        let mut v = match &terms {
-            Some(t) => t.json.clone(),
-            None => json!({}),
-        };
-        let obj = v.as_object_mut().expect("fit JSON is an object");
-        obj.insert(
-            "fit_grid".into(),
-            json!(format!(
-                "oadev at log:{} (the fit's own grid, whatever --taus prints)",
-                fogkit::allan::fit::FIT_GRID
-            )),
+        let v = fit_file_json(
+            terms.as_ref().map(|t| &t.json),
+            &FitContext {
+                warnings: &warnings,
+                dev: args.dev,
+                samples: n,
+                sample_rate_hz: fs,
+                ci: args.ci,
+                bias: bias.as_ref(),
+                input_report: notes,
+            },
         );
-        obj.insert("warnings".into(), json!(warnings));
-        obj.insert("dev".into(), json!(args.dev.name()));
-        obj.insert("samples".into(), json!(n));
-        obj.insert("sample_rate_hz".into(), json!(fs));
-        obj.insert("ci".into(), json!(args.ci));
-        for (k, val) in bias
-            .as_ref()
-            .and_then(Value::as_object)
-            .into_iter()
-            .flatten()
-        {
-            obj.insert(k.clone(), val.clone());
-        }
-        obj.insert("input_report".into(), notes);
         let mut s = serde_json::to_string_pretty(&v).expect("serialises");
         s.push('\n');
         j.write_all(s.as_bytes())?;
@@ -373,28 +359,4 @@ pub fn run(args: Args) -> CliResult {
     }
     pending.finish(out)?;
     pending.commit()
-}
-
-/// Bias (mean) and GJB-style bias stability (std of 10 s and 100 s means),
-/// in °/h when the unit is known, and in input units.
-pub fn bias_figures(rate: &[f64], fs: f64, to_deg_h: Option<f64>) -> Value {
-    let s = fogkit::stats::Summary::of(rate);
-    let conv = |v: Option<f64>, k: Option<f64>| match (v, k) {
-        (Some(v), Some(k)) if v.is_finite() => json!(v * k),
-        _ => Value::Null,
-    };
-    let bs = |w_s: f64| {
-        let w = (w_s * fs).round() as usize;
-        fogkit::stats::bias_stability(rate, w)
-    };
-    let (b10, b100) = (bs(10.0), bs(100.0));
-    json!({
-        "bias_deg_h": conv(Some(s.mean()), to_deg_h),
-        "bias_stability_deg_h": conv(b10, to_deg_h),
-        "bias_stability_100s_deg_h": conv(b100, to_deg_h),
-        "bias_input_units": s.mean(),
-        "bias_stability_10s_input_units": b10,
-        "bias_stability_100s_input_units": b100,
-        "bias_stability_method": "GJB 2426-style: standard deviation (n - 1) of the means of consecutive non-overlapping 10 s (and 100 s) windows; a partial last window is not used; null when fewer than two windows fit",
-    })
 }

@@ -1,6 +1,5 @@
 //! `fogkit compensate`: the paper's pipeline, despike → detrend → smooth.
 
-use super::finite;
 use crate::error::{CliError, CliResult};
 use crate::input::{InputArgs, Opened};
 use crate::output::{self, Output, Pending};
@@ -8,10 +7,11 @@ use crate::plot::{CompensateContext, CompensatePlots};
 use fogkit::despike::HampelConfig;
 use fogkit::detrend::DetrendMethod;
 use fogkit::pipeline::{Pipeline, PipelineConfig, PipelineError, Row};
+use fogkit::report::{
+    compensate_report, non_finite_row_error, CompensateContext as ReportContext, CompensateTally,
+};
 use fogkit::savgol::SavGol;
-use fogkit::stats::Summary;
 use fogkit::Stage;
-use serde_json::json;
 use std::path::PathBuf;
 
 const AFTER_HELP: &str = "\
@@ -172,22 +172,7 @@ impl Args {
             detrend,
             smooth,
         };
-        Pipeline::new(&cfg).map_err(|e| {
-            use fogkit::despike::HampelError;
-            use fogkit::savgol::SavGolError;
-            let flag = match e {
-                PipelineError::Despike(
-                    HampelError::NoPasses | HampelError::TooManyPasses { .. },
-                ) => "--despike-passes",
-                PipelineError::Despike(_) => "--despike-window/--despike-threshold/--despike-block",
-                PipelineError::Detrend(_) => "--segment",
-                PipelineError::Smooth(
-                    SavGolError::ZeroPasses | SavGolError::TooManyPasses { .. },
-                ) => "--passes",
-                PipelineError::Smooth(_) => "--smooth/--passes",
-            };
-            CliError::input(format!("{flag}: {e}"))
-        })?;
+        Pipeline::new(&cfg).map_err(|e| CliError::input(format!("{}: {e}", e.flag())))?;
         Ok(cfg)
     }
 }
@@ -281,11 +266,7 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
             b"index,raw,despiked,trend,detrended,compensated,outlier\n"
         });
     }
-    let mut raw_sum = Summary::default();
-    let mut comp_sum = Summary::default();
-    let mut outliers: u64 = 0;
-    // outliers above the replacing median (positive spikes)
-    let mut outliers_up: u64 = 0;
+    let mut tally = CompensateTally::default();
     let mut plots = args.plot.as_ref().map(|_| {
         let x_is_time = has_time || args.input.sample_rate.is_some();
         CompensatePlots::new(
@@ -320,20 +301,10 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
         }
         for (j, r) in rows.iter().enumerate() {
             let t = row_t.get(j).copied();
-            if let Some((col, v)) = first_non_finite(r) {
-                return Err(CliError::input(format!(
-                    "{}: sample {}: the pipeline's {col} is not finite ({v}) for the input value {}: \
-                     values this close to the f64 limit overflow its sums and differences; expected values \
-                     within about ±1e300 (scale the input down)",
-                    opened.name(),
-                    r.index,
-                    r.raw
-                )));
+            if let Some(e) = non_finite_row_error(&opened.name(), r) {
+                return Err(CliError::input(e));
             }
-            raw_sum.add(r.raw);
-            comp_sum.add(r.compensated);
-            outliers += r.outlier as u64;
-            outliers_up += (r.outlier && r.raw > r.despiked) as u64;
+            tally.add(r);
             if let Some(p) = plots.as_mut() {
                 let x = t.unwrap_or(r.index as f64 / opened.sample_rate().unwrap_or(1.0));
                 p.push(x, r);
@@ -358,51 +329,22 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
     out.write_all(&buf)?;
     let summary = opened.finish();
     let segments = pipeline.segments().to_vec();
-    let samples = raw_sum.count();
+    let samples = tally.raw.count();
     if samples == 0 {
         return Err(CliError::input(format!("{}: no samples", opened.name())));
     }
     let fs = opened.sample_rate();
-    let k = opened.unit().to_deg_h();
-    let unit = opened.unit_label();
-    let seg_json: Vec<_> = segments
-        .iter()
-        .map(|s| {
-            let per_s = fs.map(|fs| s.slope * fs);
-            json!({
-                "start": s.start,
-                "len": s.len,
-                "slope": s.slope,
-                "slope_per_s": per_s.map(finite),
-                "slope_deg_h_per_h": per_s.zip(k).map(|(d, k)| finite(d * k * 3600.0)),
-            })
-        })
-        .collect();
-    let variance_reduction = raw_sum.variance() / comp_sum.variance();
-    let report = json!({
-        "input": opened.name(),
-        "samples": samples,
-        "unit": opened.unit_label(),
-        "scale_lsb_per_deg_s": match opened.unit() {
-            fogkit::units::RateUnit::Lsb { scale_lsb_per_deg_s } => json!(scale_lsb_per_deg_s),
-            _ => serde_json::Value::Null,
+    let report = compensate_report(
+        &tally,
+        &ReportContext {
+            input: &opened.name(),
+            unit: opened.unit(),
+            sample_rate_hz: fs,
+            segments: &segments,
+            stages: pipeline.labels(),
+            input_report: summary,
         },
-        "sample_rate_hz": fs,
-        "raw": stats_json(&raw_sum),
-        "compensated": stats_json(&comp_sum),
-        "variance_unit": format!("{unit}^2"),
-        "variance_reduction": finite(variance_reduction),
-        "raw_deg_h": k.map(|k| stats_in(&raw_sum, k)),
-        "compensated_deg_h": k.map(|k| stats_in(&comp_sum, k)),
-        "outliers": outliers,
-        "outliers_positive": outliers_up,
-        "outliers_negative": outliers - outliers_up,
-        "segments": seg_json,
-        "slope_unit": format!("{unit} per sample"),
-        "slope_per_s_unit": format!("{unit}/s"),
-        "stages": pipeline.labels(),
-        "input_report": summary,
-    });
+    );
     if let (Some(t), Some(path)) = (&truth, args.truth.as_deref()) {
         t.check_len(path, samples, &opened.name())?;
     }
@@ -467,45 +409,6 @@ pub(crate) fn explain_stage(label: &str) -> String {
         ),
         _ => String::new(),
     }
-}
-
-/// The first column of a row that is not finite (finite input can
-/// overflow: a segment mean of values near f64::MAX), with its value.
-pub(crate) fn first_non_finite(r: &Row) -> Option<(&'static str, f64)> {
-    [
-        ("despiked value", r.despiked),
-        ("trend", r.trend),
-        ("detrended value", r.detrended),
-        ("compensated value", r.compensated),
-    ]
-    .into_iter()
-    .find(|(_, v)| !v.is_finite())
-}
-
-/// The summary in °/h (`k` °/h per input unit): mean, standard deviation,
-/// variance in (°/h)², min, max (a negative scale factor swaps min and max).
-pub(crate) fn stats_in(s: &Summary, k: f64) -> serde_json::Value {
-    let (a, b) = (s.min() * k, s.max() * k);
-    json!({
-        "mean": finite(s.mean() * k),
-        "std": finite(s.variance().sqrt() * k.abs()),
-        "variance": finite(s.variance() * k * k),
-        "min": finite(a.min(b)),
-        "max": finite(a.max(b)),
-        "unit": "deg/h",
-        "variance_unit": "(deg/h)^2",
-    })
-}
-
-/// The summary in input units: mean, standard deviation, variance, min, max.
-pub(crate) fn stats_json(s: &Summary) -> serde_json::Value {
-    json!({
-        "mean": finite(s.mean()),
-        "std": finite(s.variance().sqrt()),
-        "variance": finite(s.variance()),
-        "min": finite(s.min()),
-        "max": finite(s.max()),
-    })
 }
 
 /// Rows per thread's share below which CSV rows are formatted on one

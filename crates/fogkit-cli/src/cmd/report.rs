@@ -12,7 +12,7 @@
 //! style is inline CSS, there is no script and no reference to anything
 //! outside the file, so it opens offline and prints on A4.
 
-use crate::cmd::compensate::{first_non_finite, stats_in, stats_json, DetrendKind};
+use crate::cmd::compensate::DetrendKind;
 use crate::cmd::fit::FitOut;
 use crate::error::{CliError, CliResult};
 use crate::input::{InputArgs, Opened, CHUNK};
@@ -27,6 +27,7 @@ use fogkit::despike::HampelConfig;
 use fogkit::detrend::Segment;
 use fogkit::io::write::fmt_f64;
 use fogkit::pipeline::{Pipeline, PipelineConfig, Row};
+use fogkit::report::{non_finite_row_error, summary_deg_h as stats_in, summary_json as stats_json};
 use fogkit::savgol::SavGol;
 use fogkit::stats::Summary;
 use fogkit::units::RateUnit;
@@ -315,13 +316,8 @@ fn compensate(
             }
         };
         for r in &rows {
-            if let Some((col, v)) = first_non_finite(r) {
-                return Err(CliError::input(format!(
-                    "{name}: sample {}: the pipeline's {col} is not finite ({v}) for the input value {}: \
-                     values this close to the f64 limit overflow its sums and differences; expected values \
-                     within about ±1e300 (scale the input down)",
-                    r.index, r.raw
-                )));
+            if let Some(e) = non_finite_row_error(&name, r) {
+                return Err(CliError::input(e));
             }
             let t = match times {
                 Some(t) => t[r.index as usize],
@@ -413,8 +409,8 @@ fn characterise(
     Ok(Characterised {
         rows,
         fit,
-        bias: crate::cmd::allan::bias_figures(rate, fs, to_deg_h),
-        bias_comp: crate::cmd::allan::bias_figures(compensated, fs, to_deg_h),
+        bias: fogkit::report::bias_figures(rate, fs, to_deg_h),
+        bias_comp: fogkit::report::bias_figures(compensated, fs, to_deg_h),
     })
 }
 

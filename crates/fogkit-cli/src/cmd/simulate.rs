@@ -3,7 +3,7 @@
 use crate::error::{CliError, CliResult};
 use crate::output::{Output, Pending};
 use fogkit::io::write::push_f64;
-use fogkit::sim::{SensorFilter, SimConfig, SimSample, Simulator};
+use fogkit::sim::{SimConfig, SimFlags, SimSample, Simulator};
 use std::path::{Path, PathBuf};
 
 const AFTER_HELP: &str = "\
@@ -183,165 +183,47 @@ pub enum SimFormat {
 }
 
 impl Args {
-    /// The simulator configuration the flags describe.
+    /// The simulator configuration the flags describe
+    /// ([`fogkit::sim::SimFlags`]).
     pub fn config(&self) -> CliResult<SimConfig> {
-        let mut c = match self.preset {
-            Some(Preset::Paper) => SimConfig::paper(),
-            Some(Preset::Mems) => SimConfig::mems(),
-            Some(Preset::Fog) => SimConfig::fog(),
-            Some(Preset::Ideal) => SimConfig::default(),
-            None => default_gyro(),
-        };
-        c.seed = self.seed;
-        if let Some(v) = self.sample_rate {
-            c.sample_rate_hz = v;
-        }
-        macro_rules! set {
-            ($($flag:ident => $field:ident),*) => { $( if let Some(v) = self.$flag { c.$field = v; } )* };
-        }
-        set!(lat => lat_deg, heading => heading_deg, scale => scale_lsb_per_deg_s, bias => bias_deg_h,
-             arw => arw_deg_sqrt_h, bias_instability => bias_instability_deg_h, rrw => rrw_deg_h_sqrt_h,
-             drift => drift_deg_h_per_h, drift_period => drift_period_s, spikes_per_min => spikes_per_min,
-             spike_amplitude => spike_amplitude_lsb, dwell => dwell_s, turn => turn_s, rotate => rotation_deg_s, axis_tilt => axis_tilt_deg,
-             flicker_span => flicker_span);
-        if let Some(p) = &self.positions {
-            c.positions_deg = p.clone();
-        }
-        if let Some(f) = &self.filter {
-            c.filter = f
-                .parse::<SensorFilter>()
-                .map_err(|e| CliError::input(format!("invalid --filter: {e}")))?;
-        }
-        if self.quantum.is_some() && (self.quantize || self.no_quantize) {
-            let other = if self.quantize {
-                "--quantize"
-            } else {
-                "--no-quantize"
-            };
-            return Err(CliError::input(format!(
-                "--quantum cannot be used with {other}"
-            )));
-        }
-        if self.quantum.is_some() {
-            c.quantum_deg_s = self.quantum;
-        }
-        if self.no_quantize {
-            c.quantize = false;
-            c.quantum_deg_s = None;
-        }
-        if self.quantize {
-            c.quantize = true;
-            c.quantum_deg_s = None;
-        }
-        match self.duration {
-            Some(d) => c.duration_s = d,
-            None if c.schedule_duration_s().is_some() => {
-                c.duration_s = schedule_duration(&c)?;
-            }
-            None if self.preset.is_none() => {
-                return Err(CliError::input(
-                    "--duration is required without --preset or --positions",
-                ))
-            }
-            None => {}
-        }
-        c.validate()
-            .map_err(|e| CliError::input(flag_names(&e.to_string())))?;
-        Ok(c)
+        self.flags().config().map_err(CliError::input)
     }
-}
 
-/// The gyro without a preset: the paper's, as a sensor at rest in a quiet
-/// lab (its scale, bias, ARW, bias instability and whole-LSB output), with
-/// no temperature drift and no disturbance spikes.
-pub fn default_gyro() -> SimConfig {
-    let p = SimConfig::paper();
-    SimConfig {
-        scale_lsb_per_deg_s: p.scale_lsb_per_deg_s,
-        bias_deg_h: p.bias_deg_h,
-        arw_deg_sqrt_h: p.arw_deg_sqrt_h,
-        bias_instability_deg_h: p.bias_instability_deg_h,
-        rrw_deg_h_sqrt_h: p.rrw_deg_h_sqrt_h,
-        quantize: p.quantize,
-        ..SimConfig::default()
-    }
-}
-
-/// The duration of the turntable schedule (no `--duration` given), with
-/// the flag at fault named when it is not a positive finite time: a bad
-/// `--dwell` or `--turn` is reported as such, not as an invalid duration.
-fn schedule_duration(c: &SimConfig) -> CliResult<f64> {
-    use fogkit::io::write::fmt_f64;
-    let n = c.positions_deg.len();
-    if !(c.dwell_s.is_finite() && c.dwell_s > 0.0) {
-        return Err(CliError::input(format!(
-            "invalid --dwell: expected a positive finite number, got {}",
-            c.dwell_s
-        )));
-    }
-    if !(c.turn_s.is_finite() && c.turn_s >= 0.0) {
-        return Err(CliError::input(format!(
-            "invalid --turn: expected a non-negative finite number, got {}",
-            c.turn_s
-        )));
-    }
-    let d = c.schedule_duration_s().unwrap_or(c.duration_s);
-    if !d.is_finite() {
-        return Err(CliError::input(format!(
-            "invalid --dwell/--turn: the schedule ({n} positions × --dwell {} s + {} turns × --turn {} s) lasts longer than f64 can hold: expected a finite total duration (or give --duration)",
-            fmt_f64(c.dwell_s),
-            n.saturating_sub(1),
-            fmt_f64(c.turn_s)
-        )));
-    }
-    Ok(d)
-}
-
-/// The simulator names configuration fields; a user knows the flags.
-/// Every field named in `msg` is replaced, each only where it is a whole
-/// word (`dwell_s` never inside another name).
-fn flag_names(msg: &str) -> String {
-    const FLAGS: [(&str, &str); 22] = [
-        ("rotation_deg_s", "--rotate"),
-        ("axis_tilt_deg", "--axis-tilt"),
-        ("duration_s", "--duration"),
-        ("sample_rate_hz", "--sample-rate"),
-        ("lat_deg", "--lat"),
-        ("heading_deg", "--heading"),
-        ("scale_lsb_per_deg_s", "--scale"),
-        ("bias_deg_h", "--bias"),
-        ("arw_deg_sqrt_h", "--arw"),
-        ("bias_instability_deg_h", "--bias-instability"),
-        ("rrw_deg_h_sqrt_h", "--rrw"),
-        ("drift_deg_h_per_h", "--drift"),
-        ("drift_period_s", "--drift-period"),
-        ("spikes_per_min", "--spikes-per-min"),
-        ("spike_amplitude_lsb", "--spike-amplitude"),
-        ("positions_deg", "--positions"),
-        ("dwell_s", "--dwell"),
-        ("turn_s", "--turn"),
-        ("seed", "--seed"),
-        ("quantum_deg_s", "--quantum"),
-        ("filter", "--filter"),
-        ("flicker_span", "--flicker-span"),
-    ];
-    let word = |c: char| c.is_alphanumeric() || c == '_';
-    let mut out = String::with_capacity(msg.len() + 16);
-    let mut rest = msg;
-    // scan word by word: a word that is a field name becomes its flag
-    while let Some(start) = rest.find(word) {
-        out.push_str(&rest[..start]);
-        let tail = &rest[start..];
-        let len = tail.find(|c: char| !word(c)).unwrap_or(tail.len());
-        let w = &tail[..len];
-        match FLAGS.iter().find(|(field, _)| *field == w) {
-            Some((_, flag)) => out.push_str(flag),
-            None => out.push_str(w),
+    /// The flags as the library checks them.
+    pub fn flags(&self) -> SimFlags {
+        SimFlags {
+            preset: self.preset.map(|p| match p {
+                Preset::Paper => fogkit::sim::Preset::Paper,
+                Preset::Ideal => fogkit::sim::Preset::Ideal,
+                Preset::Mems => fogkit::sim::Preset::Mems,
+                Preset::Fog => fogkit::sim::Preset::Fog,
+            }),
+            duration: self.duration,
+            sample_rate: self.sample_rate,
+            seed: self.seed,
+            lat: self.lat,
+            heading: self.heading,
+            scale: self.scale,
+            bias: self.bias,
+            arw: self.arw,
+            bias_instability: self.bias_instability,
+            rrw: self.rrw,
+            drift: self.drift,
+            drift_period: self.drift_period,
+            spikes_per_min: self.spikes_per_min,
+            spike_amplitude: self.spike_amplitude,
+            positions: self.positions.clone(),
+            dwell: self.dwell,
+            turn: self.turn,
+            rotate: self.rotate,
+            axis_tilt: self.axis_tilt,
+            no_quantize: self.no_quantize,
+            quantize: self.quantize,
+            quantum: self.quantum,
+            filter: self.filter.clone(),
+            flicker_span: self.flicker_span,
         }
-        rest = &tail[len..];
     }
-    out.push_str(rest);
-    out
 }
 
 /// Run `fogkit simulate`.
@@ -451,23 +333,4 @@ pub fn simulate(
     }
     pending.finish(out)?;
     Ok(pending)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::flag_names;
-
-    #[test]
-    fn flag_names_replaces_whole_field_names_only() {
-        assert_eq!(
-            flag_names("invalid dwell_s: expected a positive finite number, got -1"),
-            "invalid --dwell: expected a positive finite number, got -1"
-        );
-        // every field of the message, each a whole word only
-        assert_eq!(
-            flag_names("dwell_s exceeds duration_s; turn_s and my_dwell_s, dwell_s2"),
-            "--dwell exceeds --duration; --turn and my_dwell_s, dwell_s2"
-        );
-        assert_eq!(flag_names("no fields here"), "no fields here");
-    }
 }

@@ -1,10 +1,10 @@
 //! `fogkit stats`: mean, variance, min, max and bias stability.
 
-use super::finite;
 use crate::error::{CliError, CliResult};
 use crate::input::{InputArgs, Opened};
-use fogkit::stats::{BiasStabilityStream, Summary};
-use serde_json::{json, Value};
+use fogkit::report::{stats_json, WindowStat};
+use fogkit::stats::{window_len, BiasStabilityStream, Summary};
+use serde_json::Value;
 
 const AFTER_HELP: &str = "\
 Bias stability is GJB 2426-style: the standard deviation (n - 1) of the means of
@@ -85,7 +85,6 @@ pub fn run(args: Args) -> CliResult {
         return Err(CliError::input(format!("{}: no samples", opened.name())));
     }
     let fs = opened.sample_rate();
-    let deg_h = |v: f64| k.filter(|_| v.is_finite()).map(|k| v * k);
     // a time column's rate is final only at the end of the input: where it
     // changed a window's length, the windows are read again (a file), or
     // not given (standard input)
@@ -147,32 +146,14 @@ pub fn run(args: Args) -> CliResult {
                 }
             }
         };
-        windows.push(json!({
-            "window_s": w,
-            "bias_stability": bs,
-            "bias_stability_deg_h": bs.and_then(deg_h),
-            "windows": fs.map(|fs| count / (window_len(w, fs) as u64).max(1)),
-            "unsupported": reason,
-        }));
+        windows.push(WindowStat {
+            window_s: w,
+            bias_stability: bs,
+            unsupported: reason,
+        });
     }
-    let v = json!({
-        "input": opened.name(),
-        "samples": count,
-        "unit": unit.to_string(),
-        "sample_rate_hz": fs,
-        "mean": s.mean(),
-        "variance": finite(s.variance()),
-        "std": finite(s.variance().sqrt()),
-        "min": s.min(),
-        "max": s.max(),
-        "mean_deg_h": deg_h(s.mean()),
-        "variance_deg_h2": k.filter(|_| s.variance().is_finite()).map(|k| s.variance() * k * k),
-        "std_deg_h": deg_h(s.variance().sqrt()),
-        "min_deg_h": deg_h(s.min()),
-        "max_deg_h": deg_h(s.max()),
-        "bias_stability": windows,
-        "input_report": notes,
-    });
+    debug_assert_eq!(s.count(), count);
+    let v = stats_json(&opened.name(), unit, fs, &s, &windows, notes);
     let text = if args.json {
         let mut t = serde_json::to_string_pretty(&v).expect("serialises");
         t.push('\n');
@@ -182,11 +163,6 @@ pub fn run(args: Args) -> CliResult {
     };
     crate::output::print_stdout(&text)?;
     Ok(())
-}
-
-/// Samples in a window of `w` seconds at `fs` Hz (0: shorter than one).
-fn window_len(w: f64, fs: f64) -> usize {
-    (w * fs).round() as usize
 }
 
 fn table(v: &Value, deg_h: bool) -> String {

@@ -12,6 +12,13 @@ use std::str::FromStr;
 
 use super::{AllanError, DataKind, DevKind};
 
+/// The longest record the `all` grid runs on without being forced (the
+/// CLI's `--force`, the Python package's `force=True`): every m is a pass
+/// over the whole record, so the work grows as n²/2 (measured on the
+/// project's 2-core machine: 3.3 s for 2·10⁴ samples, 5.6 s for 4·10⁴,
+/// 19 s for 8·10⁴ under load; 436 s for 3.6·10⁵).
+pub const ALL_TAUS_MAX_SAMPLES: usize = 50_000;
+
 /// The largest `N` accepted in `log:N`.
 pub const MAX_LOG_PER_DECADE: u32 = 1_000_000;
 

@@ -73,6 +73,7 @@ use std::str::FromStr;
 
 mod binary;
 mod error;
+mod flags;
 mod number;
 mod recording;
 mod source;
@@ -84,6 +85,7 @@ pub use error::{
     escape_input, list_columns, quote_input, sig, Location, ReadError, MAX_LISTED_COLUMNS,
     MAX_LIST_BYTES, MAX_QUOTED_BYTES, MAX_QUOTED_CHARS,
 };
+pub use flags::{rate_unit, ReadFlags};
 pub use number::parse_f64;
 pub use recording::{
     read_all, Gap, ReadSummary, Recording, RecordingReader, MAX_PLAUSIBLE_INTERVAL_S,
@@ -94,6 +96,11 @@ pub use text::{is_missing_token, Row, TextRows};
 /// The relative tolerance the CLI allows between `--sample-rate` and the
 /// rate a time column implies (1 %; see [`ReadOptions::rate_tolerance`]).
 pub const RATE_TOLERANCE: f64 = 0.01;
+
+/// Samples per chunk read by the `fogkit` tool's commands (and so the
+/// chunks that [`Summary::of_chunks`](crate::stats::Summary::of_chunks)
+/// merges to give `stats`' figures).
+pub const READ_CHUNK: usize = 1 << 16;
 
 /// The name used for standard input in messages (for the path `-`).
 pub const STDIN_NAME: &str = "<stdin>";

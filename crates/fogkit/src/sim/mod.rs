@@ -118,11 +118,13 @@
 
 mod config;
 pub mod filter;
+mod flags;
 pub mod flicker;
 pub mod rng;
 
 pub use config::{SimConfig, MAX_TERM_LSB, RANDOM_MARGIN};
 pub use filter::SensorFilter;
+pub use flags::{default_gyro, flag_names, Preset, SimFlags};
 
 use crate::units::EARTH_RATE_DEG_H;
 use filter::FilterState;

@@ -1,0 +1,383 @@
+//! The JSON documents of a run, shared by the `fogkit` command-line tool
+//! and the Python package (feature `json`), so that both give the same
+//! keys and the same numbers: `compensate --report` (report.json),
+//! `allan --json` (FIT.json) and `stats --json`.
+//!
+//! Nothing here computes anything new: each function arranges the
+//! library's results ([`Summary`], [`NoiseTerms`], the bias figures of
+//! [`stats`](crate::stats)) under the keys of `CLI.md`, with `null` for a
+//! number that is not finite (JSON has no NaN). Object keys keep their
+//! insertion order (serde_json's `preserve_order`, set by the workspace).
+
+use crate::allan::fit::{NoiseTerms, Term, TermKind};
+use crate::allan::DevKind;
+use crate::detrend::Segment;
+use crate::io::ReadSummary;
+use crate::pipeline::Row;
+use crate::stats::Summary;
+use crate::units::RateUnit;
+use serde_json::{json, Map, Value};
+
+/// A number for JSON outputs: null when not finite (JSON has no NaN).
+///
+/// # Examples
+/// ```
+/// use fogkit::report::finite;
+/// assert_eq!(finite(1.5), serde_json::json!(1.5));
+/// assert!(finite(f64::NAN).is_null());
+/// ```
+pub fn finite(v: f64) -> Value {
+    if v.is_finite() {
+        json!(v)
+    } else {
+        Value::Null
+    }
+}
+
+/// A summary in input units: mean, standard deviation, unbiased variance,
+/// min, max (report.json's `raw` and `compensated`).
+pub fn summary_json(s: &Summary) -> Value {
+    json!({
+        "mean": finite(s.mean()),
+        "std": finite(s.variance().sqrt()),
+        "variance": finite(s.variance()),
+        "min": finite(s.min()),
+        "max": finite(s.max()),
+    })
+}
+
+/// A summary in °/h (`k` °/h per input unit): mean, standard deviation,
+/// variance in (°/h)², min, max (a negative scale factor swaps min and
+/// max).
+pub fn summary_deg_h(s: &Summary, k: f64) -> Value {
+    let (a, b) = (s.min() * k, s.max() * k);
+    json!({
+        "mean": finite(s.mean() * k),
+        "std": finite(s.variance().sqrt() * k.abs()),
+        "variance": finite(s.variance() * k * k),
+        "min": finite(a.min(b)),
+        "max": finite(a.max(b)),
+        "unit": "deg/h",
+        "variance_unit": "(deg/h)^2",
+    })
+}
+
+/// What reading found, as the `input_report` of every JSON output: rows,
+/// the time-unit warning, skipped and interpolated values, gaps and the
+/// one-line notes ([`ReadSummary::notes`]).
+pub fn read_summary_json(s: &ReadSummary) -> Value {
+    let warnings: Vec<String> = s.time_unit_warning().into_iter().collect();
+    json!({
+        "rows": s.rows,
+        "warnings": warnings,
+        "skipped": s.skipped,
+        "interpolated": s.interpolated,
+        "gaps": s.gaps,
+        "first_gap_line": s.first_gap.map(|g| g.line),
+        "notes": s.notes(),
+    })
+}
+
+/// The running figures of a compensation, one [`Row`] at a time: the raw
+/// and compensated summaries (Welford's update, in row order) and the
+/// outliers by sign.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct CompensateTally {
+    /// The raw column's summary.
+    pub raw: Summary,
+    /// The compensated column's summary.
+    pub compensated: Summary,
+    /// Samples the despiker replaced.
+    pub outliers: u64,
+    /// Of those, the ones above the replacing median (positive spikes).
+    pub outliers_up: u64,
+}
+
+impl CompensateTally {
+    /// Count one row.
+    #[inline]
+    pub fn add(&mut self, r: &Row) {
+        self.raw.add(r.raw);
+        self.compensated.add(r.compensated);
+        self.outliers += r.outlier as u64;
+        self.outliers_up += (r.outlier && r.raw > r.despiked) as u64;
+    }
+}
+
+/// The one-line error for a row with a column that is not finite (finite
+/// input near the f64 limit overflows the pipeline's sums), `input` the
+/// input's name; None when the row is finite.
+pub fn non_finite_row_error(input: &str, r: &Row) -> Option<String> {
+    let (col, v) = r.first_non_finite()?;
+    Some(format!(
+        "{input}: sample {}: the pipeline's {col} is not finite ({v}) for the input value {}: \
+         values this close to the f64 limit overflow its sums and differences; expected values \
+         within about ±1e300 (scale the input down)",
+        r.index, r.raw
+    ))
+}
+
+/// What report.json says about the input and the run, beside the tally.
+#[derive(Debug, Clone)]
+pub struct CompensateContext<'a> {
+    /// The input's name (a path, `<stdin>`, or the Python package's
+    /// `<array>`).
+    pub input: &'a str,
+    /// The rate unit (with the scale factor for LSB).
+    pub unit: RateUnit,
+    /// The sample rate, Hz, when known.
+    pub sample_rate_hz: Option<f64>,
+    /// The detrender's segments.
+    pub segments: &'a [Segment],
+    /// The stage labels ([`Pipeline::labels`](crate::pipeline::Pipeline::labels)).
+    pub stages: Vec<String>,
+    /// The reader's report ([`read_summary_json`]); null for an array.
+    pub input_report: Value,
+}
+
+/// report.json of `compensate --report`: the paper's Table 1 before and
+/// after (in input units and, with a known unit, in °/h), the variance
+/// reduction, the outliers by sign, the segment slopes per sample, per
+/// second and in °/h per hour, and the stages.
+pub fn compensate_report(t: &CompensateTally, c: &CompensateContext<'_>) -> Value {
+    let fs = c.sample_rate_hz;
+    let k = c.unit.to_deg_h();
+    let unit = c.unit.to_string();
+    let seg_json: Vec<_> = c
+        .segments
+        .iter()
+        .map(|s| {
+            let per_s = fs.map(|fs| s.slope * fs);
+            json!({
+                "start": s.start,
+                "len": s.len,
+                "slope": s.slope,
+                "slope_per_s": per_s.map(finite),
+                "slope_deg_h_per_h": per_s.zip(k).map(|(d, k)| finite(d * k * 3600.0)),
+            })
+        })
+        .collect();
+    let variance_reduction = t.raw.variance() / t.compensated.variance();
+    json!({
+        "input": c.input,
+        "samples": t.raw.count(),
+        "unit": unit,
+        "scale_lsb_per_deg_s": match c.unit {
+            RateUnit::Lsb { scale_lsb_per_deg_s } => json!(scale_lsb_per_deg_s),
+            _ => Value::Null,
+        },
+        "sample_rate_hz": fs,
+        "raw": summary_json(&t.raw),
+        "compensated": summary_json(&t.compensated),
+        "variance_unit": format!("{unit}^2"),
+        "variance_reduction": finite(variance_reduction),
+        "raw_deg_h": k.map(|k| summary_deg_h(&t.raw, k)),
+        "compensated_deg_h": k.map(|k| summary_deg_h(&t.compensated, k)),
+        "outliers": t.outliers,
+        "outliers_positive": t.outliers_up,
+        "outliers_negative": t.outliers - t.outliers_up,
+        "segments": seg_json,
+        "slope_unit": format!("{unit} per sample"),
+        "slope_per_s_unit": format!("{unit}/s"),
+        "stages": c.stages,
+        "input_report": c.input_report,
+    })
+}
+
+/// FIT.json's noise-term part of a fit (or of why none could be made):
+/// each term with `_lo`/`_hi` (95 %) and its dominant taus, or null with
+/// the reason under `unsupported`; `bias_instability_factor`,
+/// `fit_method`, `fit_goodness`. The values are in gyro units when
+/// `to_deg_h` is known, else in input units (keys then end in
+/// `_input_units`).
+pub fn fit_terms_json(fitted: &Result<NoiseTerms, String>, to_deg_h: Option<f64>) -> Value {
+    let mut obj = Map::new();
+    let mut unsupported = Map::new();
+    let key_and_factor = |k: TermKind| match to_deg_h {
+        Some(d) => (k.key().to_string(), k.to_gyro_units(d)),
+        None => (format!("{}_input_units", k.key()), 1.0),
+    };
+    match fitted {
+        Err(e) => {
+            for k in TermKind::ALL {
+                let (key, _) = key_and_factor(k);
+                for suffix in ["", "_lo", "_hi"] {
+                    obj.insert(format!("{key}{suffix}"), Value::Null);
+                }
+                unsupported.insert(key, json!(format!("no fit: {e}")));
+            }
+        }
+        Ok(t) => {
+            for k in TermKind::ALL {
+                let (key, f) = key_and_factor(k);
+                match t.term(k) {
+                    Term::Supported {
+                        value,
+                        lo,
+                        hi,
+                        dominant_taus_s,
+                    } => {
+                        obj.insert(key.clone(), json!(value * f));
+                        obj.insert(format!("{key}_lo"), json!(lo * f));
+                        let hi = if hi.is_finite() {
+                            json!(hi * f)
+                        } else {
+                            Value::Null
+                        };
+                        obj.insert(format!("{key}_hi"), hi);
+                        obj.insert(format!("{key}_dominant_taus_s"), json!(dominant_taus_s));
+                    }
+                    Term::Unsupported { reason } => {
+                        obj.insert(key.clone(), Value::Null);
+                        obj.insert(format!("{key}_lo"), Value::Null);
+                        obj.insert(format!("{key}_hi"), Value::Null);
+                        unsupported.insert(key, json!(reason));
+                    }
+                }
+            }
+            let factor = crate::allan::fit::bias_instability_factor();
+            obj.insert("bias_instability_factor".into(), json!(factor));
+            obj.insert("fit_method".into(), json!(t.fit_method));
+            let goodness = match &t.goodness {
+                Some(g) => json!({
+                    "reduced_chi2": finite(g.reduced_chi2),
+                    "worst_ratio": finite(g.worst_ratio),
+                    "worst_ratio_tau_s": g.worst_ratio_tau_s,
+                    "tau_min_s": g.tau_min_s,
+                    "tau_max_s": g.tau_max_s,
+                    "points": g.points,
+                    "excluded_short": g.excluded_short,
+                    "missed": g.missed,
+                    "tolerance": crate::allan::fit::MODEL_TOLERANCE,
+                }),
+                None => Value::Null,
+            };
+            obj.insert("fit_goodness".into(), goodness);
+        }
+    }
+    obj.insert("unsupported".into(), Value::Object(unsupported));
+    Value::Object(obj)
+}
+
+/// Bias (mean) and GJB-style bias stability (std of 10 s and 100 s
+/// means) of a rate record at `fs` Hz, in °/h when the unit is known, and
+/// in input units.
+pub fn bias_figures(rate: &[f64], fs: f64, to_deg_h: Option<f64>) -> Value {
+    let s = Summary::of(rate);
+    let conv = |v: Option<f64>, k: Option<f64>| match (v, k) {
+        (Some(v), Some(k)) if v.is_finite() => json!(v * k),
+        _ => Value::Null,
+    };
+    let bs = |w_s: f64| crate::stats::bias_stability(rate, crate::stats::window_len(w_s, fs));
+    let (b10, b100) = (bs(10.0), bs(100.0));
+    json!({
+        "bias_deg_h": conv(Some(s.mean()), to_deg_h),
+        "bias_stability_deg_h": conv(b10, to_deg_h),
+        "bias_stability_100s_deg_h": conv(b100, to_deg_h),
+        "bias_input_units": s.mean(),
+        "bias_stability_10s_input_units": b10,
+        "bias_stability_100s_input_units": b100,
+        "bias_stability_method": "GJB 2426-style: standard deviation (n - 1) of the means of consecutive non-overlapping 10 s (and 100 s) windows; a partial last window is not used; null when fewer than two windows fit",
+    })
+}
+
+/// The rest of FIT.json beside the noise terms.
+#[derive(Debug, Clone)]
+pub struct FitContext<'a> {
+    /// Every warning about the record and the fit.
+    pub warnings: &'a [String],
+    /// The deviation of the printed curve (`--dev`).
+    pub dev: DevKind,
+    /// Samples in the record.
+    pub samples: usize,
+    /// The sample rate, Hz.
+    pub sample_rate_hz: f64,
+    /// The confidence level of the printed curve (`--ci`).
+    pub ci: f64,
+    /// The bias figures ([`bias_figures`]), when asked for.
+    pub bias: Option<&'a Value>,
+    /// The reader's report ([`read_summary_json`]); null for an array.
+    pub input_report: Value,
+}
+
+/// FIT.json of `allan --json`: the noise terms ([`fit_terms_json`], or
+/// none), the fit's grid, the warnings, the run's settings, the bias
+/// figures and the reader's report.
+pub fn fit_file_json(terms: Option<&Value>, c: &FitContext<'_>) -> Value {
+    let mut v = terms.cloned().unwrap_or_else(|| json!({}));
+    let obj = v.as_object_mut().expect("fit JSON is an object");
+    obj.insert(
+        "fit_grid".into(),
+        json!(format!(
+            "oadev at log:{} (the fit's own grid, whatever --taus prints)",
+            crate::allan::fit::FIT_GRID
+        )),
+    );
+    obj.insert("warnings".into(), json!(c.warnings));
+    obj.insert("dev".into(), json!(c.dev.name()));
+    obj.insert("samples".into(), json!(c.samples));
+    obj.insert("sample_rate_hz".into(), json!(c.sample_rate_hz));
+    obj.insert("ci".into(), json!(c.ci));
+    for (k, val) in c.bias.and_then(Value::as_object).into_iter().flatten() {
+        obj.insert(k.clone(), val.clone());
+    }
+    obj.insert("input_report".into(), c.input_report.clone());
+    v
+}
+
+/// One bias-stability window of `stats`: its value, or why there is none.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WindowStat {
+    /// The window, s.
+    pub window_s: f64,
+    /// The standard deviation of the window means, input units.
+    pub bias_stability: Option<f64>,
+    /// Why there is no value.
+    pub unsupported: Option<&'static str>,
+}
+
+/// The JSON of `stats --json`: count, mean, variance, std, min, max in
+/// input units and (with a known unit) in °/h, and the bias stability of
+/// each window.
+pub fn stats_json(
+    input: &str,
+    unit: RateUnit,
+    fs: Option<f64>,
+    s: &Summary,
+    windows: &[WindowStat],
+    input_report: Value,
+) -> Value {
+    let k = unit.to_deg_h();
+    let count = s.count();
+    let deg_h = |v: f64| k.filter(|_| v.is_finite()).map(|k| v * k);
+    let windows: Vec<Value> = windows
+        .iter()
+        .map(|w| {
+            json!({
+                "window_s": w.window_s,
+                "bias_stability": w.bias_stability,
+                "bias_stability_deg_h": w.bias_stability.and_then(deg_h),
+                "windows": fs.map(|fs| count / (crate::stats::window_len(w.window_s, fs) as u64).max(1)),
+                "unsupported": w.unsupported,
+            })
+        })
+        .collect();
+    json!({
+        "input": input,
+        "samples": count,
+        "unit": unit.to_string(),
+        "sample_rate_hz": fs,
+        "mean": s.mean(),
+        "variance": finite(s.variance()),
+        "std": finite(s.variance().sqrt()),
+        "min": s.min(),
+        "max": s.max(),
+        "mean_deg_h": deg_h(s.mean()),
+        "variance_deg_h2": k.filter(|_| s.variance().is_finite()).map(|k| s.variance() * k * k),
+        "std_deg_h": deg_h(s.variance().sqrt()),
+        "min_deg_h": deg_h(s.min()),
+        "max_deg_h": deg_h(s.max()),
+        "bias_stability": windows,
+        "input_report": input_report,
+    })
+}
