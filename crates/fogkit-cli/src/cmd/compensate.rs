@@ -6,7 +6,7 @@ use crate::output::{self, Output, Pending};
 use crate::plot::{CompensateContext, CompensatePlots};
 use fogkit::despike::HampelConfig;
 use fogkit::detrend::DetrendMethod;
-use fogkit::pipeline::{Pipeline, PipelineConfig, PipelineError, Row};
+use fogkit::pipeline::{Pipeline, PipelineConfig, Row};
 use fogkit::report::{
     compensate_report, non_finite_row_error, CompensateContext as ReportContext, CompensateTally,
 };
