@@ -678,7 +678,8 @@ fn fit_noise<'py>(
 /// >>> s["mean"], s["variance"], s["bias_stability"][0]["windows"]
 /// (4.5, 9.166666666666666, 5)
 #[pyfunction]
-#[pyo3(signature = (x, sample_rate=None, *, window=vec![10.0, 100.0], unit="lsb", scale=None))]
+#[pyo3(signature = (x, sample_rate=None, *, window=vec![10.0, 100.0], unit="lsb", scale=None),
+    text_signature = "(x, sample_rate=None, *, window=(10.0, 100.0), unit='lsb', scale=None)")]
 fn stats<'py>(
     py: Python<'py>,
     x: &Bound<'py, PyAny>,

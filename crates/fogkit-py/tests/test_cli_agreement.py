@@ -1,0 +1,241 @@
+"""The Python functions give the CLI's numbers on the same data, to the last
+bit: the CLI writes shortest round-trip numbers, which read back exactly."""
+
+import inspect
+import re
+
+import numpy as np
+import pytest
+
+import fogkit
+from conftest import load_json, read_csv
+
+# keys that name the input: a file for the CLI, "<array>" for an array
+INPUT_KEYS = ("input", "input_report")
+
+
+def strip_input(d):
+    return {k: v for k, v in d.items() if k not in INPUT_KEYS}
+
+
+def same(a, b):
+    """Bit-for-bit equality of float arrays (NaN where both are NaN)."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    assert a.shape == b.shape
+    both_nan = np.isnan(a) & np.isnan(b)
+    assert np.array_equal(a[~both_nan], b[~both_nan]), np.flatnonzero((a != b) & ~both_nan)[:5]
+
+
+@pytest.fixture(scope="module")
+def paper(tmp_path_factory, fogkit_bin):
+    """A paper-preset record (spikes, drift, temperature) written by the CLI."""
+    import subprocess
+
+    d = tmp_path_factory.mktemp("paper")
+    rec, truth = d / "rec.csv", d / "truth.csv"
+    subprocess.run(
+        [str(fogkit_bin), "simulate", "--preset", "paper", "--seed", "7", "--duration", "120",
+         "-o", str(rec), "--truth", str(truth)],
+        check=True,
+    )
+    return rec, truth
+
+
+def test_simulate_matches_cli(paper):
+    rec_path, truth_path = paper
+    rec, truth = fogkit.simulate(preset="paper", seed=7, duration=120)
+    cli_rec, cli_truth = read_csv(rec_path), read_csv(truth_path)
+    assert sorted(rec) == sorted(cli_rec)
+    for k in cli_rec:
+        same(rec[k], cli_rec[k])
+    for k in cli_truth:
+        same(truth[k], cli_truth[k])
+
+
+def test_simulate_positions_matches_cli(tmp_path, cli):
+    out = tmp_path / "pos.csv"
+    cli("simulate", "--preset", "paper", "--seed", "2", "--positions", "0,90,180,270",
+        "--dwell", "20", "--turn", "3", "-o", out)
+    rec, _ = fogkit.simulate(preset="paper", seed=2, positions=[0, 90, 180, 270], dwell=20, turn=3)
+    c = read_csv(out)
+    for k in c:
+        same(rec[k], c[k])
+    assert np.isnan(rec["pos"]).any()  # turning
+
+
+def test_read_matches_cli_columns(paper, tmp_path, cli):
+    rec_path, _ = paper
+    r = fogkit.read(rec_path)
+    c = read_csv(rec_path)
+    same(r["rate"], c["rate"])
+    same(r["t"], c["t"])
+    assert r["sample_rate_hz"] == 100.0
+    assert r["columns"] == ["t", "rate", "temp"]
+    assert r["rate_column"] == "rate" and r["time_column"] == "t"
+    assert r["input_report"]["rows"] == len(c["rate"])
+    # another column by name and by index
+    same(fogkit.read(rec_path, column="temp")["rate"], c["temp"])
+    same(fogkit.read(rec_path, column=3)["rate"], c["temp"])
+
+
+@pytest.mark.parametrize(
+    "flags,kwargs",
+    [
+        ([], {}),
+        (["--despike-window", "7", "--despike-threshold", "3.5", "--detrend", "classic",
+          "--smooth", "sg:7:2", "--passes", "2"],
+         dict(despike_window=7, despike_threshold=3.5, detrend="classic", smooth="sg:7:2", passes=2)),
+        (["--despike", "none", "--detrend", "lsq", "--segment", "700", "--smooth", "none"],
+         dict(despike="none", detrend="lsq", segment=700, smooth="none")),
+        (["--despike-passes", "2", "--despike-block", "500"], dict(despike_passes=2, despike_block=500)),
+    ],
+)
+def test_compensate_matches_cli(paper, tmp_path, cli, flags, kwargs):
+    rec_path, _ = paper
+    out, rep = tmp_path / "out.csv", tmp_path / "rep.json"
+    cli("compensate", rec_path, "--scale", "34000", "-q", "-o", out, "--report", rep, *flags)
+    r = fogkit.read(rec_path)
+    cols, report = fogkit.compensate(r["rate"], sample_rate=r["sample_rate_hz"], scale=34000, **kwargs)
+    c = read_csv(out)
+    for k in ("raw", "despiked", "trend", "detrended", "compensated"):
+        same(cols[k], c[k])
+    assert np.array_equal(cols["outlier"], np.array(c["outlier"]) == 1)
+    assert cols["outlier"].dtype == bool
+    cli_report = load_json(rep)
+    assert strip_input(report) == strip_input(cli_report)
+    assert list(report) == list(cli_report)  # same keys, same order
+
+
+def test_compensate_without_unit_or_rate(tmp_path, cli):
+    x = np.random.default_rng(11).normal(100.0, 3.0, 5000)
+    f = tmp_path / "x.f64"
+    x.tofile(f)  # little-endian on this machine
+    rep = tmp_path / "rep.json"
+    cli("compensate", f, "-q", "-o", tmp_path / "o.csv", "--report", rep)
+    _, report = fogkit.compensate(x)
+    assert strip_input(report) == strip_input(load_json(rep))
+    assert report["raw_deg_h"] is None and report["sample_rate_hz"] is None
+
+
+@pytest.mark.parametrize(
+    "flags,kwargs",
+    [
+        ([], {}),
+        (["--dev", "mdev", "--taus", "decade", "--ci", "0.95"], dict(dev="mdev", taus="decade", ci=0.95)),
+        (["--dev", "totdev", "--taus", "log:5"], dict(dev="totdev", taus="log:5")),
+        (["--dev", "hdev", "--taus", "0.1,1,10"], dict(dev="hdev", taus="0.1,1,10")),
+        (["--dev", "tdev"], dict(dev="tdev")),
+    ],
+)
+def test_allan_matches_cli(paper, tmp_path, cli, flags, kwargs):
+    rec_path, _ = paper
+    out = tmp_path / "curve.csv"
+    cli("allan", rec_path, "--scale", "34000", "-q", "-o", out, *flags)
+    r = fogkit.read(rec_path)
+    curve = fogkit.allan(r["rate"], r["sample_rate_hz"], **kwargs)
+    c = read_csv(out)
+    assert list(curve) == list(c) == ["tau", "m", "n", "alpha", "dev", "lo", "hi"]
+    for k in c:
+        same(curve[k], c[k])
+    assert curve["m"].dtype == np.int64
+
+
+def test_allan_angle_binary_matches_cli(tmp_path, cli):
+    phase = np.cumsum(np.random.default_rng(5).normal(size=20_000)) * 0.01
+    f = tmp_path / "phase.f64"
+    phase.tofile(f)
+    out = tmp_path / "c.csv"
+    cli("allan", f, "--sample-rate", "100", "--data", "angle", "--dev", "ohdev", "-q", "-o", out)
+    curve = fogkit.allan(phase, 100.0, data="angle", dev="ohdev")
+    for k, v in read_csv(out).items():
+        same(curve[k], v)
+
+
+@pytest.mark.parametrize("data", ["rate", "angle"])
+def test_fit_noise_matches_cli(tmp_path, cli, data):
+    rec, _ = fogkit.simulate(preset="fog", duration=1800, seed=4)
+    x = rec["rate"] if data == "rate" else np.cumsum(rec["rate"]) / 100.0
+    f = tmp_path / "x.f64"
+    x.tofile(f)
+    fit_path = tmp_path / "fit.json"
+    cli("allan", f, "--sample-rate", "100", "--scale", "34000", "--data", data, "-q",
+        "-o", tmp_path / "c.csv", "--json", fit_path)
+    fit = fogkit.fit_noise(x, 100.0, scale=34000, data=data)
+    cli_fit = load_json(fit_path)
+    assert strip_input(fit) == strip_input(cli_fit)
+    assert list(fit) == list(cli_fit)
+    assert fit["arw_deg_sqrt_h"] is not None
+
+
+def test_stats_matches_cli_over_reading_chunks(tmp_path, cli):
+    # longer than two of the CLI's 65536-sample reading chunks: the summary
+    # is merged chunk by chunk, and the Python one is too
+    rec, _ = fogkit.simulate(duration=1500, seed=9)
+    f = tmp_path / "s.csv"
+    cli("simulate", "--duration", "1500", "--seed", "9", "-o", f)
+    p = cli("stats", f, "--scale", "34000", "--window", "1,10,100,1000", "--json", "-q")
+    import json
+
+    cli_stats = json.loads(p.stdout)
+    s = fogkit.stats(rec["rate"], 100.0, scale=34000, window=[1, 10, 100, 1000])
+    assert strip_input(s) == strip_input(cli_stats)
+    assert s["bias_stability"][3]["unsupported"] == "fewer than two whole windows in the record"
+    # no sample rate: the windows say why
+    p = cli("stats", f, "--time-column", "none", "--json", "-q")
+    assert strip_input(fogkit.stats(rec["rate"])) == strip_input(json.loads(p.stdout))
+
+
+def test_read_binary_and_options(tmp_path):
+    x = np.random.default_rng(3).normal(size=1000)
+    for fmt, dt in [("f32le", "<f4"), ("i16be", ">i2"), ("f64be", ">f8"), ("i32le", "<i4")]:
+        y = (x * 1000).astype(dt)
+        f = tmp_path / f"x.{fmt}"
+        y.tofile(f)
+        r = fogkit.read(f, format=fmt, sample_rate=10.0)
+        same(r["rate"], y.astype(np.float64))
+        assert r["t"] is None and r["sample_rate_hz"] == 10.0 and r["format"] == fmt
+    # a European Excel CSV, with missing cells interpolated
+    f = tmp_path / "eu.csv"
+    f.write_text("time;rate\n0;1,5\n0,01;NA\n0,02;2,5\n")
+    r = fogkit.read(f, delimiter=";", decimal_comma=True, missing="interpolate")
+    same(r["rate"], [1.5, 2.0, 2.5])
+    assert r["input_report"]["interpolated"] == 1 and r["time_column"] == "time"
+    # time in ms
+    f = tmp_path / "ms.csv"
+    f.write_text("t,rate\n0,1\n10,2\n20,3\n")
+    assert fogkit.read(f, time_unit="ms")["sample_rate_hz"] == 100.0
+
+
+def _help_defaults(cli, command):
+    """flag -> default text from `fogkit COMMAND --help` (each `[default: X]`
+    belongs to the flag line above it)."""
+    out, flag = {}, None
+    for line in cli(command, "--help").stdout.splitlines():
+        m = re.match(r"\s+(?:-\w, )?--([a-z0-9-]+)", line)
+        if m:
+            flag = m.group(1).replace("-", "_")
+        d = re.search(r"\[default: ([^\]]+)\]", line)
+        if d and flag:
+            out[flag] = d.group(1)
+    return out
+
+
+@pytest.mark.parametrize("command,func", [("compensate", fogkit.compensate), ("allan", fogkit.allan),
+                                          ("stats", fogkit.stats), ("simulate", fogkit.simulate)])
+def test_defaults_are_the_clis(cli, command, func):
+    helpd = _help_defaults(cli, command)
+    sig = inspect.signature(func)
+    compared = 0
+    for name, p in sig.parameters.items():
+        # None: the preset's or the command's own rule decides, as without the flag
+        if name not in helpd or p.default in (inspect.Parameter.empty, None):
+            continue
+        want = helpd[name]
+        got = p.default
+        if isinstance(got, (list, tuple)):
+            got = ",".join(f"{v:g}" for v in got)
+        elif isinstance(got, bool):
+            continue
+        assert str(got) == want or (isinstance(got, float) and float(want) == got), (name, got, want)
+        compared += 1
+    assert compared >= {"compensate": 9, "allan": 4, "stats": 2, "simulate": 1}[command], helpd
