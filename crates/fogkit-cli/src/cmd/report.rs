@@ -316,7 +316,7 @@ fn compensate(
             }
         };
         for r in &rows {
-            if let Some(e) = non_finite_row_error(&name, r) {
+            if let Some(e) = non_finite_row_error(name, r) {
                 return Err(CliError::input(e));
             }
             let t = match times {
