@@ -12,7 +12,6 @@ the same file (built here if missing).
 """
 import argparse
 import os
-import resource
 import statistics
 import subprocess
 import sys
@@ -33,17 +32,21 @@ def median_time(fn, repeat):
 
 
 MEM = r"""
-import sys, resource, tracemalloc, numpy as np, fogkit
+import sys, tracemalloc, numpy as np, fogkit
+def kb(key):
+    for line in open("/proc/self/status"):
+        if line.startswith(key):
+            return int(line.split()[1])
 x = np.fromfile(sys.argv[1], dtype="<f8")
 if sys.argv[2] == "f32":
     x = x.astype(np.float32)
-before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+before = kb("VmRSS:")
+open("/proc/self/clear_refs", "w").write("5")  # reset the peak (VmHWM) to the current RSS
 tracemalloc.start()
-fogkit.allan(x, 100.0)
+fogkit.allan(x, 100.0, ci=None if sys.argv[3] == "none" else 0.683)
 traced = tracemalloc.get_traced_memory()[1]
 tracemalloc.stop()
-after = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-print(before, after, traced)
+print(before, kb("VmHWM:"), traced)
 """
 
 
@@ -66,37 +69,38 @@ def main():
     print(f"{a.samples} samples, {fs} Hz, oadev, octave taus; fogkit {fogkit.__version__}, "
           f"numpy {np.__version__}, allantools {allantools.__version__}")
 
-    # the Rust timing of the same library call
     exe = os.path.join(ROOT, "target", "release", "examples", "allan_time")
     subprocess.run(["cargo", "build", "--release", "-q", "-p", "fogkit", "--example", "allan_time"],
                    cwd=ROOT, check=True)
-    r = subprocess.run([exe, path, str(fs), str(a.repeat)], capture_output=True, text=True, check=True)
-    print("rust:", r.stdout.strip())
-    rust_med = float(r.stdout.split("median ")[1].split()[0])
-
-    fogkit.allan(x, fs)  # warm-up (page faults of the allocator, thread pool)
-    fk_med, fk_ts = median_time(lambda: fogkit.allan(x, fs), a.repeat)
-    print(f"fogkit.allan: median {fk_med:.4f} s  runs {[round(t, 4) for t in fk_ts]}")
+    fogkit.allan(x, fs)  # warm-up (the allocator, the thread pool)
     peer_med, peer_ts = median_time(
         lambda: allantools.oadev(x, rate=fs, data_type="freq", taus="octave"), a.peer_repeat)
     print(f"allantools.oadev: median {peer_med:.3f} s  runs {[round(t, 3) for t in peer_ts]}")
-    # the same numbers (allantools stops one octave earlier or not)
-    c = fogkit.allan(x, fs)
     t, d, _, _ = allantools.oadev(x, rate=fs, data_type="freq", taus="octave")
-    k = min(len(d), len(c["dev"]))
-    print(f"max relative difference over {k} taus: {np.max(np.abs(c['dev'][:k] / d[:k] - 1)):.2e}")
-    print(f"ratio allantools / fogkit.allan: {peer_med / fk_med:.1f}x (target >= 20x)")
-    print(f"binding overhead: (python - rust) / rust = {100 * (fk_med / rust_med - 1):+.1f} % "
-          f"(target <= 5 %)")
+    for label, ci, mode in (("default (noise id, bounds)", 0.683, "bounds"), ("ci=None (deviation only)", None, "dev-only")):
+        # the same library call from Rust, then from Python, alternately
+        r = subprocess.run([exe, path, str(fs), str(a.repeat), mode], capture_output=True, text=True,
+                           check=True)
+        rust_med = float(r.stdout.split("median ")[1].split()[0])
+        fk_med, fk_ts = median_time(lambda: fogkit.allan(x, fs, ci=ci), a.repeat)
+        c = fogkit.allan(x, fs, ci=ci)
+        k = min(len(d), len(c["dev"]))
+        print(f"fogkit.allan {label}: median {fk_med:.4f} s runs {[round(v, 4) for v in fk_ts]}; "
+              f"Rust: median {rust_med:.4f} s ({r.stdout.strip()})")
+        print(f"  ratio allantools / fogkit.allan: {peer_med / fk_med:.1f}x (target >= 20x); "
+              f"binding overhead (python - rust) / rust = {100 * (fk_med / rust_med - 1):+.1f} % "
+              f"(target <= 5 %); max |dev/allantools - 1| over {k} taus "
+              f"{np.max(np.abs(c['dev'][:k] / d[:k] - 1)):.1e}")
 
     for kind in ("f64", "f32"):
-        out = subprocess.run([sys.executable, "-c", MEM, path, kind], capture_output=True,
-                             text=True, check=True).stdout.split()
-        before, after, traced = (int(v) for v in out)
-        print(f"memory, {kind} input: peak RSS {before / 1024:.0f} MB with the record loaded, "
-              f"{after / 1024:.0f} MB after fogkit.allan (+{(after - before) / 1024:.0f} MB); "
-              f"numpy/Python allocations during the call {traced / 1e6:.1f} MB "
-              f"(record {a.samples * 8 / 1e6:.0f} MB as f64)")
+        for ci in ("default", "none"):
+            out = subprocess.run([sys.executable, "-c", MEM, path, kind, ci], capture_output=True,
+                                 text=True, check=True).stdout.split()
+            before, peak, traced = (int(v) for v in out)
+            print(f"memory, {kind} input, ci {ci}: RSS {before / 1024:.0f} MB with the record "
+                  f"loaded, peak {peak / 1024:.0f} MB during fogkit.allan "
+                  f"(+{(peak - before) / 1024:.0f} MB; the phase is {(a.samples + 1) * 8 / 2**20:.0f} MB); "
+                  f"numpy/Python allocations during the call {traced / 2**20:.1f} MB")
 
 
 if __name__ == "__main__":

@@ -18,9 +18,9 @@
 
 use fogkit::allan::checks::RecordChecks;
 use fogkit::allan::curve::{allan_curve, fit_record};
-use fogkit::allan::dev::try_rate_to_phase;
+use fogkit::allan::dev::{checked_phase, PhaseError};
 use fogkit::allan::taus::ALL_TAUS_MAX_SAMPLES;
-use fogkit::allan::{DataKind, DevKind, TauGrid};
+use fogkit::allan::{deviation_phase, DataKind, DevKind, TauGrid};
 use fogkit::despike::HampelConfig;
 use fogkit::detrend::DetrendMethod;
 use fogkit::io::{ColumnSel, Format, Missing, ReadFlags, RecordingReader};
@@ -457,40 +457,25 @@ fn data_kind(data: &str) -> PyResult<DataKind> {
     }
 }
 
-/// The phase (integrated angle) of a record as `fogkit allan` forms it:
-/// the input itself for angle data, else the running sum of rate × period;
-/// with the CLI's errors for a non-finite sample and an overflowing sum.
-fn phase_of<'a>(
-    x: &'a [f64],
-    kind: DataKind,
-    fs: f64,
-) -> Result<std::borrow::Cow<'a, [f64]>, String> {
+/// The phase (integrated angle) of a record as `fogkit allan` forms it
+/// ([`checked_phase`]: the input itself for angle data), with the CLI's
+/// messages.
+fn phase_of(x: &[f64], kind: DataKind, fs: f64) -> Result<std::borrow::Cow<'_, [f64]>, String> {
+    use fogkit::io::write::fmt_f64;
     let tau0 = 1.0 / fs;
-    if let Some(i) = x.iter().position(|v| !v.is_finite()) {
-        return Err(format!("{ARRAY_NAME}: sample {i} is not finite"));
-    }
-    let phase = match kind {
-        DataKind::Angle => std::borrow::Cow::Borrowed(x),
-        DataKind::Rate => std::borrow::Cow::Owned(try_rate_to_phase(x, tau0).map_err(|_| {
-            format!(
-                "{ARRAY_NAME}: not enough memory for the phase of {} samples: {} bytes more \
-                 are needed beside the record",
-                x.len() + 1,
-                (x.len() as u64 + 1) * 8
-            )
-        })?),
-    };
-    if let Some(i) = phase.iter().position(|v| !v.is_finite()) {
-        use fogkit::io::write::fmt_f64;
-        return Err(format!(
-            "{ARRAY_NAME}: the integrated angle overflows f64 at sample {} ({}): the sum of rate × sample period ({} s, --sample-rate {}) exceeds about 1.8e308; expected a larger sample rate or smaller values",
-            i.saturating_sub(1),
-            phase[i],
+    checked_phase(x, kind, tau0).map_err(|e| match e {
+        PhaseError::NonFinite { index } => format!("{ARRAY_NAME}: sample {index} is not finite"),
+        PhaseError::NoMemory { len } => format!(
+            "{ARRAY_NAME}: not enough memory for the phase of {len} samples: {} bytes more \
+             are needed beside the record",
+            len as u64 * 8
+        ),
+        PhaseError::Overflow { index, value } => format!(
+            "{ARRAY_NAME}: the integrated angle overflows f64 at sample {index} ({value}): the sum of rate × sample period ({} s, --sample-rate {}) exceeds about 1.8e308; expected a larger sample rate or smaller values",
             fmt_f64(tau0),
             fmt_f64(fs)
-        ));
-    }
-    Ok(phase)
+        ),
+    })
 }
 
 /// The Allan-deviation family with confidence bounds, as ``fogkit allan``
@@ -506,8 +491,11 @@ fn phase_of<'a>(
 /// confidence level of the bounds (default 0.683, Stable32's).
 ///
 /// Returns a dict of arrays keyed like CURVE.csv's columns: ``tau`` (s),
-/// ``m``, ``n`` (number of terms), ``alpha`` (the noise type used for the
-/// bounds), ``dev``, ``lo``, ``hi``: the CLI's numbers to the last bit.
+/// ``m``, ``n`` (number of terms), ``alpha`` (the noise type identified at
+/// that tau and used for the bounds), ``dev``, ``lo``, ``hi``: the CLI's
+/// numbers to the last bit. With ``ci=None`` only the deviation is
+/// computed (no noise identification, no bounds: about 2.5x faster, what
+/// allantools' functions compute): ``tau``, ``m``, ``n``, ``dev``.
 ///
 /// Examples
 /// --------
@@ -521,7 +509,8 @@ fn phase_of<'a>(
 /// >>> bool(abs(c["dev"][0] - 1.0) < 0.01)      # white noise: sigma at tau0
 /// True
 #[pyfunction]
-#[pyo3(signature = (x, sample_rate, *, dev="oadev", taus="octave", data="rate", ci=0.683, force=false))]
+#[pyo3(signature = (x, sample_rate, *, dev="oadev", taus="octave", data="rate", ci=Some(0.683), force=false),
+    text_signature = "(x, sample_rate, *, dev='oadev', taus='octave', data='rate', ci=0.683, force=False)")]
 #[allow(clippy::too_many_arguments)]
 fn allan<'py>(
     py: Python<'py>,
@@ -530,10 +519,12 @@ fn allan<'py>(
     dev: &str,
     taus: &str,
     data: &str,
-    ci: f64,
+    ci: Option<f64>,
     force: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
-    check_ci(ci)?;
+    if let Some(ci) = ci {
+        check_ci(ci)?;
+    }
     let grid: TauGrid = taus.parse().map_err(|e| err(format!("--taus: {e}")))?;
     let kind: DevKind = dev.parse().map_err(|e| err(format!("--dev: {e}")))?;
     let data_kind = data_kind(data)?;
@@ -549,30 +540,38 @@ fn allan<'py>(
         )));
     }
     let tau0 = 1.0 / sample_rate;
-    let rows = py
+    let (points, bounded) = py
         .allow_threads(|| -> Result<_, String> {
             let ms = grid
                 .factors(kind, n, data_kind, tau0)
                 .map_err(|e| format!("{ARRAY_NAME}: {e}"))?;
             let phase = phase_of(xs, data_kind, sample_rate)?;
-            allan_curve(kind, &phase, tau0, &ms, ci).map_err(|e| format!("{ARRAY_NAME}: {e}"))
+            let at = |e: fogkit::allan::AllanError| format!("{ARRAY_NAME}: {e}");
+            Ok(match ci {
+                Some(ci) => {
+                    let rows = allan_curve(kind, &phase, tau0, &ms, ci).map_err(at)?;
+                    (rows.iter().map(|r| r.point).collect::<Vec<_>>(), Some(rows))
+                }
+                None => (deviation_phase(kind, &phase, tau0, &ms).map_err(at)?, None),
+            })
         })
         .map_err(err)?;
     drop(view);
-    let col = |f: &dyn Fn(&fogkit::allan::curve::BoundedPoint) -> f64| -> Vec<f64> {
-        rows.iter().map(f).collect()
-    };
-    let icol = |f: &dyn Fn(&fogkit::allan::curve::BoundedPoint) -> i64| -> Vec<i64> {
-        rows.iter().map(f).collect()
-    };
     let d = PyDict::new(py);
-    d.set_item("tau", PyArray1::from_vec(py, col(&|r| r.point.tau)))?;
-    d.set_item("m", PyArray1::from_vec(py, icol(&|r| r.point.m as i64)))?;
-    d.set_item("n", PyArray1::from_vec(py, icol(&|r| r.point.n as i64)))?;
-    d.set_item("alpha", PyArray1::from_vec(py, icol(&|r| r.alpha as i64)))?;
-    d.set_item("dev", PyArray1::from_vec(py, col(&|r| r.point.dev)))?;
-    d.set_item("lo", PyArray1::from_vec(py, col(&|r| r.lo)))?;
-    d.set_item("hi", PyArray1::from_vec(py, col(&|r| r.hi)))?;
+    let f = |v: Vec<f64>| PyArray1::from_vec(py, v);
+    let i = |v: Vec<i64>| PyArray1::from_vec(py, v);
+    d.set_item("tau", f(points.iter().map(|p| p.tau).collect()))?;
+    d.set_item("m", i(points.iter().map(|p| p.m as i64).collect()))?;
+    d.set_item("n", i(points.iter().map(|p| p.n as i64).collect()))?;
+    match bounded {
+        Some(rows) => {
+            d.set_item("alpha", i(rows.iter().map(|r| r.alpha as i64).collect()))?;
+            d.set_item("dev", f(points.iter().map(|p| p.dev).collect()))?;
+            d.set_item("lo", f(rows.iter().map(|r| r.lo).collect()))?;
+            d.set_item("hi", f(rows.iter().map(|r| r.hi).collect()))?;
+        }
+        None => d.set_item("dev", f(points.iter().map(|p| p.dev).collect()))?,
+    }
     Ok(d)
 }
 

@@ -239,3 +239,24 @@ def test_defaults_are_the_clis(cli, command, func):
         assert str(got) == want or (isinstance(got, float) and float(want) == got), (name, got, want)
         compared += 1
     assert compared >= {"compensate": 9, "allan": 4, "stats": 2, "simulate": 1}[command], helpd
+
+
+def test_allan_without_bounds_is_the_same_deviation():
+    x = np.random.default_rng(21).normal(size=30_000)
+    full = fogkit.allan(x, 10.0, taus="log:10")
+    dev_only = fogkit.allan(x, 10.0, taus="log:10", ci=None)
+    assert list(dev_only) == ["tau", "m", "n", "dev"]
+    for k in dev_only:
+        assert np.array_equal(dev_only[k], full[k])
+
+
+def test_allan_overflow_error_is_the_clis(tmp_path, cli):
+    x = np.array([1.7e308, 1.7e308, -1.7e308, -1.7e308] * 4)
+    f = tmp_path / "big.f64"
+    x.tofile(f)
+    from conftest import cli_error
+
+    want = cli_error(cli("allan", f, "--sample-rate", "1", check=False))
+    with pytest.raises(ValueError) as e:
+        fogkit.allan(x, 1.0)
+    assert str(e.value) == want.replace(str(f), "<array>")

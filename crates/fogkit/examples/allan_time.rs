@@ -3,13 +3,14 @@
 //! (#11)"): the factors of the grid, rate → phase, and the bounded curve,
 //! exactly as `crates/fogkit-py` runs them.
 //!
-//! `cargo run --release -p fogkit --example allan_time -- REC.f64 RATE_HZ [REPEAT]`
-//! (REC.f64: little-endian f64 rate samples). Prints each run's seconds,
-//! the median, and the process's peak RSS.
+//! `cargo run --release -p fogkit --example allan_time -- REC.f64 RATE_HZ [REPEAT] [dev-only]`
+//! (REC.f64: little-endian f64 rate samples; `dev-only`: the deviation
+//! without noise identification and bounds, `fogkit.allan(..., ci=None)`).
+//! Prints each run's seconds, the median, and the process's peak RSS.
 
 use fogkit::allan::curve::allan_curve;
-use fogkit::allan::dev::try_rate_to_phase;
-use fogkit::allan::{DataKind, DevKind, TauGrid};
+use fogkit::allan::dev::checked_phase;
+use fogkit::allan::{deviation_phase, DataKind, DevKind, TauGrid};
 use std::time::Instant;
 
 fn main() {
@@ -26,6 +27,7 @@ fn main() {
     drop(bytes);
     let fs: f64 = args[2].parse().expect("a rate in Hz");
     let repeat: usize = args.get(3).map_or(5, |r| r.parse().expect("a count"));
+    let dev_only = args.get(4).is_some_and(|a| a == "dev-only");
     let tau0 = 1.0 / fs;
     let mut times = Vec::new();
     let mut taus = 0;
@@ -34,10 +36,17 @@ fn main() {
         let ms = TauGrid::Octave
             .factors(DevKind::Oadev, x.len(), DataKind::Rate, tau0)
             .expect("factors");
-        let phase = try_rate_to_phase(&x, tau0).expect("memory");
-        let c = allan_curve(DevKind::Oadev, &phase, tau0, &ms, 0.683).expect("curve");
+        let phase = checked_phase(&x, DataKind::Rate, tau0).expect("a finite phase");
+        taus = if dev_only {
+            deviation_phase(DevKind::Oadev, &phase, tau0, &ms)
+                .expect("curve")
+                .len()
+        } else {
+            allan_curve(DevKind::Oadev, &phase, tau0, &ms, 0.683)
+                .expect("curve")
+                .len()
+        };
         times.push(t.elapsed().as_secs_f64());
-        taus = c.len();
         drop(phase);
     }
     let mut s = times.clone();

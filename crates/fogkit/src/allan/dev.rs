@@ -117,6 +117,79 @@ pub fn try_rate_to_phase(
     Ok(x)
 }
 
+/// Why a record gives no phase ([`checked_phase`]).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PhaseError {
+    /// An input sample is NaN or infinite.
+    #[error("sample {index} is not finite")]
+    NonFinite {
+        /// Its index.
+        index: usize,
+    },
+    /// Finite rates whose integral (sum of rate × period) overflows.
+    #[error("the integrated angle overflows f64 at sample {index} ({value})")]
+    Overflow {
+        /// The rate sample whose step overflowed.
+        index: usize,
+        /// The phase value there.
+        value: f64,
+    },
+    /// The phase buffer could not be allocated.
+    #[error("not enough memory for the phase of {len} samples")]
+    NoMemory {
+        /// Phase points needed.
+        len: usize,
+    },
+}
+
+/// The phase a deviation is computed on, checked as `fogkit allan` checks
+/// it: every input sample finite, then (rate data) the integral
+/// ([`try_rate_to_phase`]) finite. Angle data is the phase itself,
+/// borrowed (no copy).
+///
+/// # Examples
+/// ```
+/// use fogkit::allan::dev::{checked_phase, PhaseError};
+/// use fogkit::allan::DataKind;
+/// let p = checked_phase(&[1.0, 3.0, 2.0], DataKind::Rate, 0.5).unwrap();
+/// assert_eq!(&p[..], &[0.0, -0.5, 0.0, 0.0]);
+/// let x = [0.0, f64::NAN, 1.0];
+/// assert_eq!(checked_phase(&x, DataKind::Angle, 1.0), Err(PhaseError::NonFinite { index: 1 }));
+/// assert_eq!(checked_phase(&x, DataKind::Rate, 1.0), Err(PhaseError::NonFinite { index: 1 }));
+/// let big = [1.7e308, 1.7e308, -1.7e308, -1.7e308]; // the sum passes f64::MAX
+/// assert!(matches!(checked_phase(&big, DataKind::Rate, 1.0), Err(PhaseError::Overflow { .. })));
+/// ```
+pub fn checked_phase(
+    x: &[f64],
+    data: DataKind,
+    tau0_s: f64,
+) -> Result<std::borrow::Cow<'_, [f64]>, PhaseError> {
+    let non_finite = |x: &[f64]| x.iter().position(|v| !v.is_finite());
+    match data {
+        DataKind::Angle => match non_finite(x) {
+            Some(index) => Err(PhaseError::NonFinite { index }),
+            None => Ok(std::borrow::Cow::Borrowed(x)),
+        },
+        DataKind::Rate => {
+            // one scan of the phase: a non-finite rate makes the mean, and
+            // so every phase point after the first, non-finite; only then
+            // is the input scanned, to tell it from an overflow
+            let p = try_rate_to_phase(x, tau0_s)
+                .map_err(|_| PhaseError::NoMemory { len: x.len() + 1 })?;
+            match non_finite(&p) {
+                None => Ok(std::borrow::Cow::Owned(p)),
+                Some(i) => Err(match non_finite(x) {
+                    Some(index) => PhaseError::NonFinite { index },
+                    None => PhaseError::Overflow {
+                        index: i.saturating_sub(1),
+                        value: p[i],
+                    },
+                }),
+            }
+        }
+    }
+}
+
 /// The body of [`rate_to_phase`]: `x` holds `rate.len() + 1` zeros.
 fn integrate_into(rate: &[f64], tau0_s: f64, x: &mut [f64]) {
     let n = rate.len();
