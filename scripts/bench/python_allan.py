@@ -5,10 +5,13 @@ peak memory with and without a copy of the input. BENCHMARKS.md "Python (#11)".
 
 Usage (with the package installed, e.g. by scripts/test.sh into target/py-venv):
   target/py-venv/bin/python scripts/bench/python_allan.py [--samples 10000000]
-      [--repeat 5] [--peer-repeat 3] [--workdir bench-data]
+      [--repeat 5] [--peer-repeat 3] [--rounds 3] [--workdir bench-data]
 
 The Rust timing is `cargo run --release -p fogkit --example allan_time` on
-the same file (built here if missing).
+the same file (built here if missing). `--callgrind` also counts the
+instructions of one call (valgrind's callgrind, on one thread: a count that
+the machine's load does not change), from Python and from Rust, each as the
+difference between a process that makes the call and one that does not.
 """
 import argparse
 import os
@@ -29,6 +32,24 @@ def median_time(fn, repeat):
         fn()
         ts.append(time.perf_counter() - t)
     return statistics.median(ts), ts
+
+
+CALL = r"""
+import sys, numpy as np, fogkit
+x = np.fromfile(sys.argv[1], dtype="<f8")
+if sys.argv[2] != "skip":
+    fogkit.allan(x, 100.0, ci=None if sys.argv[2] == "none" else 0.683)
+"""
+
+
+def instructions(cmd):
+    """Instructions executed by cmd under callgrind, on one rayon thread."""
+    out = os.path.join("/tmp", f"fogkit-cg-{os.getpid()}.out")
+    r = subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}", *cmd],
+                       capture_output=True, text=True, env=dict(os.environ, RAYON_NUM_THREADS="1"))
+    os.unlink(out)
+    line = [l for l in r.stderr.splitlines() if "Collected" in l or "I   refs" in l][-1]
+    return int(line.split()[-1].replace(",", ""))
 
 
 MEM = r"""
@@ -55,7 +76,10 @@ def main():
     ap.add_argument("--samples", type=int, default=10_000_000)
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--peer-repeat", type=int, default=3)
+    ap.add_argument("--rounds", type=int, default=3,
+                    help="alternate Rust and Python this many times (median of the rounds' medians)")
     ap.add_argument("--workdir", default="bench-data")
+    ap.add_argument("--callgrind", action="store_true")
     a = ap.parse_args()
     import allantools
     import fogkit
@@ -79,18 +103,31 @@ def main():
     t, d, _, _ = allantools.oadev(x, rate=fs, data_type="freq", taus="octave")
     for label, ci, mode in (("default (noise id, bounds)", 0.683, "bounds"), ("ci=None (deviation only)", None, "dev-only")):
         # the same library call from Rust, then from Python, alternately
-        r = subprocess.run([exe, path, str(fs), str(a.repeat), mode], capture_output=True, text=True,
-                           check=True)
-        rust_med = float(r.stdout.split("median ")[1].split()[0])
-        fk_med, fk_ts = median_time(lambda: fogkit.allan(x, fs, ci=ci), a.repeat)
+        rust_meds, fk_meds = [], []
+        for _ in range(a.rounds):
+            r = subprocess.run([exe, path, str(fs), str(a.repeat), mode], capture_output=True,
+                               text=True, check=True)
+            rust_meds.append(float(r.stdout.split("median ")[1].split()[0]))
+            fk_meds.append(median_time(lambda: fogkit.allan(x, fs, ci=ci), a.repeat)[0])
+        rust_med, fk_med = statistics.median(rust_meds), statistics.median(fk_meds)
         c = fogkit.allan(x, fs, ci=ci)
         k = min(len(d), len(c["dev"]))
-        print(f"fogkit.allan {label}: median {fk_med:.4f} s runs {[round(v, 4) for v in fk_ts]}; "
-              f"Rust: median {rust_med:.4f} s ({r.stdout.strip()})")
+        print(f"fogkit.allan {label}: median {fk_med:.4f} s (rounds {[round(v, 4) for v in fk_meds]}); "
+              f"the same call from Rust: median {rust_med:.4f} s (rounds {[round(v, 4) for v in rust_meds]}; "
+              f"peak RSS {int(r.stdout.split('peak_rss_kb ')[1]) / 1024:.0f} MB)")
         print(f"  ratio allantools / fogkit.allan: {peer_med / fk_med:.1f}x (target >= 20x); "
               f"binding overhead (python - rust) / rust = {100 * (fk_med / rust_med - 1):+.1f} % "
               f"(target <= 5 %); max |dev/allantools - 1| over {k} taus "
               f"{np.max(np.abs(c['dev'][:k] / d[:k] - 1)):.1e}")
+
+    if a.callgrind:
+        for label, mode, ci in (("default", "bounds", "default"), ("ci=None", "dev-only", "none")):
+            py = (instructions([sys.executable, "-c", CALL, path, ci])
+                  - instructions([sys.executable, "-c", CALL, path, "skip"]))
+            rs = (instructions([exe, path, str(fs), "1", mode])
+                  - instructions([exe, path, str(fs), "0", mode]))
+            print(f"instructions of one call, {label}: from Python {py / 1e9:.4f} G, from Rust "
+                  f"{rs / 1e9:.4f} G: binding overhead {100 * (py / rs - 1):+.2f} %")
 
     for kind in ("f64", "f32"):
         for ci in ("default", "none"):

@@ -51,7 +51,9 @@ fn main() {
     }
     let mut s = times.clone();
     s.sort_by(f64::total_cmp);
-    let median = s[s.len() / 2];
+    // (REPEAT 0: only the reading, for instruction counts of the call by
+    // difference)
+    let median = s.get(s.len() / 2).copied().unwrap_or(f64::NAN);
     let hwm = std::fs::read_to_string("/proc/self/status")
         .ok()
         .and_then(|st| {

@@ -55,10 +55,11 @@ def allan(
     dev: str = "oadev",
     taus: str = "octave",
     data: str = "rate",
-    ci: float = 0.683,
+    ci: Optional[float] = 0.683,
     force: bool = False,
 ) -> Dict[str, np.ndarray]:
-    """The curve: ``tau``, ``m``, ``n``, ``alpha``, ``dev``, ``lo``, ``hi``."""
+    """The curve: ``tau``, ``m``, ``n``, ``alpha``, ``dev``, ``lo``, ``hi``
+    (``ci=None``: ``tau``, ``m``, ``n``, ``dev`` only)."""
 
 def fit_noise(
     x: ArrayLike,
