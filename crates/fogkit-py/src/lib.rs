@@ -175,7 +175,9 @@ fn check_finite(x: &[f64]) -> PyResult<()> {
 /// interpolated values, gaps, notes, warnings).
 ///
 /// Raises ValueError with the CLI's one-line message (file and line, or
-/// byte offset) on bad input.
+/// byte offset) on bad input; a time column whose median interval is
+/// implausible for a gyro in its unit (the CLI's warning, naming the
+/// ``time_unit`` to try) gives a UserWarning.
 ///
 /// Examples
 /// --------
@@ -252,6 +254,16 @@ fn read(
     });
     let ((name, fmt, columns, rate_col, time_col), rec) = result.map_err(err)?;
     let fs = sample_rate.or_else(|| rec.summary.time_rate_hz());
+    // what the CLI prints as `warning: FILE: ...` (an implausible time unit)
+    if let Some(w) = rec.summary.time_unit_warning() {
+        let msg = std::ffi::CString::new(format!("{name}: {w}")).unwrap_or_default();
+        PyErr::warn(
+            py,
+            &py.get_type::<pyo3::exceptions::PyUserWarning>(),
+            &msg,
+            1,
+        )?;
+    }
     let d = PyDict::new(py);
     d.set_item("rate", PyArray1::from_vec(py, rec.values))?;
     match rec.times {

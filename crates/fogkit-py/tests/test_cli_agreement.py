@@ -260,3 +260,14 @@ def test_allan_overflow_error_is_the_clis(tmp_path, cli):
     with pytest.raises(ValueError) as e:
         fogkit.allan(x, 1.0)
     assert str(e.value) == want.replace(str(f), "<array>")
+
+
+def test_read_warns_of_an_implausible_time_unit(tmp_path, cli):
+    f = tmp_path / "ms.csv"
+    f.write_text("t,rate\n" + "".join(f"{10 * i},{i % 7}\n" for i in range(50)))
+    cli_warning = [l for l in cli("stats", f, "-q").stderr.splitlines() if l.startswith("warning: ")]
+    assert cli_warning
+    with pytest.warns(UserWarning) as w:
+        r = fogkit.read(f)
+    assert [f"warning: {x.message}" for x in w] == cli_warning
+    assert r["input_report"]["warnings"] == [cli_warning[0].split(": ", 2)[2]]

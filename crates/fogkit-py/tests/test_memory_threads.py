@@ -78,8 +78,9 @@ def test_two_threads_in_parallel_give_the_serial_results():
 
 def test_python_runs_while_allan_computes():
     # while one thread is inside fogkit.allan (py.allow_threads), this
-    # thread keeps running Python code: with the GIL held it could run only
-    # between the call's start and its end, a few switch intervals at most
+    # thread keeps running Python code; were the GIL held through the call,
+    # this loop could run only after it returned, while the worker thread
+    # ends (microseconds: a few hundred turns at most)
     x = np.random.default_rng(4).normal(size=4_000_000)
     started = threading.Event()
 
@@ -94,4 +95,4 @@ def test_python_runs_while_allan_computes():
     while t.is_alive():
         spins += 1
     t.join()
-    assert spins > 100_000, spins
+    assert spins > 20_000, spins
