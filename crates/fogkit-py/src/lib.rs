@@ -916,6 +916,103 @@ fn simulate<'py>(
     Ok((rec, truth))
 }
 
+/// The error budget of a north-finder (the paper's eq. 2): the dict of
+/// ``fogkit budget --json``.
+///
+/// The heading error in degrees of each source through the method's
+/// estimator (``contributions_deg``: ``bias``, ``scale_factor``,
+/// ``latitude``, ``disturbance``, ``noise``; None where unbounded) and
+/// their root-sum-square ``rss_deg``, at latitude ``lat`` and heading
+/// ``heading`` (deg) for ``method`` "two" (0/180), "four" (0/90/180/270) or
+/// "multi" (``positions`` equally spaced); the errors ``bias_error``
+/// (deg/h), ``scale_error`` (ppm), ``lat_error`` (deg), ``disturbance``
+/// (deg/h during one dwell). With ``noise`` (the FIT.json dict that
+/// ``fit_noise`` returns, or a path to a FIT.json) and ``dwell`` (s), the
+/// noise term at that dwell, ``sigma_vs_dwell`` (30 to 3600 s) and
+/// ``best_dwell_s``. Keyword arguments and defaults are the CLI's flags.
+///
+/// Examples
+/// --------
+/// >>> import fogkit
+/// >>> b = fogkit.budget(30.25, method="two", heading=45.0, scale_error=100.0)
+/// >>> round(b["contributions_deg"]["scale_factor"], 5)
+/// 0.00573
+#[pyfunction]
+#[pyo3(signature = (lat, *, heading=45.0, method="four", positions=8, bias_error=0.0,
+    scale_error=0.0, lat_error=0.0, disturbance=0.0, noise=None, dwell=None))]
+#[allow(clippy::too_many_arguments)]
+fn budget(
+    py: Python<'_>,
+    lat: f64,
+    heading: f64,
+    method: &str,
+    positions: usize,
+    bias_error: f64,
+    scale_error: f64,
+    lat_error: f64,
+    disturbance: f64,
+    noise: Option<&Bound<'_, PyAny>>,
+    dwell: Option<f64>,
+) -> PyResult<PyObject> {
+    let errors = fogkit::budget::Errors {
+        bias_deg_h: bias_error,
+        scale_ppm: scale_error,
+        lat_deg: lat_error,
+        disturbance_deg_h: disturbance,
+    };
+    let (setup, errors) = fogkit::report::budget_setup(
+        method,
+        positions,
+        heading,
+        lat,
+        errors,
+        noise.is_some(),
+        dwell,
+    )
+    .map_err(err)?;
+    // the FIT.json: a dict (through json.dumps) or a file
+    let fit = match noise {
+        None => None,
+        Some(n) if n.is_instance_of::<PyDict>() => {
+            let text: String = py.import("json")?.call_method1("dumps", (n,))?.extract()?;
+            let v: Value = serde_json::from_str(&text)
+                .map_err(|e| err(format!("<dict>: malformed FIT.json: {e}")))?;
+            Some(("<dict>".to_string(), v))
+        }
+        Some(n) => {
+            let path: std::path::PathBuf = n.extract()?;
+            let shown = path.display().to_string();
+            let text = std::fs::read_to_string(&path)
+                .map_err(|e| err(format!("{shown}: cannot read FIT.json: {e}")))?;
+            let v: Value = serde_json::from_str(&text).map_err(|e| {
+                err(format!(
+                    "{shown}: malformed FIT.json: line {}, column {}: {e}",
+                    e.line(),
+                    e.column()
+                ))
+            })?;
+            Some((shown, v))
+        }
+    };
+    let model = match &fit {
+        Some((shown, v)) => Some(fogkit::report::noise_model_from_fit(v, shown).map_err(err)?),
+        None => None,
+    };
+    let noise = match (&fit, model, dwell) {
+        (Some((shown, _)), Some((model, notes)), Some(dwell_s)) => {
+            Some(fogkit::report::BudgetNoise {
+                source: shown,
+                dwell_s,
+                model,
+                notes,
+            })
+        }
+        _ => None,
+    };
+    let doc = fogkit::report::budget_json(&setup, &errors, noise).map_err(err)?;
+    to_py(py, &doc)
+}
+
 /// Whether `x` would be read in place (no copy) by the package's
 /// functions: a one-dimensional, C-contiguous float64 array in native byte
 /// order.
@@ -942,6 +1039,7 @@ fn _fogkit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(fit_noise, m)?)?;
     m.add_function(wrap_pyfunction!(stats, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(budget, m)?)?;
     m.add_function(wrap_pyfunction!(is_zero_copy, m)?)?;
     Ok(())
 }

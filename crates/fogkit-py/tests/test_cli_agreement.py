@@ -221,7 +221,8 @@ def _help_defaults(cli, command):
 
 
 @pytest.mark.parametrize("command,func", [("compensate", fogkit.compensate), ("allan", fogkit.allan),
-                                          ("stats", fogkit.stats), ("simulate", fogkit.simulate)])
+                                          ("stats", fogkit.stats), ("simulate", fogkit.simulate),
+                                          ("budget", fogkit.budget)])
 def test_defaults_are_the_clis(cli, command, func):
     helpd = _help_defaults(cli, command)
     sig = inspect.signature(func)
@@ -238,7 +239,7 @@ def test_defaults_are_the_clis(cli, command, func):
             continue
         assert str(got) == want or (isinstance(got, float) and float(want) == got), (name, got, want)
         compared += 1
-    assert compared >= {"compensate": 9, "allan": 4, "stats": 2, "simulate": 1}[command], helpd
+    assert compared >= {"compensate": 9, "allan": 4, "stats": 2, "simulate": 1, "budget": 7}[command], helpd
 
 
 def test_allan_without_bounds_is_the_same_deviation():
@@ -271,3 +272,57 @@ def test_read_warns_of_an_implausible_time_unit(tmp_path, cli):
         r = fogkit.read(f)
     assert [f"warning: {x.message}" for x in w] == cli_warning
     assert r["input_report"]["warnings"] == [cli_warning[0].split(": ", 2)[2]]
+
+
+@pytest.mark.parametrize(
+    "flags,kwargs",
+    [
+        ([], {}),
+        (["--method", "two", "--heading", "30", "--scale-error", "100", "--lat-error", "0.01",
+          "--disturbance", "0.05"], dict(method="two", heading=30.0, scale_error=100.0, lat_error=0.01,
+                                        disturbance=0.05)),
+        (["--method", "multi", "--positions", "6", "--bias-error", "0.1"],
+         dict(method="multi", positions=6, bias_error=0.1)),
+        (["--method", "two", "--heading", "0"], dict(method="two", heading=0.0)),
+    ],
+)
+def test_budget_matches_cli(cli, flags, kwargs):
+    import json
+
+    p = cli("budget", "--lat", "39.9", "--json", *flags)
+    assert fogkit.budget(39.9, **kwargs) == json.loads(p.stdout)
+
+
+def test_budget_with_noise_matches_cli(tmp_path, cli):
+    import json
+
+    rec, _ = fogkit.simulate(preset="fog", duration=1800, seed=4)
+    fit = fogkit.fit_noise(rec["rate"], 100.0, scale=34000)
+    f = tmp_path / "fit.json"
+    f.write_text(json.dumps(fit))
+    want = json.loads(cli("budget", "--lat", "30.25", "--noise", f, "--dwell", "120", "--json").stdout)
+    got = fogkit.budget(30.25, noise=fit, dwell=120.0)
+    assert got.pop("noise_file") == "<dict>" and want.pop("noise_file") == str(f)
+    want["notes"] = [n.replace(str(f), "<dict>") for n in want["notes"]]
+    assert got == want
+    # a path gives the file's name, as the CLI does
+    got = fogkit.budget(30.25, noise=f, dwell=120.0)
+    assert got["noise_file"] == str(f) and got["sigma_vs_dwell"] == want["sigma_vs_dwell"]
+
+
+def test_budget_errors_are_the_clis(cli):
+    from conftest import cli_error
+
+    for flags, kw in [
+        (["--lat", "95"], dict(lat=95.0)),
+        (["--lat", "30", "--method", "six"], dict(lat=30.0, method="six")),
+        (["--lat", "30", "--scale-error", "-1"], dict(lat=30.0, scale_error=-1.0)),
+        (["--lat", "30", "--dwell", "60"], dict(lat=30.0, dwell=60.0)),
+        (["--lat", "30", "--method", "multi", "--positions", "2"], dict(lat=30.0, method="multi", positions=2)),
+    ]:
+        want = cli_error(cli("budget", *flags, check=False))
+        with pytest.raises(ValueError) as e:
+            fogkit.budget(**kw)
+        assert str(e.value) == want
+    with pytest.raises(ValueError, match="no usable noise term"):
+        fogkit.budget(30.0, noise={"arw_deg_sqrt_h": None}, dwell=60.0)

@@ -381,3 +381,302 @@ pub fn stats_json(
         "input_report": input_report,
     })
 }
+
+// ---- fogkit budget ----
+
+use crate::budget::{
+    best_dwell_s, contributions, dwell_grid, noise_sigma_deg, sigma_vs_dwell, BudgetError,
+    DwellPoint, Errors, Method, NoiseModel, Setup,
+};
+
+/// The FIT.json keys of the noise terms, in [`NoiseModel`] order.
+pub const FIT_TERM_KEYS: [&str; 5] = [
+    "quantization_deg",
+    "arw_deg_sqrt_h",
+    "bias_instability_deg_h",
+    "rrw_deg_h_sqrt_h",
+    "rate_ramp_deg_h2",
+];
+
+/// The `fogkit budget` flag (and Python keyword) that sets what a
+/// [`BudgetError`] is about.
+pub fn budget_flag(e: &BudgetError) -> &'static str {
+    match e {
+        BudgetError::Latitude(_) => "--lat",
+        BudgetError::Heading(_) => "--heading",
+        BudgetError::Positions(_) => "--positions",
+        BudgetError::Negative { name, .. } => match *name {
+            "bias error" => "--bias-error",
+            "scale-factor error" => "--scale-error",
+            "latitude error" => "--lat-error",
+            _ => "--disturbance",
+        },
+        _ => "--dwell",
+    }
+}
+
+/// `--method` (`two`, `four`, `multi` with `--positions`) and the site as
+/// a checked [`Setup`], the errors as checked [`Errors`], and the pairing
+/// of `--noise` with `--dwell`: the one-line error naming the flag.
+pub fn budget_setup(
+    method: &str,
+    positions: usize,
+    heading_deg: f64,
+    lat_deg: f64,
+    errors: Errors,
+    has_noise: bool,
+    dwell: Option<f64>,
+) -> Result<(Setup, Errors), String> {
+    let method = match method {
+        "two" => Method::Two,
+        "four" => Method::Four,
+        "multi" => Method::Multi { positions },
+        m => {
+            return Err(format!(
+                "--method: unknown method '{m}': expected two, four or multi"
+            ))
+        }
+    };
+    let setup = Setup {
+        method,
+        heading_deg,
+        lat_deg,
+    };
+    let check = |r: Result<(), BudgetError>| r.map_err(|e| format!("{}: {e}", budget_flag(&e)));
+    check(setup.validate())?;
+    check(errors.validate())?;
+    match (has_noise, dwell) {
+        (true, None) => {
+            return Err("--noise needs --dwell S (the dwell at each position, seconds)".to_string())
+        }
+        (false, Some(_)) => {
+            return Err(
+                "--dwell needs --noise FIT.json (the noise terms of `fogkit allan --json`)"
+                    .to_string(),
+            )
+        }
+        (_, Some(d)) if !(d.is_finite() && d > 0.0) => {
+            return Err(format!("--dwell: expected positive seconds, found {d}"))
+        }
+        _ => {}
+    }
+    Ok((setup, errors))
+}
+
+/// The noise terms of a FIT.json document (`shown` names it in messages):
+/// a null or absent term is 0 (named in the returned notes); no usable
+/// term at all, or a term that is not a non-negative number, is an error.
+pub fn noise_model_from_fit(v: &Value, shown: &str) -> Result<(NoiseModel, Vec<String>), String> {
+    let obj = v.as_object().ok_or_else(|| {
+        format!(
+            "{shown}: malformed FIT.json: expected an object of noise terms (`fogkit allan --json`)"
+        )
+    })?;
+    let mut values = [0.0; 5];
+    let mut notes = Vec::new();
+    let mut usable = 0;
+    for (i, key) in FIT_TERM_KEYS.iter().enumerate() {
+        match obj.get(*key) {
+            None | Some(Value::Null) => {
+                let why = obj
+                    .get("unsupported")
+                    .and_then(|u| u.get(*key))
+                    .and_then(Value::as_str)
+                    .map(|r| format!(" ({r})"))
+                    .unwrap_or_default();
+                notes.push(format!("{shown}: {key} missing, taken as 0{why}"));
+            }
+            Some(x) => match x.as_f64() {
+                Some(f) if f.is_finite() && f >= 0.0 => {
+                    values[i] = f;
+                    usable += 1;
+                }
+                _ => {
+                    return Err(format!(
+                        "{shown}: malformed FIT.json: '{key}': expected a non-negative number or null, found {x}"
+                    ))
+                }
+            },
+        }
+    }
+    if usable == 0 {
+        let input_units = obj.keys().any(|k| k.ends_with("_input_units"));
+        return Err(format!(
+            "{shown}: no usable noise term: {} are all missing or null{}",
+            FIT_TERM_KEYS.join(", "),
+            if input_units {
+                " (the terms are in input units: run `fogkit allan` with a known unit)"
+            } else {
+                ""
+            }
+        ));
+    }
+    let [q, n, b, k, r] = values;
+    Ok((
+        NoiseModel {
+            quantization_deg: q,
+            arw_deg_sqrt_h: n,
+            bias_instability_deg_h: b,
+            rrw_deg_h_sqrt_h: k,
+            rate_ramp_deg_h2: r,
+        },
+        notes,
+    ))
+}
+
+/// The noise side of a budget: where the terms came from, the dwell, the
+/// model and the notes of [`noise_model_from_fit`].
+#[derive(Debug, Clone)]
+pub struct BudgetNoise<'a> {
+    /// The FIT.json's name (`noise_file`).
+    pub source: &'a str,
+    /// The dwell at each position, s.
+    pub dwell_s: f64,
+    /// The noise terms.
+    pub model: NoiseModel,
+    /// Notes about missing terms.
+    pub notes: Vec<String>,
+}
+
+/// A number in few characters (for degrees and seconds in messages).
+pub fn short(x: f64) -> String {
+    let s = format!("{x:.6}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s.is_empty() || s == "-" {
+        "0".into()
+    } else {
+        s.into()
+    }
+}
+
+/// A heading error for JSON: null when infinite (unbounded).
+fn deg(v: f64) -> Value {
+    if v.is_finite() {
+        json!(v)
+    } else {
+        Value::Null
+    }
+}
+
+/// The JSON of `fogkit budget --json`: the heading error of each source
+/// (eq. 2 through the method's estimator), their RSS, and with a noise
+/// model the heading σ against dwell and the best dwell; `notes` says what
+/// cancels, what is unbounded and what was taken as 0.
+pub fn budget_json(
+    setup: &Setup,
+    errors: &Errors,
+    noise: Option<BudgetNoise<'_>>,
+) -> Result<Value, BudgetError> {
+    let mut c = contributions(setup, errors)?;
+    let mut notes: Vec<String> = Vec::new();
+    let omega = setup.horizontal_rate_deg_h();
+    let mut noise_out = None;
+    if let Some(nz) = noise {
+        notes.extend(nz.notes.iter().cloned());
+        let sm = nz.model.sigma_mean_deg_h(nz.dwell_s)?;
+        c.noise = noise_sigma_deg(setup, sm)?;
+        let curve = sigma_vs_dwell(setup, &nz.model, &dwell_grid())?;
+        let best = best_dwell_s(&curve);
+        match best {
+            Some((b, true)) => notes.push(format!(
+                "the heading sigma still falls at 3600 s, the end of the list (angle random walk dominates): the best dwell {} s is where it comes within 5 % of the 3600 s figure, and a longer dwell would still help",
+                short(b)
+            )),
+            Some(_) => {}
+            None => notes.push(
+                "no best dwell: the heading sigma is nowhere finite and positive".to_string(),
+            ),
+        }
+        noise_out = Some((nz, sm, curve, best.map(|b| b.0)));
+    } else {
+        notes.push("noise: 0 without a noise model (--noise FIT.json --dwell S)".to_string());
+    }
+    match setup.method {
+        Method::Two => {
+            notes.push(
+                "two-position: a constant bias cancels in the difference (a bias change between the positions is a disturbance); the method cannot tell the heading from its mirror image (phi and -phi)"
+                    .to_string(),
+            );
+            let unbounded: Vec<&str> = [
+                ("scale_factor", c.scale_factor),
+                ("latitude", c.latitude),
+                ("disturbance", c.disturbance),
+                ("noise", c.noise),
+            ]
+            .iter()
+            .filter(|(_, v)| v.is_infinite())
+            .map(|(k, _)| *k)
+            .collect();
+            if !unbounded.is_empty() {
+                notes.push(format!(
+                    "heading {}: sin(phi) = 0, the two-position estimator is stationary there and the first-order heading error of {} is unbounded (null): use four or multi, or turn the instrument away from 0/180 deg",
+                    short(setup.heading_deg),
+                    unbounded.join(", ")
+                ));
+            }
+        }
+        _ => notes.push(format!(
+            "{}: bias, scale factor and latitude cancel; the disturbance is at the worst of the {} positions",
+            setup.method.name(),
+            setup.method.positions()
+        )),
+    }
+    let rss = c.rss_deg();
+    let mut v = Map::new();
+    v.insert("method".into(), json!(setup.method.name()));
+    v.insert("positions".into(), json!(setup.method.positions()));
+    v.insert("heading_deg".into(), json!(setup.heading_deg));
+    v.insert("lat_deg".into(), json!(setup.lat_deg));
+    v.insert("horizontal_earth_rate_deg_h".into(), json!(omega));
+    v.insert(
+        "errors".into(),
+        json!({
+            "bias_deg_h": errors.bias_deg_h,
+            "scale_ppm": errors.scale_ppm,
+            "lat_deg": errors.lat_deg,
+            "disturbance_deg_h": errors.disturbance_deg_h,
+        }),
+    );
+    v.insert(
+        "contributions_deg".into(),
+        json!({
+            "bias": deg(c.bias),
+            "scale_factor": deg(c.scale_factor),
+            "latitude": deg(c.latitude),
+            "disturbance": deg(c.disturbance),
+            "noise": deg(c.noise),
+        }),
+    );
+    v.insert("rss_deg".into(), deg(rss));
+    if let Some((nz, sm, curve, best)) = &noise_out {
+        v.insert("noise_file".into(), json!(nz.source));
+        v.insert("dwell_s".into(), json!(nz.dwell_s));
+        v.insert("sigma_mean_deg_h".into(), json!(sm));
+        let mut terms = Map::new();
+        for (k, x) in FIT_TERM_KEYS.iter().zip([
+            nz.model.quantization_deg,
+            nz.model.arw_deg_sqrt_h,
+            nz.model.bias_instability_deg_h,
+            nz.model.rrw_deg_h_sqrt_h,
+            nz.model.rate_ramp_deg_h2,
+        ]) {
+            terms.insert((*k).to_string(), json!(x));
+        }
+        v.insert("noise_terms".into(), Value::Object(terms));
+        v.insert(
+            "sigma_vs_dwell".into(),
+            Value::Array(
+                curve
+                    .iter()
+                    .map(|p: &DwellPoint| json!({"dwell_s": p.dwell_s, "sigma_deg": deg(p.sigma_deg)}))
+                    .collect(),
+            ),
+        );
+        v.insert(
+            "best_dwell_s".into(),
+            best.map_or(Value::Null, |b| json!(b)),
+        );
+    }
+    v.insert("notes".into(), json!(notes));
+    Ok(Value::Object(v))
+}

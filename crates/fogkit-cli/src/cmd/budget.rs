@@ -2,11 +2,8 @@
 //! over `fogkit::budget`).
 
 use crate::error::{CliError, CliResult};
-use fogkit::budget::{
-    best_dwell_s, contributions, dwell_grid, noise_sigma_deg, sigma_vs_dwell, Contributions,
-    DwellPoint, Errors, Method, NoiseModel, Setup,
-};
-use serde_json::{json, Map, Value};
+use fogkit::budget::{Errors, Method, NoiseModel, Setup};
+use serde_json::Value;
 use std::path::{Path, PathBuf};
 
 const AFTER_HELP: &str = "\
@@ -99,77 +96,25 @@ pub struct Args {
     pub json: bool,
 }
 
-/// The FIT.json keys of the noise terms, in [`NoiseModel`] order.
-const TERM_KEYS: [&str; 5] = [
-    "quantization_deg",
-    "arw_deg_sqrt_h",
-    "bias_instability_deg_h",
-    "rrw_deg_h_sqrt_h",
-    "rate_ramp_deg_h2",
-];
-
 impl Args {
     /// The validated setup and errors (everything but the FIT.json file).
     pub fn config(&self) -> CliResult<(Setup, Errors)> {
-        let method = match self.method.as_str() {
-            "two" => Method::Two,
-            "four" => Method::Four,
-            "multi" => Method::Multi {
-                positions: self.positions,
-            },
-            m => {
-                return Err(CliError::input(format!(
-                    "--method: unknown method '{m}': expected two, four or multi"
-                )))
-            }
-        };
-        let setup = Setup {
-            method,
-            heading_deg: self.heading,
-            lat_deg: self.lat,
-        };
         let errors = Errors {
             bias_deg_h: self.bias_error,
             scale_ppm: self.scale_error,
             lat_deg: self.lat_error,
             disturbance_deg_h: self.disturbance,
         };
-        let flag = |e: &fogkit::budget::BudgetError| match e {
-            fogkit::budget::BudgetError::Latitude(_) => "--lat",
-            fogkit::budget::BudgetError::Heading(_) => "--heading",
-            fogkit::budget::BudgetError::Positions(_) => "--positions",
-            fogkit::budget::BudgetError::Negative { name, .. } => match *name {
-                "bias error" => "--bias-error",
-                "scale-factor error" => "--scale-error",
-                "latitude error" => "--lat-error",
-                _ => "--disturbance",
-            },
-            _ => "--dwell",
-        };
-        let check = |r: Result<(), fogkit::budget::BudgetError>| {
-            r.map_err(|e| CliError::input(format!("{}: {e}", flag(&e))))
-        };
-        check(setup.validate())?;
-        check(errors.validate())?;
-        match (&self.noise, self.dwell) {
-            (Some(_), None) => {
-                return Err(CliError::input(
-                    "--noise needs --dwell S (the dwell at each position, seconds)",
-                ))
-            }
-            (None, Some(_)) => {
-                return Err(CliError::input(
-                    "--dwell needs --noise FIT.json (the noise terms of `fogkit allan --json`)",
-                ))
-            }
-            (_, Some(d)) if !(d.is_finite() && d > 0.0) => {
-                return Err(CliError::input(format!(
-                    "--dwell: expected positive seconds, found {d}"
-                )))
-            }
-            _ => {}
-        }
-        Ok((setup, errors))
+        fogkit::report::budget_setup(
+            &self.method,
+            self.positions,
+            self.heading,
+            self.lat,
+            errors,
+            self.noise.is_some(),
+            self.dwell,
+        )
+        .map_err(CliError::input)
     }
 }
 
@@ -190,189 +135,29 @@ fn read_noise(path: &Path) -> CliResult<(NoiseModel, Vec<String>)> {
             e.column()
         ))
     })?;
-    let obj = v.as_object().ok_or_else(|| {
-        CliError::input(format!(
-            "{shown}: malformed FIT.json: expected an object of noise terms (`fogkit allan --json`)"
-        ))
-    })?;
-    let mut values = [0.0; 5];
-    let mut notes = Vec::new();
-    let mut usable = 0;
-    for (i, key) in TERM_KEYS.iter().enumerate() {
-        match obj.get(*key) {
-            None | Some(Value::Null) => {
-                let why = obj
-                    .get("unsupported")
-                    .and_then(|u| u.get(*key))
-                    .and_then(Value::as_str)
-                    .map(|r| format!(" ({r})"))
-                    .unwrap_or_default();
-                notes.push(format!("{shown}: {key} missing, taken as 0{why}"));
-            }
-            Some(x) => match x.as_f64() {
-                Some(f) if f.is_finite() && f >= 0.0 => {
-                    values[i] = f;
-                    usable += 1;
-                }
-                _ => {
-                    return Err(CliError::input(format!(
-                        "{shown}: malformed FIT.json: '{key}': expected a non-negative number or null, found {x}"
-                    )))
-                }
-            },
-        }
-    }
-    if usable == 0 {
-        let input_units = obj.keys().any(|k| k.ends_with("_input_units"));
-        return Err(CliError::input(format!(
-            "{shown}: no usable noise term: {} are all missing or null{}",
-            TERM_KEYS.join(", "),
-            if input_units {
-                " (the terms are in input units: run `fogkit allan` with a known unit)"
-            } else {
-                ""
-            }
-        )));
-    }
-    let [q, n, b, k, r] = values;
-    Ok((
-        NoiseModel {
-            quantization_deg: q,
-            arw_deg_sqrt_h: n,
-            bias_instability_deg_h: b,
-            rrw_deg_h_sqrt_h: k,
-            rate_ramp_deg_h2: r,
-        },
-        notes,
-    ))
-}
-
-/// A number for JSON: null when infinite (unbounded).
-fn deg(v: f64) -> Value {
-    if v.is_finite() {
-        json!(v)
-    } else {
-        Value::Null
-    }
+    fogkit::report::noise_model_from_fit(&v, &shown.to_string()).map_err(CliError::input)
 }
 
 /// Run `fogkit budget`.
 pub fn run(args: Args) -> CliResult {
     let (setup, errors) = args.config()?;
-    let lib = |e: fogkit::budget::BudgetError| CliError::input(e);
-    let mut c: Contributions = contributions(&setup, &errors).map_err(lib)?;
-    let mut notes: Vec<String> = Vec::new();
-    let omega = setup.horizontal_rate_deg_h();
-    let mut noise = None;
-    if let (Some(path), Some(dwell)) = (&args.noise, args.dwell) {
-        let (model, n) = read_noise(path)?;
-        notes.extend(n);
-        let sm = model.sigma_mean_deg_h(dwell).map_err(lib)?;
-        c.noise = noise_sigma_deg(&setup, sm).map_err(lib)?;
-        let curve = sigma_vs_dwell(&setup, &model, &dwell_grid()).map_err(lib)?;
-        let best = best_dwell_s(&curve);
-        match best {
-            Some((b, true)) => notes.push(format!(
-                "the heading sigma still falls at 3600 s, the end of the list (angle random walk dominates): the best dwell {} s is where it comes within 5 % of the 3600 s figure, and a longer dwell would still help",
-                short(b)
-            )),
-            Some(_) => {}
-            None => notes.push(
-                "no best dwell: the heading sigma is nowhere finite and positive".to_string(),
-            ),
-        }
-        noise = Some((path.clone(), dwell, model, sm, curve, best.map(|b| b.0)));
-    } else {
-        notes.push("noise: 0 without a noise model (--noise FIT.json --dwell S)".to_string());
-    }
-    match setup.method {
-        Method::Two => {
-            notes.push(
-                "two-position: a constant bias cancels in the difference (a bias change between the positions is a disturbance); the method cannot tell the heading from its mirror image (phi and -phi)"
-                    .to_string(),
-            );
-            let unbounded: Vec<&str> = [
-                ("scale_factor", c.scale_factor),
-                ("latitude", c.latitude),
-                ("disturbance", c.disturbance),
-                ("noise", c.noise),
-            ]
-            .iter()
-            .filter(|(_, v)| v.is_infinite())
-            .map(|(k, _)| *k)
-            .collect();
-            if !unbounded.is_empty() {
-                notes.push(format!(
-                    "heading {}: sin(phi) = 0, the two-position estimator is stationary there and the first-order heading error of {} is unbounded (null): use four or multi, or turn the instrument away from 0/180 deg",
-                    short(setup.heading_deg),
-                    unbounded.join(", ")
-                ));
-            }
-        }
-        _ => notes.push(format!(
-            "{}: bias, scale factor and latitude cancel; the disturbance is at the worst of the {} positions",
-            setup.method.name(),
-            setup.method.positions()
-        )),
-    }
-    let rss = c.rss_deg();
-    let mut v = Map::new();
-    v.insert("method".into(), json!(setup.method.name()));
-    v.insert("positions".into(), json!(setup.method.positions()));
-    v.insert("heading_deg".into(), json!(setup.heading_deg));
-    v.insert("lat_deg".into(), json!(setup.lat_deg));
-    v.insert("horizontal_earth_rate_deg_h".into(), json!(omega));
-    v.insert(
-        "errors".into(),
-        json!({
-            "bias_deg_h": errors.bias_deg_h,
-            "scale_ppm": errors.scale_ppm,
-            "lat_deg": errors.lat_deg,
-            "disturbance_deg_h": errors.disturbance_deg_h,
-        }),
-    );
-    v.insert(
-        "contributions_deg".into(),
-        json!({
-            "bias": deg(c.bias),
-            "scale_factor": deg(c.scale_factor),
-            "latitude": deg(c.latitude),
-            "disturbance": deg(c.disturbance),
-            "noise": deg(c.noise),
-        }),
-    );
-    v.insert("rss_deg".into(), deg(rss));
-    if let Some((path, dwell, model, sm, curve, best)) = &noise {
-        v.insert("noise_file".into(), json!(path.display().to_string()));
-        v.insert("dwell_s".into(), json!(dwell));
-        v.insert("sigma_mean_deg_h".into(), json!(sm));
-        let mut terms = Map::new();
-        for (k, x) in TERM_KEYS.iter().zip([
-            model.quantization_deg,
-            model.arw_deg_sqrt_h,
-            model.bias_instability_deg_h,
-            model.rrw_deg_h_sqrt_h,
-            model.rate_ramp_deg_h2,
-        ]) {
-            terms.insert((*k).to_string(), json!(x));
-        }
-        v.insert("noise_terms".into(), Value::Object(terms));
-        v.insert(
-            "sigma_vs_dwell".into(),
-            Value::Array(
-                curve
-                    .iter()
-                    .map(|p: &DwellPoint| json!({"dwell_s": p.dwell_s, "sigma_deg": deg(p.sigma_deg)}))
-                    .collect(),
-            ),
-        );
-        v.insert(
-            "best_dwell_s".into(),
-            best.map_or(Value::Null, |b| json!(b)),
-        );
-    }
-    v.insert("notes".into(), json!(notes));
-    let v = Value::Object(v);
+    let noise = match (&args.noise, args.dwell) {
+        (Some(path), Some(dwell)) => Some((path.display().to_string(), dwell, read_noise(path)?)),
+        _ => None,
+    };
+    let v = fogkit::report::budget_json(
+        &setup,
+        &errors,
+        noise.as_ref().map(
+            |(source, dwell, (model, notes))| fogkit::report::BudgetNoise {
+                source,
+                dwell_s: *dwell,
+                model: *model,
+                notes: notes.clone(),
+            },
+        ),
+    )
+    .map_err(CliError::input)?;
     let text = if args.json {
         let mut t = serde_json::to_string_pretty(&v).expect("serialises");
         t.push('\n');
@@ -383,16 +168,7 @@ pub fn run(args: Args) -> CliResult {
     crate::output::print_stdout(&text)
 }
 
-/// A number in few characters (for degrees and seconds in messages).
-fn short(x: f64) -> String {
-    let s = format!("{x:.6}");
-    let s = s.trim_end_matches('0').trim_end_matches('.');
-    if s.is_empty() || s == "-" {
-        "0".into()
-    } else {
-        s.into()
-    }
-}
+use fogkit::report::short;
 
 /// A heading error for the table: 6 significant digits, "unbounded".
 fn cell(x: &Value) -> String {

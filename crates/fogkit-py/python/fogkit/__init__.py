@@ -12,6 +12,7 @@ Functions (keyword arguments are the CLI's flags, ``--despike-window`` is
 * ``fit_noise(x, sample_rate, ...)``: IEEE-952 noise terms (FIT.json)
 * ``stats(x, sample_rate, ...)``: mean, variance, bias stability
 * ``simulate(...)``: a synthetic recording and its truth
+* ``budget(lat, ...)``: the north-finder error budget (eq. 2)
 
 Input arrays: a one-dimensional C-contiguous float64 array is read in
 place, without a copy (``is_zero_copy(x)`` says whether it is); any other
@@ -29,6 +30,7 @@ ValueError. Errors are ValueError with the CLI's one-line message.
 from ._fogkit import (
     __version__,
     allan,
+    budget,
     compensate,
     fit_noise,
     is_zero_copy,
@@ -40,6 +42,7 @@ from ._fogkit import (
 __all__ = [
     "__version__",
     "allan",
+    "budget",
     "compensate",
     "fit_noise",
     "is_zero_copy",

@@ -114,5 +114,20 @@ def simulate(
     """(record, truth): ``t``, ``rate`` [, ``temp``, ``pos``]; ``t``,
     ``true_rate``, ``bias``, ``trend``, ``noise``, ``spike``."""
 
+def budget(
+    lat: float,
+    *,
+    heading: float = 45.0,
+    method: str = "four",
+    positions: int = 8,
+    bias_error: float = 0.0,
+    scale_error: float = 0.0,
+    lat_error: float = 0.0,
+    disturbance: float = 0.0,
+    noise: Optional[Union[Dict[str, Any], str, os.PathLike[str]]] = None,
+    dwell: Optional[float] = None,
+) -> Dict[str, Any]:
+    """The dict of ``fogkit budget --json``."""
+
 def is_zero_copy(x: Any) -> bool:
     """Whether ``x`` is read in place (1-D C-contiguous native float64)."""
