@@ -170,7 +170,10 @@ fn check_finite(x: &[f64]) -> PyResult<()> {
 /// Returns a dict: ``rate`` (float64 array), ``t`` (float64 array of
 /// seconds, or None without a time column), ``sample_rate_hz`` (the given
 /// rate, else the time column's, else None), ``input``, ``format``,
-/// ``columns``, ``rate_column``, ``time_column`` and ``input_report`` (the
+/// ``columns``, ``rate_column``, ``time_column``, ``extra`` (a dict of the
+/// ``extra`` columns asked for by name, read in the same pass, NaN for an
+/// empty cell: e.g. ``extra=["pos"]`` for ``northfind``) and
+/// ``input_report`` (the
 /// ``input_report`` of the CLI's JSON outputs: rows, skipped and
 /// interpolated values, gaps, notes, warnings).
 ///
@@ -187,7 +190,7 @@ fn check_finite(x: &[f64]) -> PyResult<()> {
 /// >>> raw = fogkit.read("rec.f64", sample_rate=1000.0)        # doctest: +SKIP
 #[pyfunction]
 #[pyo3(signature = (path, *, format=None, delimiter=None, decimal_comma=false, column=None,
-    time_column=None, time_unit=None, sample_rate=None, missing=None))]
+    time_column=None, time_unit=None, sample_rate=None, missing=None, extra=None))]
 #[allow(clippy::too_many_arguments)]
 fn read(
     py: Python<'_>,
@@ -200,8 +203,10 @@ fn read(
     time_unit: Option<String>,
     sample_rate: Option<f64>,
     missing: Option<&str>,
+    extra: Option<Vec<String>>,
 ) -> PyResult<PyObject> {
     let path_s = path.to_string_lossy().into_owned();
+    let extra = extra.unwrap_or_default();
     let format = format
         .map(str::parse::<Format>)
         .transpose()
@@ -242,6 +247,10 @@ fn read(
     let result = py.allow_threads(|| -> Result<_, String> {
         let file = std::fs::File::open(&path).map_err(|e| format!("{path_s}: cannot open: {e}"))?;
         let mut r = RecordingReader::new(file, &path_s, &opts).map_err(|e| e.to_string())?;
+        for c in &extra {
+            r.add_column(&ColumnSel::Name(c.clone()))
+                .map_err(|e| e.to_string())?;
+        }
         let meta = (
             r.file().to_string(),
             r.format().name().to_string(),
@@ -250,9 +259,9 @@ fn read(
             r.time_column().map(str::to_string),
         );
         let rec = r.read_all().map_err(|e| e.to_string())?;
-        Ok((meta, rec))
+        Ok((meta, rec, r.take_columns()))
     });
-    let ((name, fmt, columns, rate_col, time_col), rec) = result.map_err(err)?;
+    let ((name, fmt, columns, rate_col, time_col), rec, extra_values) = result.map_err(err)?;
     let fs = sample_rate.or_else(|| rec.summary.time_rate_hz());
     // what the CLI prints as `warning: FILE: ...` (an implausible time unit)
     if let Some(w) = rec.summary.time_unit_warning() {
@@ -276,6 +285,11 @@ fn read(
     d.set_item("columns", columns)?;
     d.set_item("rate_column", rate_col)?;
     d.set_item("time_column", time_col)?;
+    let ex = PyDict::new(py);
+    for (c, v) in extra.iter().zip(extra_values) {
+        ex.set_item(c, PyArray1::from_vec(py, v))?;
+    }
+    d.set_item("extra", ex)?;
     d.set_item(
         "input_report",
         to_py(py, &fogkit::report::read_summary_json(&rec.summary))?,
@@ -1013,6 +1027,152 @@ fn budget(
     to_py(py, &doc)
 }
 
+/// The heading from multi-position or continuous-rotation measurements:
+/// the dict of ``fogkit northfind --json``.
+///
+/// ``x`` are the rate samples, ``lat`` the site latitude (deg). The
+/// turntable angles are either ``pos``, the angle of each sample in
+/// degrees (NaN while turning; the simulator's ``pos`` column), or
+/// ``positions``, the angles visited in order (a list, or "A,B,..."),
+/// the dwells then found from the rate (which needs ``sample_rate``; the
+/// first ``settle`` seconds after each turn are skipped). ``t`` are the
+/// sample times in seconds (default: i / sample_rate). ``method`` is
+/// "auto", "two", "four" or "multi"; the unit must be known (``unit``
+/// "deg/s", "deg/h", "rad/s", or "lsb" with ``scale``). Keyword arguments
+/// and defaults are the CLI's flags; the model and the keys (``heading_deg``,
+/// ``sigma_deg``, ``bias``, ``earth_rate_h``, ``positions``, ...) are
+/// described in ``fogkit northfind --help``.
+///
+/// Examples
+/// --------
+/// >>> import fogkit
+/// >>> rec, _ = fogkit.simulate(preset="paper", heading=37.0, positions=[0, 90, 180, 270], dwell=60, turn=5)
+/// >>> h = fogkit.northfind(rec["rate"], lat=30.25, pos=rec["pos"], t=rec["t"], scale=34000)
+/// >>> bool(abs(h["heading_deg"] - 37.0) < 3 * h["sigma_deg"] + 0.5), h["method"]
+/// (True, 'four')
+#[pyfunction]
+#[pyo3(signature = (x, *, lat, pos=None, positions=None, t=None, sample_rate=None,
+    method="auto", settle=2.0, unit="lsb", scale=None))]
+#[allow(clippy::too_many_arguments)]
+fn northfind<'py>(
+    py: Python<'py>,
+    x: &Bound<'py, PyAny>,
+    lat: f64,
+    pos: Option<&Bound<'py, PyAny>>,
+    positions: Option<&Bound<'py, PyAny>>,
+    t: Option<&Bound<'py, PyAny>>,
+    sample_rate: Option<f64>,
+    method: &str,
+    settle: f64,
+    unit: &str,
+    scale: Option<f64>,
+) -> PyResult<PyObject> {
+    fogkit::report::north_lat(lat).map_err(err)?;
+    let unit = rate_unit(unit, scale)?;
+    let method: fogkit::north::Method =
+        method.parse().map_err(|e| err(format!("--method: {e}")))?;
+    let positions_text: Option<String> = match positions {
+        None => None,
+        Some(p) => Some(match p.extract::<String>() {
+            Ok(s) => s,
+            Err(_) => p
+                .extract::<Vec<f64>>()?
+                .iter()
+                .map(|v| v.to_string())
+                .collect::<Vec<_>>()
+                .join(","),
+        }),
+    };
+    let (cfg, positions) = fogkit::report::north_setup(
+        ARRAY_NAME,
+        lat,
+        unit,
+        method,
+        settle,
+        positions_text.as_deref(),
+    )
+    .map_err(err)?;
+    check_rate(sample_rate)?;
+    let arr = series(py, x, "x")?;
+    let view = arr.readonly();
+    let xs = view.as_slice()?;
+    check_finite(xs)?;
+    if xs.is_empty() {
+        return Err(err(format!("{ARRAY_NAME}: no samples")));
+    }
+    let pos_arr = pos.map(|p| series(py, p, "pos")).transpose()?;
+    let pos_view = pos_arr.as_ref().map(|a| a.readonly());
+    let pos_s = pos_view.as_ref().map(|v| v.as_slice()).transpose()?;
+    if let Some(p) = pos_s {
+        if p.len() != xs.len() {
+            return Err(err(format!(
+                "{ARRAY_NAME}: {} values of 'pos' for {} rate samples",
+                p.len(),
+                xs.len()
+            )));
+        }
+    }
+    let t_arr = t.map(|a| series(py, a, "t")).transpose()?;
+    let t_view = t_arr.as_ref().map(|a| a.readonly());
+    let t_s = t_view.as_ref().map(|v| v.as_slice()).transpose()?;
+    if let Some(tt) = t_s {
+        if tt.len() != xs.len() {
+            return Err(err(format!(
+                "{ARRAY_NAME}: {} times for {} rate samples",
+                tt.len(),
+                xs.len()
+            )));
+        }
+    }
+    let flip = unit.to_deg_h().is_some_and(|k| k < 0.0);
+    let doc = py
+        .allow_threads(|| -> Result<Value, String> {
+            let flipped: Vec<f64>;
+            let rate: &[f64] = if flip {
+                flipped = xs.iter().map(|v| -v).collect();
+                &flipped
+            } else {
+                xs
+            };
+            let own_t: Vec<f64>;
+            let times: &[f64] = match (t_s, sample_rate) {
+                (Some(tt), _) => tt,
+                (None, Some(fs)) => {
+                    own_t = (0..xs.len()).map(|i| i as f64 / fs).collect();
+                    &own_t
+                }
+                (None, None) => {
+                    own_t = (0..xs.len()).map(|i| i as f64).collect();
+                    &own_t
+                }
+            };
+            let (h, detected) = fogkit::report::north_heading(
+                ARRAY_NAME,
+                rate,
+                times,
+                pos_s,
+                positions.as_deref(),
+                sample_rate,
+                &cfg,
+                settle,
+                flip,
+            )?;
+            Ok(fogkit::report::north_json(
+                ARRAY_NAME,
+                xs.len(),
+                &unit.to_string(),
+                cfg.deg_h_per_unit,
+                cfg.lat_deg,
+                &h,
+                detected.as_deref(),
+                times,
+                Value::Null,
+            ))
+        })
+        .map_err(err)?;
+    to_py(py, &doc)
+}
+
 /// Whether `x` would be read in place (no copy) by the package's
 /// functions: a one-dimensional, C-contiguous float64 array in native byte
 /// order.
@@ -1040,6 +1200,7 @@ fn _fogkit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(stats, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(budget, m)?)?;
+    m.add_function(wrap_pyfunction!(northfind, m)?)?;
     m.add_function(wrap_pyfunction!(is_zero_copy, m)?)?;
     Ok(())
 }

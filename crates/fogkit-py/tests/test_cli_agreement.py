@@ -222,7 +222,7 @@ def _help_defaults(cli, command):
 
 @pytest.mark.parametrize("command,func", [("compensate", fogkit.compensate), ("allan", fogkit.allan),
                                           ("stats", fogkit.stats), ("simulate", fogkit.simulate),
-                                          ("budget", fogkit.budget)])
+                                          ("budget", fogkit.budget), ("northfind", fogkit.northfind)])
 def test_defaults_are_the_clis(cli, command, func):
     helpd = _help_defaults(cli, command)
     sig = inspect.signature(func)
@@ -239,7 +239,7 @@ def test_defaults_are_the_clis(cli, command, func):
             continue
         assert str(got) == want or (isinstance(got, float) and float(want) == got), (name, got, want)
         compared += 1
-    assert compared >= {"compensate": 9, "allan": 4, "stats": 2, "simulate": 1, "budget": 7}[command], helpd
+    assert compared >= {"compensate": 9, "allan": 4, "stats": 2, "simulate": 1, "budget": 7, "northfind": 3}[command], helpd
 
 
 def test_allan_without_bounds_is_the_same_deviation():
@@ -326,3 +326,54 @@ def test_budget_errors_are_the_clis(cli):
         assert str(e.value) == want
     with pytest.raises(ValueError, match="no usable noise term"):
         fogkit.budget(30.0, noise={"arw_deg_sqrt_h": None}, dwell=60.0)
+
+
+@pytest.mark.parametrize("method", ["auto", "two", "multi"])
+def test_northfind_with_pos_matches_cli(tmp_path, cli, method):
+    import json
+
+    f = tmp_path / "four.csv"
+    angles = "0,180" if method == "two" else "0,90,180,270,0"
+    cli("simulate", "--preset", "paper", "--heading", "37", "--positions", angles, "--dwell", "40",
+        "--turn", "5", "--seed", "3", "-o", f)
+    want = json.loads(cli("northfind", f, "--lat", "30.25", "--scale", "34000", "--method", method,
+                          "--json", "-q").stdout)
+    r = fogkit.read(f, extra=["pos"])
+    assert np.isnan(r["extra"]["pos"]).any()  # empty while turning
+    same(r["extra"]["pos"], read_csv(f)["pos"])
+    got = fogkit.northfind(r["rate"], lat=30.25, pos=r["extra"]["pos"], t=r["t"], scale=34000,
+                           method=method)
+    assert strip_input(got) == strip_input(want)
+
+
+def test_northfind_positions_found_from_the_rate_match_cli(tmp_path, cli):
+    import json
+
+    f = tmp_path / "log.csv"
+    cli("simulate", "--preset", "paper", "--heading", "120", "--positions", "0,90,180,270",
+        "--dwell", "40", "--turn", "5", "--seed", "8", "--axis-tilt", "10", "-o", f)
+    want = json.loads(cli("northfind", f, "--lat", "30.25", "--scale", "34000", "--sample-rate", "100",
+                          "--positions", "0,90,180,270", "--json", "-q").stdout)
+    r = fogkit.read(f, sample_rate=100.0)
+    got = fogkit.northfind(r["rate"], lat=30.25, positions=[0, 90, 180, 270], t=r["t"],
+                           sample_rate=100.0, scale=34000)
+    assert strip_input(got) == strip_input(want)
+    assert got["dwells_found"] and len(got["positions"]) == 4
+
+
+def test_northfind_errors_are_the_clis(tmp_path, cli):
+    from conftest import cli_error
+
+    x = np.zeros(1000)
+    f = tmp_path / "x.csv"
+    f.write_text("rate\n" + "0\n" * 1000)
+    for flags, kw in [
+        (["--lat", "91"], dict(lat=91.0, pos=x)),
+        (["--lat", "30"], dict(lat=30.0, pos=x)),
+        (["--lat", "30", "--scale", "34000", "--settle", "-1"], dict(lat=30.0, scale=34000.0, settle=-1.0, pos=x)),
+        (["--lat", "30", "--scale", "34000", "--positions", "0,x"], dict(lat=30.0, scale=34000.0, positions="0,x")),
+    ]:
+        want = cli_error(cli("northfind", f, *flags, check=False)).replace(str(f), "<array>")
+        with pytest.raises(ValueError) as e:
+            fogkit.northfind(x, **kw)
+        assert str(e.value) == want

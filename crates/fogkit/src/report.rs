@@ -680,3 +680,188 @@ pub fn budget_json(
     v.insert("notes".into(), json!(notes));
     Ok(Value::Object(v))
 }
+
+// ---- fogkit northfind ----
+
+use crate::north::{self, Dwell, Heading, NorthConfig};
+
+/// `--positions` parsed: finite angles, at least one.
+fn parse_positions(s: &str) -> Result<Vec<f64>, String> {
+    let mut out = Vec::new();
+    for f in s.split(',') {
+        let t = f.trim();
+        let v: f64 = t.parse().map_err(|_| {
+            format!(
+                "--positions: expected angles in degrees separated by commas, found {:?}",
+                t.chars().take(40).collect::<String>()
+            )
+        })?;
+        if !v.is_finite() {
+            return Err(format!(
+                "--positions: expected finite angles in degrees, found {t}"
+            ));
+        }
+        out.push(v);
+    }
+    Ok(out)
+}
+
+/// `--lat` of `fogkit northfind`: finite and within ±[`north::MAX_LAT_DEG`].
+pub fn north_lat(lat_deg: f64) -> Result<(), String> {
+    if !(lat_deg.is_finite() && lat_deg.abs() <= north::MAX_LAT_DEG) {
+        return Err(format!(
+            "--lat: expected a latitude within ±{} degrees, found {}",
+            north::MAX_LAT_DEG,
+            lat_deg
+        ));
+    }
+    Ok(())
+}
+
+/// The checks of `fogkit northfind` before reading (latitude, a known
+/// unit, `--settle`, `--positions` as text), `input` naming the record:
+/// the north-finder's configuration and the positions, or the one-line
+/// error naming the flag.
+pub fn north_setup(
+    input: &str,
+    lat_deg: f64,
+    unit: RateUnit,
+    method: north::Method,
+    settle_s: f64,
+    positions: Option<&str>,
+) -> Result<(NorthConfig, Option<Vec<f64>>), String> {
+    north_lat(lat_deg)?;
+    let Some(k) = unit.to_deg_h() else {
+        return Err(format!(
+            "{input}: unknown unit: a heading needs the scale factor: give --scale LSB_PER_DEG_S for lsb input (the paper's gyro: 34000) or --unit deg/s|deg/h|rad/s"
+        ));
+    };
+    if !(settle_s.is_finite() && settle_s >= 0.0) {
+        return Err(format!(
+            "--settle: expected non-negative seconds, found {settle_s}"
+        ));
+    }
+    let positions = positions.map(parse_positions).transpose()?;
+    let cfg = NorthConfig {
+        lat_deg,
+        deg_h_per_unit: k.abs(),
+        method,
+    };
+    cfg.validate().map_err(|e| format!("--lat: {e}"))?;
+    Ok((cfg, positions))
+}
+
+/// The heading of a record as `fogkit northfind` finds it: `rate` already
+/// negated for a negative scale factor (`flip`: the bias and the means are
+/// given back in input units), `t` its times, and either the turntable
+/// angle of each sample (`pos`, NaN while turning) or the `positions`
+/// visited (the dwells then found from the rate, which needs `fs`).
+#[allow(clippy::too_many_arguments)]
+pub fn north_heading(
+    input: &str,
+    rate: &[f64],
+    t: &[f64],
+    pos: Option<&[f64]>,
+    positions: Option<&[f64]>,
+    fs: Option<f64>,
+    cfg: &NorthConfig,
+    settle_s: f64,
+    flip: bool,
+) -> Result<(Heading, Option<Vec<Dwell>>), String> {
+    let e = |err: north::NorthError| format!("{input}: {err}");
+    let (mut h, detected) = match (positions, pos) {
+        (Some(p), _) => {
+            let Some(fs) = fs else {
+                return Err(format!(
+                    "{input}: --positions: finding the dwells needs a sample rate: give --sample-rate HZ or a time column"
+                ));
+            };
+            let dw = north::detect_dwells(rate, fs, p, cfg.expected_earth_rate(), settle_s)
+                .map_err(|err| format!("{input}: --positions: {err}"))?;
+            let h = north::from_dwells(rate, t, &dw, cfg).map_err(e)?;
+            (h, Some(dw))
+        }
+        (None, Some(pos)) => (north::northfind(rate, t, pos, cfg).map_err(e)?, None),
+        (None, None) => {
+            return Err(format!(
+                "{input}: no turntable angles: give the angle of each sample (pos) or the positions visited"
+            ))
+        }
+    };
+    if flip {
+        h.bias = -h.bias;
+        for p in &mut h.positions {
+            p.mean = -p.mean;
+        }
+    }
+    Ok((h, detected))
+}
+
+/// The JSON of `fogkit northfind --json`.
+#[allow(clippy::too_many_arguments)]
+pub fn north_json(
+    name: &str,
+    samples: usize,
+    unit: &str,
+    k: f64,
+    lat: f64,
+    h: &Heading,
+    detected: Option<&[Dwell]>,
+    t: &[f64],
+    notes: Value,
+) -> Value {
+    let positions: Vec<Value> = h
+        .positions
+        .iter()
+        .map(|p| {
+            json!({
+                "angle": p.angle_deg,
+                "samples": p.samples,
+                "mean": p.mean,
+                "std": finite(p.std),
+                "sigma_mean": finite(p.sigma_mean),
+                "start_s": p.start_s,
+                "end_s": p.end_s,
+                "outliers": p.outliers,
+            })
+        })
+        .collect();
+    let dwells = detected.map(|d| {
+        d.iter()
+            .map(|w| {
+                json!({
+                    "angle": w.angle_deg,
+                    "start_s": t.get(w.start).copied(),
+                    "end_s": t.get(w.end.saturating_sub(1)).copied(),
+                    "samples": w.end - w.start,
+                })
+            })
+            .collect::<Vec<_>>()
+    });
+    json!({
+        "input": name,
+        "samples": samples,
+        "unit": unit,
+        "lat_deg": lat,
+        "method": h.method.name(),
+        "continuous": h.continuous,
+        "heading_deg": h.heading_deg,
+        "sigma_deg": finite(h.sigma_deg),
+        "candidates_deg": h.candidates_deg,
+        "bias": h.bias,
+        "bias_sigma": finite(h.bias_sigma),
+        "bias_deg_h": h.bias * k,
+        "earth_rate_h": h.earth_rate_h,
+        "earth_rate_h_sigma": finite(h.earth_rate_h_sigma),
+        "earth_rate_h_deg_h": h.earth_rate_h * k,
+        "expected_earth_rate_h": h.expected_earth_rate_h,
+        "drift_per_s": h.drift_per_s,
+        "drift_sigma_per_s": h.drift_sigma_per_s.map(finite),
+        "drift_deg_h_per_h": h.drift_per_s.map(|d| d * k * 3600.0),
+        "reduced_chi2": h.reduced_chi2,
+        "warnings": h.warnings,
+        "dwells_found": dwells,
+        "positions": positions,
+        "input_report": notes,
+    })
+}

@@ -1,12 +1,11 @@
 //! `fogkit northfind`: the heading from multi-position or continuous-
 //! rotation measurements (the numerics are `fogkit::north`).
 
-use super::finite;
 use crate::error::{CliError, CliResult};
 use crate::input::{InputArgs, Opened};
 use fogkit::io::Format;
-use fogkit::north::{self, Heading, Method, NorthConfig};
-use serde_json::{json, Value};
+use fogkit::north::{self, Method, NorthConfig};
+use serde_json::Value;
 use std::path::PathBuf;
 
 const AFTER_HELP: &str = "\
@@ -64,59 +63,20 @@ pub struct Args {
     pub quiet: bool,
 }
 
-/// `--positions` parsed: finite angles, at least one.
-fn parse_positions(s: &str) -> CliResult<Vec<f64>> {
-    let mut out = Vec::new();
-    for f in s.split(',') {
-        let t = f.trim();
-        let v: f64 = t.parse().map_err(|_| {
-            CliError::input(format!(
-                "--positions: expected angles in degrees separated by commas, found {:?}",
-                t.chars().take(40).collect::<String>()
-            ))
-        })?;
-        if !v.is_finite() {
-            return Err(CliError::input(format!(
-                "--positions: expected finite angles in degrees, found {t}"
-            )));
-        }
-        out.push(v);
-    }
-    Ok(out)
-}
-
 impl Args {
     /// Everything checkable before reading: latitude, unit, positions, settle.
     pub fn validate(&self) -> CliResult<(NorthConfig, Option<Vec<f64>>)> {
-        if !(self.lat.is_finite() && self.lat.abs() <= north::MAX_LAT_DEG) {
-            return Err(CliError::input(format!(
-                "--lat: expected a latitude within ±{} degrees, found {}",
-                north::MAX_LAT_DEG,
-                self.lat
-            )));
-        }
+        fogkit::report::north_lat(self.lat).map_err(CliError::input)?;
         let unit = self.input.rate_unit()?;
-        let Some(k) = unit.to_deg_h() else {
-            return Err(CliError::input(format!(
-                "{}: unknown unit: a heading needs the scale factor: give --scale LSB_PER_DEG_S for lsb input (the paper's gyro: 34000) or --unit deg/s|deg/h|rad/s",
-                self.input.path()
-            )));
-        };
-        if !(self.settle.is_finite() && self.settle >= 0.0) {
-            return Err(CliError::input(format!(
-                "--settle: expected non-negative seconds, found {}",
-                self.settle
-            )));
-        }
-        let positions = self.positions.as_deref().map(parse_positions).transpose()?;
-        let cfg = NorthConfig {
-            lat_deg: self.lat,
-            deg_h_per_unit: k.abs(),
-            method: self.method,
-        };
-        cfg.validate()
-            .map_err(|e| CliError::input(format!("--lat: {e}")))?;
-        Ok((cfg, positions))
+        fogkit::report::north_setup(
+            &self.input.path(),
+            self.lat,
+            unit,
+            self.method,
+            self.settle,
+            self.positions.as_deref(),
+        )
+        .map_err(CliError::input)
     }
 }
 
@@ -157,21 +117,8 @@ pub fn run(args: Args) -> CliResult {
         (None, Some(fs)) => (0..rate.len()).map(|i| i as f64 / fs).collect(),
         (None, None) => (0..rate.len()).map(|i| i as f64).collect(),
     };
-    let e = |err: north::NorthError| CliError::input(format!("{name}: {err}"));
-    let mut detected = None;
-    let mut h: Heading = match positions {
-        Some(p) => {
-            let Some(fs) = fs else {
-                return Err(CliError::input(format!(
-                    "{name}: --positions: finding the dwells needs a sample rate: give --sample-rate HZ or a time column"
-                )));
-            };
-            let dw = north::detect_dwells(&rate, fs, &p, cfg.expected_earth_rate(), args.settle)
-                .map_err(|err| CliError::input(format!("{name}: --positions: {err}")))?;
-            let h = north::from_dwells(&rate, &t, &dw, &cfg).map_err(e)?;
-            detected = Some(dw);
-            h
-        }
+    let pos = match positions {
+        Some(_) => None,
         None => {
             if !has_pos {
                 return Err(CliError::input(format!(
@@ -190,18 +137,24 @@ pub fn run(args: Args) -> CliResult {
                     rate.len()
                 )));
             }
-            north::northfind(&rate, &t, &pos, &cfg).map_err(e)?
+            Some(pos)
         }
     };
-    if flip {
-        h.bias = -h.bias;
-        for p in &mut h.positions {
-            p.mean = -p.mean;
-        }
-    }
+    let (h, detected) = fogkit::report::north_heading(
+        &name,
+        &rate,
+        &t,
+        pos.as_deref(),
+        positions.as_deref(),
+        fs,
+        &cfg,
+        args.settle,
+        flip,
+    )
+    .map_err(CliError::input)?;
     let unit = opened.unit_label();
     let k = cfg.deg_h_per_unit;
-    let v = to_json(
+    let v = fogkit::report::north_json(
         &name,
         rate.len(),
         &unit,
@@ -231,74 +184,6 @@ pub fn run(args: Args) -> CliResult {
         summary(&v)
     };
     crate::output::print_stdout(&text)
-}
-
-#[allow(clippy::too_many_arguments)]
-fn to_json(
-    name: &str,
-    samples: usize,
-    unit: &str,
-    k: f64,
-    lat: f64,
-    h: &Heading,
-    detected: Option<&[north::Dwell]>,
-    t: &[f64],
-    notes: Value,
-) -> Value {
-    let positions: Vec<Value> = h
-        .positions
-        .iter()
-        .map(|p| {
-            json!({
-                "angle": p.angle_deg,
-                "samples": p.samples,
-                "mean": p.mean,
-                "std": finite(p.std),
-                "sigma_mean": finite(p.sigma_mean),
-                "start_s": p.start_s,
-                "end_s": p.end_s,
-                "outliers": p.outliers,
-            })
-        })
-        .collect();
-    let dwells = detected.map(|d| {
-        d.iter()
-            .map(|w| {
-                json!({
-                    "angle": w.angle_deg,
-                    "start_s": t.get(w.start).copied(),
-                    "end_s": t.get(w.end.saturating_sub(1)).copied(),
-                    "samples": w.end - w.start,
-                })
-            })
-            .collect::<Vec<_>>()
-    });
-    json!({
-        "input": name,
-        "samples": samples,
-        "unit": unit,
-        "lat_deg": lat,
-        "method": h.method.name(),
-        "continuous": h.continuous,
-        "heading_deg": h.heading_deg,
-        "sigma_deg": finite(h.sigma_deg),
-        "candidates_deg": h.candidates_deg,
-        "bias": h.bias,
-        "bias_sigma": finite(h.bias_sigma),
-        "bias_deg_h": h.bias * k,
-        "earth_rate_h": h.earth_rate_h,
-        "earth_rate_h_sigma": finite(h.earth_rate_h_sigma),
-        "earth_rate_h_deg_h": h.earth_rate_h * k,
-        "expected_earth_rate_h": h.expected_earth_rate_h,
-        "drift_per_s": h.drift_per_s,
-        "drift_sigma_per_s": h.drift_sigma_per_s.map(finite),
-        "drift_deg_h_per_h": h.drift_per_s.map(|d| d * k * 3600.0),
-        "reduced_chi2": h.reduced_chi2,
-        "warnings": h.warnings,
-        "dwells_found": dwells,
-        "positions": positions,
-        "input_report": notes,
-    })
 }
 
 fn summary(v: &Value) -> String {

@@ -13,6 +13,7 @@ Functions (keyword arguments are the CLI's flags, ``--despike-window`` is
 * ``stats(x, sample_rate, ...)``: mean, variance, bias stability
 * ``simulate(...)``: a synthetic recording and its truth
 * ``budget(lat, ...)``: the north-finder error budget (eq. 2)
+* ``northfind(x, lat=..., pos=... | positions=...)``: the heading
 
 Input arrays: a one-dimensional C-contiguous float64 array is read in
 place, without a copy (``is_zero_copy(x)`` says whether it is); any other
@@ -34,6 +35,7 @@ from ._fogkit import (
     compensate,
     fit_noise,
     is_zero_copy,
+    northfind,
     read,
     simulate,
     stats,
@@ -46,6 +48,7 @@ __all__ = [
     "compensate",
     "fit_noise",
     "is_zero_copy",
+    "northfind",
     "read",
     "simulate",
     "stats",

@@ -24,10 +24,11 @@ def read(
     time_unit: Optional[str] = None,
     sample_rate: Optional[float] = None,
     missing: Optional[str] = None,
+    extra: Optional[Sequence[str]] = None,
 ) -> Dict[str, Any]:
     """A recording: ``rate``, ``t`` (or None), ``sample_rate_hz``, ``input``,
-    ``format``, ``columns``, ``rate_column``, ``time_column``,
-    ``input_report``."""
+    ``format``, ``columns``, ``rate_column``, ``time_column``, ``extra``
+    (the ``extra`` columns by name, NaN for empty cells), ``input_report``."""
 
 def compensate(
     x: ArrayLike,
@@ -128,6 +129,21 @@ def budget(
     dwell: Optional[float] = None,
 ) -> Dict[str, Any]:
     """The dict of ``fogkit budget --json``."""
+
+def northfind(
+    x: ArrayLike,
+    *,
+    lat: float,
+    pos: Optional[ArrayLike] = None,
+    positions: Optional[Union[str, Sequence[float]]] = None,
+    t: Optional[ArrayLike] = None,
+    sample_rate: Optional[float] = None,
+    method: str = "auto",
+    settle: float = 2.0,
+    unit: str = "lsb",
+    scale: Optional[float] = None,
+) -> Dict[str, Any]:
+    """The dict of ``fogkit northfind --json``."""
 
 def is_zero_copy(x: Any) -> bool:
     """Whether ``x`` is read in place (1-D C-contiguous native float64)."""
