@@ -20,7 +20,7 @@ use std::process::ExitCode;
 
 /// fogkit: compensate and analyse fiber-optic gyroscope output.
 #[derive(Parser, Debug)]
-#[command(name = "fogkit", version, about, long_about = None, after_help = "Outputs: written to temporary files beside their targets and renamed together\nwhen all are complete; a replaced file keeps its mode. -o - and -o /dev/stdout write to\nstandard output in place. SIGINT/SIGTERM/SIGHUP remove the temporary files (exit\n130/143/129), except that the first ends `compensate --follow` normally. See README \"How outputs are written\".\n\nExamples:\n  fogkit demo\n  fogkit simulate --preset paper --seed 1 -o rec.csv --truth truth.csv\n  fogkit compensate rec.csv -o out.csv --report report.json --plot figs")]
+#[command(name = "fogkit", version, about, long_about = None, after_help = "Outputs: written to temporary files beside their targets and renamed together\nwhen all are complete; a replaced file keeps its mode. -o - and -o /dev/stdout write to\nstandard output in place. SIGINT/SIGTERM/SIGHUP remove the temporary files (exit\n130/143/129), except that the first ends `compensate --follow` and `record` normally. See README \"How outputs are written\".\n\nExamples:\n  fogkit demo\n  fogkit simulate --preset paper --seed 1 -o rec.csv --truth truth.csv\n  fogkit compensate rec.csv -o out.csv --report report.json --plot figs")]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -48,6 +48,8 @@ enum Command {
     Batch(cmd::batch::Args),
     /// Serial frames (kvh1750, dsp3000, a TOML spec) from a raw capture to CSV.
     Decode(cmd::decode::Args),
+    /// Serial frames from a serial port, decoded live to CSV (and the raw bytes), until Ctrl-C or --duration.
+    Record(cmd::record::Args),
 }
 
 /// Run `fogkit` with the process's arguments; the exit code of CLI.md.
@@ -85,6 +87,7 @@ pub fn main_entry() -> ExitCode {
         Command::Report(_) => "report",
         Command::Batch(_) => "batch",
         Command::Decode(_) => "decode",
+        Command::Record(_) => "record",
     });
     let r = match cli.command {
         Command::Compensate(a) => cmd::compensate::run(a),
@@ -97,6 +100,7 @@ pub fn main_entry() -> ExitCode {
         Command::Report(a) => cmd::report::run(a),
         Command::Batch(a) => cmd::batch::run(a),
         Command::Decode(a) => cmd::decode::run(a),
+        Command::Record(a) => cmd::record::run(a),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,
@@ -179,6 +183,7 @@ pub fn check_args(argv: &[std::ffi::OsString]) -> Result<(), String> {
                 .map(|_| ())
                 .map_err(error::CliError::input),
         )?,
+        Command::Record(a) => check(cmd::record::check(a))?,
         Command::Demo(_) => {}
     }
     Ok(())

@@ -39,3 +39,18 @@ pub fn items_bar(total: u64, what: &str, hidden: bool) -> ProgressBar {
 pub fn spinner(what: &str, hidden: bool) -> ProgressBar {
     make(None, &format!("{what} {{spinner}} {{elapsed}}"), hidden)
 }
+
+/// A status line for a job that runs until it is stopped (`fogkit
+/// record`): a spinner and the message set on it, redrawn about 4 times a
+/// second; hidden when standard error is not a terminal or with `hidden`.
+pub fn status_line(hidden: bool) -> ProgressBar {
+    if hidden || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let pb = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr_with_hz(4));
+    if let Ok(style) = ProgressStyle::with_template("{spinner} {elapsed} {wide_msg}") {
+        pb.set_style(style);
+    }
+    pb.enable_steady_tick(Duration::from_millis(250));
+    pb
+}

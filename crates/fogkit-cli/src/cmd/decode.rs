@@ -93,13 +93,7 @@ pub fn run(args: Args) -> CliResult {
     let fields = decoder.fields().to_vec();
     let format = decoder.name().to_string();
     let nf = fields.len();
-    let mut head = String::from("index");
-    for f in &fields {
-        head.push(',');
-        head.push_str(f);
-    }
-    head.push('\n');
-    out.write_all(head.as_bytes())?;
+    out.write_all(csv_header(&fields).as_bytes())?;
 
     // reading and decoding on their own thread, a batch or two ahead
     let (tx, rx) = std::sync::mpsc::sync_channel::<Result<Batch, CliError>>(2);
@@ -193,8 +187,30 @@ pub fn run(args: Args) -> CliResult {
     Ok(())
 }
 
+/// The decoded CSV's header line: `index`, then the fields (shared with
+/// `fogkit record`).
+pub(crate) fn csv_header(fields: &[String]) -> String {
+    let mut head = String::from("index");
+    for f in fields {
+        head.push(',');
+        head.push_str(f);
+    }
+    head.push('\n');
+    head
+}
+
 /// The STATS.json object: the CLI.md keys first.
 pub(crate) fn stats_json(name: &str, format: &str, s: &FrameStats) -> serde_json::Value {
+    let mut j = stats_counts(s);
+    j["input"] = json!(name);
+    j["frame"] = json!(format);
+    j
+}
+
+/// The counts of STATS.json, in order: the CLI.md keys, then
+/// `malformed_lines` and `bytes` (shared with `fogkit record`, which adds
+/// its own keys after them).
+pub(crate) fn stats_counts(s: &FrameStats) -> serde_json::Value {
     json!({
         "frames": s.frames,
         "bad_checksum": s.bad_checksum,
@@ -204,8 +220,6 @@ pub(crate) fn stats_json(name: &str, format: &str, s: &FrameStats) -> serde_json
         "truncated_tail": s.truncated_tail,
         "malformed_lines": s.malformed_lines,
         "bytes": s.bytes_in,
-        "input": name,
-        "frame": format,
     })
 }
 
@@ -275,9 +289,9 @@ fn format_rows(rows: &[f64], nf: usize, first: u64, pieces: &mut Vec<Vec<u8>>) {
     });
 }
 
-/// One CSV row: the index, then the values.
+/// One CSV row: the index, then the values (shared with `fogkit record`).
 #[inline]
-fn write_row(out: &mut Vec<u8>, index: u64, values: &[f64]) {
+pub(crate) fn write_row(out: &mut Vec<u8>, index: u64, values: &[f64]) {
     fogkit::io::write::push_u64(out, index);
     for &v in values {
         out.push(b',');

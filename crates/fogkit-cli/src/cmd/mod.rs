@@ -8,6 +8,7 @@ pub mod decode;
 pub mod demo;
 pub mod fit;
 pub mod northfind;
+pub mod record;
 pub mod report;
 pub mod simulate;
 pub mod stats;
