@@ -1,6 +1,6 @@
 //! Integration tests of the `fogkit` binary (one test binary, ripgrep
 //! style): every flag of `compensate`, `simulate`, `demo`, `allan` (against
-//! Stable32 and the simulator), `stats`, `budget`, `report` (with headless Chromium) and `batch`, the output formats, and every
+//! Stable32 and the simulator), `stats`, `budget`, `report` (with headless Chromium), `batch`, `decode` and `record` (through a pseudo-terminal), the output formats, and every
 //! bad input of CLI.md with its exit code, its one-line message and the
 //! absence of any output file.
 //!
@@ -23,6 +23,7 @@ mod cli {
     mod northfind;
     mod outputs;
     mod reading;
+    mod record;
     mod report;
     mod simulate;
     mod stats;
