@@ -392,8 +392,15 @@ fn ctrl_c_while_bytes_flow_loses_no_frame_read() {
     let master = writer.join().unwrap();
     assert_eq!(code, Some(0), "stderr: {err}");
     let raw = fs::read(d.path().join("raw.bin")).unwrap();
-    assert!(raw.len() < cap.len(), "stopped before the end of the capture");
-    assert_eq!(raw[..], cap[..raw.len()], "--raw is what was sent, in order");
+    assert!(
+        raw.len() < cap.len(),
+        "stopped before the end of the capture"
+    );
+    assert_eq!(
+        raw[..],
+        cap[..raw.len()],
+        "--raw is what was sent, in order"
+    );
     // every frame whose bytes were read is in the CSV
     let s = check_against_decode(d.path(), "kvh1750");
     let whole = raw.len() / kvh1750::FRAME_LEN;
@@ -711,7 +718,11 @@ fn bad_inputs_one_line_exit_2_no_output() {
     let d = tmp();
     let (_master, _slave, port) = pty();
     write(d.path(), "cap.bin", [0u8; 64]);
-    write(d.path(), "bad.toml", "name = \"x\"\nlength = 4\nheader = [0xAA\n");
+    write(
+        d.path(),
+        "bad.toml",
+        "name = \"x\"\nlength = 4\nheader = [0xAA\n",
+    );
     let args = |port: &str, baud: &str, frame: &str| -> Vec<String> {
         [
             "record",
@@ -745,13 +756,22 @@ fn bad_inputs_one_line_exit_2_no_output() {
             args("cap.bin", "38400", "kvh1750"),
             vec!["cap.bin: not a serial port: a regular file"],
         ),
-        (args(".", "38400", "kvh1750"), vec!["not a serial port: a directory"]),
+        (
+            args(".", "38400", "kvh1750"),
+            vec!["not a serial port: a directory"],
+        ),
         (
             args("/dev/null", "38400", "kvh1750"),
-            vec!["/dev/null: cannot open serial port", "not a terminal device"],
+            vec![
+                "/dev/null: cannot open serial port",
+                "not a terminal device",
+            ],
         ),
         (args(&port, "abc", "kvh1750"), vec!["--baud", "\"abc\""]),
-        (args(&port, "0", "kvh1750"), vec!["--baud", "positive integer"]),
+        (
+            args(&port, "0", "kvh1750"),
+            vec!["--baud", "positive integer"],
+        ),
         (args(&port, "-9600", "kvh1750"), vec!["--baud"]),
         (args(&port, "38400.5", "kvh1750"), vec!["--baud"]),
         (args(&port, "99999999999", "kvh1750"), vec!["--baud"]),
