@@ -143,10 +143,12 @@ impl Args {
         let b = self.baud.trim();
         let baud = match b.parse::<u32>() {
             Ok(n) if n > 0 => n,
-            _ => return Err(CliError::input(format!(
+            _ => {
+                return Err(CliError::input(format!(
                 "--baud: expected a positive integer (bits per second, e.g. 38400), found \"{}\"",
                 fogkit::io::escape_input(&self.baud)
-            ))),
+            )))
+            }
         };
         let duration = self
             .duration
