@@ -465,6 +465,69 @@ fn compensate<'py>(
     Ok((d, to_py(py, &report)?))
 }
 
+/// One recording's figures, as one row of `fogkit batch`'s summary
+/// (`fogkit::fleet`): a dict of the summary's figure columns in order,
+/// floats (counts as ints), None where not known.
+///
+/// >>> import numpy as np, fogkit
+/// >>> x = 100 + np.random.default_rng(1).normal(size=50_000)
+/// >>> f = fogkit.characterise(x, 100.0, unit="deg/h")
+/// >>> f["samples"], round(f["bias_deg_h"])
+/// (50000, 100)
+#[pyfunction]
+#[pyo3(signature = (x, sample_rate, *, unit="lsb", scale=None, detrend="segmented", segment=1500))]
+fn characterise<'py>(
+    py: Python<'py>,
+    x: &Bound<'py, PyAny>,
+    sample_rate: f64,
+    unit: &str,
+    scale: Option<f64>,
+    detrend: &str,
+    segment: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    let detrend = match detrend {
+        "none" => None,
+        "classic" => Some(DetrendMethod::Classic),
+        "segmented" => Some(DetrendMethod::Segmented(segment)),
+        "lsq" => Some(DetrendMethod::LeastSquares(segment)),
+        s => {
+            return Err(err(format!(
+                "--detrend: expected segmented, classic, lsq or none, found {s:?}"
+            )))
+        }
+    };
+    let cfg = PipelineConfig {
+        detrend,
+        ..PipelineConfig::default()
+    };
+    Pipeline::new(&cfg).map_err(|e| err(format!("--segment: {e}")))?;
+    check_rate(Some(sample_rate))?;
+    let unit = rate_unit(unit, scale)?;
+    let arr = series(py, x, "x")?;
+    let view = arr.readonly();
+    let xs = view.as_slice()?;
+    check_finite(xs)?;
+    let figures = py
+        .allow_threads(|| fogkit::fleet::characterise(xs, sample_rate, &cfg))
+        .map_err(|e| err(format!("{ARRAY_NAME}: {e}")))?;
+    let d = PyDict::new(py);
+    for (k, v) in figures.columns(unit.to_deg_h()) {
+        match v {
+            Some(v)
+                if matches!(
+                    k,
+                    "samples" | "outliers" | "outliers_positive" | "outliers_negative"
+                ) =>
+            {
+                d.set_item(k, v as u64)?
+            }
+            Some(v) => d.set_item(k, v)?,
+            None => d.set_item(k, py.None())?,
+        }
+    }
+    Ok(d)
+}
+
 /// `--ci`: strictly between 0 and 1.
 fn check_ci(ci: f64) -> PyResult<()> {
     if !(ci > 0.0 && ci < 1.0) {
@@ -1196,6 +1259,7 @@ fn _fogkit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(read, m)?)?;
     m.add_function(wrap_pyfunction!(compensate, m)?)?;
+    m.add_function(wrap_pyfunction!(characterise, m)?)?;
     m.add_function(wrap_pyfunction!(allan, m)?)?;
     m.add_function(wrap_pyfunction!(fit_noise, m)?)?;
     m.add_function(wrap_pyfunction!(stats, m)?)?;

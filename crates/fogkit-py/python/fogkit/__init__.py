@@ -8,6 +8,7 @@ Functions (keyword arguments are the CLI's flags, ``--despike-window`` is
 
 * ``read(path, ...)``: a recording, any format the CLI reads
 * ``compensate(x, ...)``: despike -> detrend -> smooth; (columns, report)
+* ``characterise(x, sample_rate, ...)``: one row of ``fogkit batch``'s summary
 * ``allan(x, sample_rate, ...)``: the Allan family with bounds (CURVE.csv)
 * ``fit_noise(x, sample_rate, ...)``: IEEE-952 noise terms (FIT.json)
 * ``stats(x, sample_rate, ...)``: mean, variance, bias stability
@@ -32,6 +33,7 @@ from ._fogkit import (
     __version__,
     allan,
     budget,
+    characterise,
     compensate,
     fit_noise,
     is_zero_copy,
@@ -45,6 +47,7 @@ __all__ = [
     "__version__",
     "allan",
     "budget",
+    "characterise",
     "compensate",
     "fit_noise",
     "is_zero_copy",

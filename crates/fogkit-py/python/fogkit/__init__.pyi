@@ -49,6 +49,20 @@ def compensate(
     """(columns, report): ``raw``, ``despiked``, ``trend``, ``detrended``,
     ``compensated`` (float64), ``outlier`` (bool); the report.json dict."""
 
+def characterise(
+    x: ArrayLike,
+    sample_rate: float,
+    *,
+    unit: str = "lsb",
+    scale: Optional[float] = None,
+    detrend: str = "segmented",
+    segment: int = 1500,
+) -> Dict[str, Optional[float]]:
+    """One recording's figures as one row of ``fogkit batch``'s summary:
+    the figure columns after ``id, path, status, error, unit, gaps,
+    missing_values`` (``samples`` ... ``rrw_deg_h_sqrt_h_hi``), None where
+    not known."""
+
 def allan(
     x: ArrayLike,
     sample_rate: float,
