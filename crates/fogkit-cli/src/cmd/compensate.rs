@@ -336,7 +336,7 @@ fn check_not_input(args: &Args) -> CliResult {
 /// Run the pipeline as `args` say; used by `demo` too.
 pub fn compensate(args: &Args) -> CliResult<Outcome> {
     let cfg = args.pipeline()?;
-    let mut pipeline = Pipeline::new(&cfg).map_err(CliError::input)?;
+    let pipeline = Pipeline::new(&cfg).map_err(CliError::input)?;
     let duration = follow_duration(args)?;
     let stop = if args.follow {
         check_not_input(args)?;
@@ -345,7 +345,7 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
         None
     };
     let started = std::time::Instant::now();
-    let mut opened = match &stop {
+    let opened = match &stop {
         Some(stop) => Opened::open_follow(&args.input, stop)?,
         None => Opened::open(&args.input, args.quiet)?,
     };
@@ -389,12 +389,7 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
             truth.as_ref().map(|t| t.signal.clone()),
         )
     });
-    let mut rows: Vec<Row> = Vec::with_capacity(1 << 16);
-    let mut times = std::collections::VecDeque::<f64>::new();
-    let mut row_t: Vec<f64> = Vec::new();
     let mut pieces: Vec<Vec<u8>> = Vec::new();
-    let mut tbuf: Vec<f64> = Vec::new();
-    let mut vals: Vec<f64> = Vec::new();
     // --follow: the segments go out as they complete (to a spool for the
     // report, a thinned copy for the trend figure), not kept
     let mut spool = match (args.follow, report_out.is_some()) {
@@ -402,39 +397,31 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
         _ => None,
     };
     let mut plot_segs = PlotSegments::default();
+    // the reading and the stages run on their own threads; this one keeps
+    // the statistics, the figures' state and the writing
+    let name = opened.name();
+    let plot_rate = opened.sample_rate().unwrap_or(1.0);
+    let mut staged = Staged::spawn(opened, pipeline, has_time, args.follow);
     let mut ended = false;
     while !ended {
-        vals.clear();
-        tbuf.clear();
-        let n = opened.read_chunk(&mut vals, &mut tbuf)?;
-        rows.clear();
-        if n == 0 {
-            pipeline.finish(&mut rows);
-            ended = true;
-        } else {
-            pipeline.push(&vals, &mut rows);
-            times.extend(tbuf.iter().copied());
-        }
-        // the timestamps of these rows, in order
-        row_t.clear();
-        if has_time {
-            row_t.extend(times.drain(..rows.len().min(times.len())));
-        }
+        let batch = staged.next()?;
+        ended = batch.end;
+        let (rows, row_t) = (&batch.rows, &batch.t);
         for (j, r) in rows.iter().enumerate() {
             let t = row_t.get(j).copied();
-            if let Some(e) = non_finite_row_error(&opened.name(), r) {
+            if let Some(e) = non_finite_row_error(&name, r) {
                 return Err(CliError::input(e));
             }
             tally.add(r);
             if let Some(p) = plots.as_mut() {
-                let x = t.unwrap_or(r.index as f64 / opened.sample_rate().unwrap_or(1.0));
+                let x = t.unwrap_or(r.index as f64 / plot_rate);
                 p.push(x, r);
             }
             if !csv {
                 buf.extend_from_slice(&r.compensated.to_le_bytes());
             }
         }
-        if csv && format_rows(&rows, has_time.then_some(&row_t[..]), &mut pieces, &mut buf) {
+        if csv && format_rows(rows, has_time.then_some(&row_t[..]), &mut pieces, &mut buf) {
             // the pieces go out as they are (no copy into `buf`)
             out.write_all(&buf)?;
             buf.clear();
@@ -451,15 +438,17 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
             if !rows.is_empty() {
                 out.flush()?;
             }
-            let done = pipeline.take_segments();
+            let done = &batch.segments;
             if let Some(sp) = spool.as_mut() {
-                sp.add(&done)?;
+                sp.add(done)?;
             }
             if plots.is_some() {
-                plot_segs.add(&done);
+                plot_segs.add(done);
             }
         }
+        staged.recycle(batch);
     }
+    let (opened, pipeline) = staged.join();
     out.write_all(&buf)?;
     let summary = opened.finish();
     let dropped = opened.dropped_at_stop();
@@ -818,6 +807,118 @@ fn check_plot_dir(dir: &std::path::Path) -> CliResult<output::OutDir> {
         )));
     }
     output::OutDir::check(dir)
+}
+
+/// One batch of rows from the stages' thread.
+struct Batch {
+    rows: Vec<Row>,
+    /// The rows' timestamps (with a time column).
+    t: Vec<f64>,
+    /// Under `--follow`: the detrend segments completed with these rows.
+    segments: Vec<fogkit::detrend::Segment>,
+    /// The last batch (the stages' tails).
+    end: bool,
+}
+
+/// The stages on their own thread ("fogkit-stages"): it takes the
+/// recording's chunks as the reading thread delivers them, runs the
+/// pipeline over each and hands the rows over in order (two batches
+/// ahead at most), errors in their place; the command's thread keeps
+/// the statistics and the writing, so the three overlap. The rows are
+/// those of the pipeline run in turn (the same `push`/`finish` calls on
+/// the same chunks).
+struct Staged {
+    rx: std::sync::mpsc::Receiver<CliResult<Batch>>,
+    /// Row buffers handed back for reuse.
+    back: std::sync::mpsc::Sender<Vec<Row>>,
+    thread: Option<std::thread::JoinHandle<(Opened, Pipeline)>>,
+}
+
+impl Staged {
+    fn spawn(mut opened: Opened, mut pipeline: Pipeline, has_time: bool, follow: bool) -> Self {
+        let (tx, rx) = std::sync::mpsc::sync_channel::<CliResult<Batch>>(2);
+        let (back, returned) = std::sync::mpsc::channel::<Vec<Row>>();
+        let thread = std::thread::Builder::new()
+            .name("fogkit-stages".into())
+            .spawn(move || {
+                let mut times = std::collections::VecDeque::<f64>::new();
+                let (mut vals, mut tbuf) = (Vec::new(), Vec::new());
+                loop {
+                    let n = match opened.read_chunk(&mut vals, &mut tbuf) {
+                        Ok(n) => n,
+                        Err(e) => {
+                            let _ = tx.send(Err(e));
+                            break;
+                        }
+                    };
+                    let mut rows = returned
+                        .try_recv()
+                        .unwrap_or_else(|_| Vec::with_capacity(crate::input::CHUNK + 64));
+                    rows.clear();
+                    let end = n == 0;
+                    if end {
+                        pipeline.finish(&mut rows);
+                    } else {
+                        pipeline.push(&vals, &mut rows);
+                        times.extend(tbuf.iter().copied());
+                    }
+                    // the timestamps of these rows, in order
+                    let t = if has_time {
+                        times.drain(..rows.len().min(times.len())).collect()
+                    } else {
+                        Vec::new()
+                    };
+                    let segments = if follow {
+                        pipeline.take_segments()
+                    } else {
+                        Vec::new()
+                    };
+                    let b = Batch {
+                        rows,
+                        t,
+                        segments,
+                        end,
+                    };
+                    // a closed channel: the command stopped (an error)
+                    if tx.send(Ok(b)).is_err() || end {
+                        break;
+                    }
+                }
+                (opened, pipeline)
+            })
+            .expect("the stages' thread starts");
+        Staged {
+            rx,
+            back,
+            thread: Some(thread),
+        }
+    }
+
+    /// The next batch, in order.
+    fn next(&mut self) -> CliResult<Batch> {
+        match self.rx.recv() {
+            Ok(b) => b,
+            // the thread ended without a word: it panicked; so does this
+            Err(_) => match self.thread.take().map(std::thread::JoinHandle::join) {
+                Some(Err(panic)) => std::panic::resume_unwind(panic),
+                _ => unreachable!("the stages' thread ends with a message"),
+            },
+        }
+    }
+
+    /// Hand a batch's row buffer back for reuse.
+    fn recycle(&self, b: Batch) {
+        let _ = self.back.send(b.rows);
+    }
+
+    /// After the last batch: the recording and the pipeline back.
+    fn join(mut self) -> (Opened, Pipeline) {
+        match self.thread.take().map(std::thread::JoinHandle::join) {
+            Some(Ok(x)) => x,
+            Some(Err(panic)) => std::panic::resume_unwind(panic),
+            None => unreachable!("joined once"),
+        }
+    }
 }
 
 #[cfg(test)]
