@@ -46,6 +46,116 @@ pub fn fmt_f64(x: f64) -> String {
     String::from_utf8_lossy(&b).into_owned()
 }
 
+/// The longest text [`put_f64`] writes (`-2.2250738585072014e-308`).
+pub const F64_TEXT_MAX: usize = 24;
+
+/// Write `x` in the form of [`push_f64`] at the start of `dst` and return
+/// its length: the same bytes, written without a temporary `Vec` (for row
+/// formatters that fill a stack buffer and copy it out once per row).
+///
+/// Values that are an f32 widened to f64 (the decoded frame fields) with
+/// magnitude below 10¹⁶ take the faster `zmij` conversion, whose text for
+/// every such value is the one Ryū gives (tested over all 2³² f32 bit
+/// patterns: `put_f64_is_push_f64_for_every_f32`, run by hand); everything
+/// else (other f64, NaN, infinities, |x| ≥ 10¹⁶ where `zmij` writes `e+`)
+/// takes Ryū itself.
+///
+/// # Panics
+/// If `dst` is shorter than [`F64_TEXT_MAX`].
+///
+/// # Examples
+/// ```
+/// use fogkit::io::write::{put_f64, F64_TEXT_MAX};
+/// let mut b = [0u8; F64_TEXT_MAX];
+/// let n = put_f64(&mut b, 0.1f32 as f64);
+/// assert_eq!(&b[..n], b"0.10000000149011612");
+/// let n = put_f64(&mut b, -3.0);
+/// assert_eq!(&b[..n], b"-3");
+/// ```
+#[inline]
+pub fn put_f64(dst: &mut [u8], x: f64) -> usize {
+    let dst = &mut dst[..F64_TEXT_MAX];
+    let s = if x.abs() < 1e16 && (x as f32) as f64 == x {
+        let mut b = zmij::Buffer::new();
+        copy_short(dst, b.format_finite(x).as_bytes())
+    } else {
+        let mut b = ryu::Buffer::new();
+        copy_short(dst, b.format(x).as_bytes())
+    };
+    // integral values: no trailing `.0`
+    if s >= 2 && dst[s - 2] == b'.' && dst[s - 1] == b'0' {
+        s - 2
+    } else {
+        s
+    }
+}
+
+/// Copy `s` (at most [`F64_TEXT_MAX`] bytes) to the start of `dst` with
+/// fixed-size (overlapping) moves instead of a `memcpy` call; its length.
+#[inline(always)]
+fn copy_short(dst: &mut [u8], s: &[u8]) -> usize {
+    let n = s.len();
+    if n >= 16 {
+        dst[..16].copy_from_slice(&s[..16]);
+        dst[n - 16..n].copy_from_slice(&s[n - 16..]);
+    } else if n >= 8 {
+        dst[..8].copy_from_slice(&s[..8]);
+        dst[n - 8..n].copy_from_slice(&s[n - 8..]);
+    } else if n >= 4 {
+        dst[..4].copy_from_slice(&s[..4]);
+        dst[n - 4..n].copy_from_slice(&s[n - 4..]);
+    } else {
+        for (d, &c) in dst.iter_mut().zip(s) {
+            *d = c;
+        }
+    }
+    n
+}
+
+/// Write the decimal digits of `x` at the start of `dst` (at least 20
+/// bytes) and return their count.
+///
+/// # Examples
+/// ```
+/// let mut b = [0u8; 20];
+/// let n = fogkit::io::write::put_u64(&mut b, 1042);
+/// assert_eq!(&b[..n], b"1042");
+/// ```
+#[inline]
+pub fn put_u64(dst: &mut [u8], mut x: u64) -> usize {
+    let mut n = 1;
+    let mut p = 10u64;
+    while n < 20 && x >= p {
+        n += 1;
+        p = p.wrapping_mul(10);
+    }
+    let d = &mut dst[..n];
+    for c in d.iter_mut().rev() {
+        *c = b'0' + (x % 10) as u8;
+        x /= 10;
+    }
+    n
+}
+
+/// Write the decimal digits of `x` (with a `-` when negative) at the
+/// start of `dst` (at least 20 bytes) and return their count.
+///
+/// # Examples
+/// ```
+/// let mut b = [0u8; 20];
+/// let n = fogkit::io::write::put_i64(&mut b, i64::MIN);
+/// assert_eq!(&b[..n], b"-9223372036854775808");
+/// ```
+#[inline]
+pub fn put_i64(dst: &mut [u8], x: i64) -> usize {
+    if x < 0 {
+        dst[0] = b'-';
+        1 + put_u64(&mut dst[1..], x.unsigned_abs())
+    } else {
+        put_u64(dst, x as u64)
+    }
+}
+
 /// Append the decimal digits of `x` to `out`.
 ///
 /// # Examples
@@ -299,6 +409,166 @@ mod tests {
             (f64::NEG_INFINITY, "-inf"),
         ] {
             assert_eq!(fmt_f64(x), s);
+        }
+    }
+
+    /// `put_f64`'s text for `x`, and the reference `push_f64`'s.
+    fn both(x: f64) -> (Vec<u8>, Vec<u8>) {
+        let mut b = [0u8; F64_TEXT_MAX];
+        let n = put_f64(&mut b, x);
+        let mut r = Vec::new();
+        push_f64(&mut r, x);
+        (b[..n].to_vec(), r)
+    }
+
+    fn check(x: f64) {
+        let (a, r) = both(x);
+        assert_eq!(
+            a,
+            r,
+            "{x:e} ({:#018x}): {:?} vs {:?}",
+            x.to_bits(),
+            String::from_utf8_lossy(&a),
+            String::from_utf8_lossy(&r)
+        );
+    }
+
+    /// Edge cases of the f32 values (widened), where the two conversions'
+    /// notations switch, and f64 values that are not f32.
+    #[test]
+    fn put_f64_is_push_f64_on_edge_cases() {
+        let mut xs: Vec<f64> = vec![
+            0.0,
+            -0.0,
+            f64::NAN,
+            -f64::NAN,
+            f64::from_bits(0x7ff0_0000_0000_0001),
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+            5e-324,
+            -5e-324,
+            1e15,
+            1e16,
+            1e21,
+            0.1,
+            1.0 / 3.0,
+        ];
+        let f32s = [
+            f32::MAX,
+            f32::MIN_POSITIVE,
+            f32::from_bits(1),
+            f32::from_bits(0x007f_ffff),
+            f32::EPSILON,
+            1e16,
+            9.999999e15,
+            1e-5,
+            9.99999e-6,
+            1e-4,
+            0.1,
+            16777216.0,
+            16777217.0,
+            -9.81,
+        ];
+        for f in f32s {
+            xs.push(f as f64);
+        }
+        // powers of ten and two across the f32 range, with neighbours
+        for e in -46..=39 {
+            let p = format!("1e{e}").parse::<f32>().unwrap();
+            for k in -3i32..=3 {
+                let b = (p.to_bits() as i32 + k).max(0) as u32;
+                xs.push(f32::from_bits(b) as f64);
+            }
+        }
+        for e in -149..=127 {
+            let p = 2f32.powi(e);
+            for k in -2i32..=2 {
+                xs.push(f32::from_bits((p.to_bits() as i32 + k).max(0) as u32) as f64);
+            }
+        }
+        // integers (the integral-value path) and f32 just below 1e16
+        for i in 0..5000 {
+            xs.push(i as f64);
+            xs.push(-(i as f64) * 1021.0);
+        }
+        let top = 1e16f32.to_bits();
+        for b in top - 2000..top + 2000 {
+            xs.push(f32::from_bits(b) as f64);
+        }
+        for x in xs {
+            check(x);
+            check(-x);
+        }
+    }
+
+    /// A large random sample of f32 bit patterns (all 2³² are checked by
+    /// the ignored test below), every 997th subnormal, and random f64.
+    #[test]
+    fn put_f64_is_push_f64_on_random_f32() {
+        let mut x: u64 = 0x9E37_79B9_7F4A_7C15;
+        for _ in 0..400_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            check(f32::from_bits(x as u32) as f64);
+            check(f32::from_bits((x >> 32) as u32) as f64);
+            check(f64::from_bits(x));
+        }
+        for b in (0..0x0080_0000u32).step_by(997) {
+            check(f32::from_bits(b) as f64);
+            check(f32::from_bits(b | 0x8000_0000) as f64);
+        }
+    }
+
+    /// Every f32 bit pattern, widened: `put_f64` writes what `push_f64`
+    /// writes. Minutes in release mode:
+    ///
+    ///     cargo test --release -p fogkit --lib -- --ignored put_f64_is_push_f64_for_every_f32
+    #[test]
+    #[ignore = "all 2^32 f32 values: run by hand in release mode"]
+    fn put_f64_is_push_f64_for_every_f32() {
+        use rayon::prelude::*;
+        let bad: u64 = (0..1u32 << 16)
+            .into_par_iter()
+            .map(|hi| {
+                let mut bad = 0u64;
+                let mut r = Vec::with_capacity(32);
+                let mut b = [0u8; F64_TEXT_MAX];
+                for lo in 0..1u32 << 16 {
+                    let x = f32::from_bits(hi << 16 | lo) as f64;
+                    let n = put_f64(&mut b, x);
+                    r.clear();
+                    push_f64(&mut r, x);
+                    if b[..n] != r[..] {
+                        if bad < 5 {
+                            eprintln!(
+                                "{:#010x}: {:?} vs {:?}",
+                                hi << 16 | lo,
+                                String::from_utf8_lossy(&b[..n]),
+                                String::from_utf8_lossy(&r)
+                            );
+                        }
+                        bad += 1;
+                    }
+                }
+                bad
+            })
+            .sum();
+        assert_eq!(bad, 0, "{bad} f32 values differ");
+    }
+
+    #[test]
+    fn put_integers() {
+        let mut b = [0u8; 20];
+        for x in [0u64, 9, 10, 99, 100, 12345, u64::MAX, 10u64.pow(19), 10u64.pow(19) - 1] {
+            let n = put_u64(&mut b, x);
+            assert_eq!(&b[..n], x.to_string().as_bytes());
+        }
+        for x in [0i64, -1, -10, 127, -32768, i64::MIN, i64::MAX] {
+            let n = put_i64(&mut b, x);
+            assert_eq!(&b[..n], x.to_string().as_bytes());
         }
     }
 
