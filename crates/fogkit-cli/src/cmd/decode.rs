@@ -269,32 +269,112 @@ fn format_rows(rows: &[f64], nf: usize, first: u64, pieces: &mut Vec<Vec<u8>>) {
         let lo = p * PIECE_ROWS;
         let hi = ((p + 1) * PIECE_ROWS).min(n);
         out.reserve((hi - lo) * (8 + nf * 20));
+        let mut row = RowBuf::new(first + lo as u64);
         for j in lo..hi {
-            write_row(out, first + j as u64, &rows[j * nf..(j + 1) * nf]);
+            row.write(out, &rows[j * nf..(j + 1) * nf]);
+            row.next_index();
         }
     });
 }
 
-/// One CSV row: the index, then the values.
+/// One CSV row: the index, then the values (the row-at-a-time entry
+/// point, for callers that format rows one by one; `format_rows` counts
+/// the index up in a [`RowBuf`] instead).
+#[allow(dead_code)]
 #[inline]
 fn write_row(out: &mut Vec<u8>, index: u64, values: &[f64]) {
-    fogkit::io::write::push_u64(out, index);
-    for &v in values {
-        out.push(b',');
-        push_value(out, v);
+    RowBuf::new(index).write(out, values);
+}
+
+/// Bytes of [`RowBuf`]: the index, then fields (a comma and a value each)
+/// until the next one might not fit, when the buffer is copied out.
+const ROW_BUF: usize = 256;
+
+/// The digits of the longest index (u64).
+const INDEX_DIGITS: usize = 20;
+
+/// Room for one more field and the line end.
+const FIELD_ROOM: usize = 1 + fogkit::io::write::F64_TEXT_MAX + 1;
+
+/// A row's text, built on the stack and copied to the output once per row
+/// (no copy per number); the index is kept as decimal digits and counted
+/// up in place for consecutive rows.
+struct RowBuf {
+    buf: [u8; ROW_BUF],
+    /// Where the index's digits start (they end at [`INDEX_DIGITS`]).
+    start: usize,
+}
+
+impl RowBuf {
+    fn new(index: u64) -> Self {
+        let mut buf = [0u8; ROW_BUF];
+        let mut d = [0u8; INDEX_DIGITS];
+        let k = fogkit::io::write::put_u64(&mut d, index);
+        let start = INDEX_DIGITS - k;
+        buf[start..INDEX_DIGITS].copy_from_slice(&d[..k]);
+        RowBuf { buf, start }
     }
-    out.push(b'\n');
+
+    /// The next index (+1, in decimal digits).
+    #[inline]
+    fn next_index(&mut self) {
+        let mut i = INDEX_DIGITS;
+        loop {
+            i -= 1;
+            if self.buf[i] != b'9' {
+                self.buf[i] += 1;
+                return;
+            }
+            self.buf[i] = b'0';
+            if i == self.start {
+                // (a u64 has at most 20 digits: `start` never goes below 0)
+                self.start -= 1;
+                self.buf[self.start] = b'1';
+                return;
+            }
+        }
+    }
+
+    /// Append the row (index, `values`, line end) to `out`.
+    #[inline]
+    fn write(&mut self, out: &mut Vec<u8>, values: &[f64]) {
+        let b = &mut self.buf;
+        let mut from = self.start;
+        let mut n = INDEX_DIGITS;
+        for &v in values {
+            if n > ROW_BUF - FIELD_ROOM {
+                // a long row: out with what is here, go on from the start
+                out.extend_from_slice(&b[from..n]);
+                from = INDEX_DIGITS;
+                n = INDEX_DIGITS;
+            }
+            b[n] = b',';
+            n += 1 + put_value(&mut b[n + 1..], v);
+        }
+        b[n] = b'\n';
+        out.extend_from_slice(&b[from..n + 1]);
+    }
 }
 
 /// A value in the form of [`fogkit::io::write::push_f64`], with integers
 /// (status bytes, counters, temperatures) written by the integer path.
+#[allow(dead_code)]
 #[inline]
 fn push_value(out: &mut Vec<u8>, v: f64) {
+    let mut b = [0u8; fogkit::io::write::F64_TEXT_MAX];
+    let n = put_value(&mut b, v);
+    out.extend_from_slice(&b[..n]);
+}
+
+/// [`push_value`] written at the start of `dst` (at least
+/// [`fogkit::io::write::F64_TEXT_MAX`] bytes); its length.
+#[inline]
+fn put_value(dst: &mut [u8], v: f64) -> usize {
     // |v| < 1e15: where ryu writes an integer as digits with `.0` (stripped)
     if v.abs() < 1e15 && v == (v as i64) as f64 && !(v == 0.0 && v.is_sign_negative()) {
-        fogkit::io::write::push_i64(out, v as i64);
+        fogkit::io::write::put_i64(dst, v as i64)
     } else {
-        fogkit::io::write::push_f64(out, v);
+        fogkit::io::write::put_f64(dst, v)
     }
 }
 
@@ -331,6 +411,57 @@ mod tests {
                 String::from_utf8(b).unwrap(),
                 "{v}"
             );
+        }
+    }
+
+    /// The row formatter against the per-value path: index digits counted
+    /// up across 9 → 10 → ... and from odd starts, long rows (more fields
+    /// than fit the row buffer at once), pieces of any length.
+    #[test]
+    fn rows_as_the_per_value_path_writes_them() {
+        let reference = |rows: &[f64], nf: usize, first: u64| {
+            let mut s = Vec::new();
+            for (j, r) in rows.chunks(nf).enumerate() {
+                fogkit::io::write::push_u64(&mut s, first + j as u64);
+                for &v in r {
+                    s.push(b',');
+                    fogkit::io::write::push_f64(&mut s, v);
+                }
+                s.push(b'\n');
+            }
+            s
+        };
+        let mut x: u64 = 12345;
+        for (nf, first, n) in [
+            (9, 0, 20_000),
+            (1, 9, 200),
+            (2, 99_990, 30),
+            (40, 999_999_999_999_990, 25),
+            (25, u64::MAX - 30, 31),
+            (3, 0, 0),
+        ] {
+            let rows: Vec<f64> = (0..nf * n)
+                .map(|_| {
+                    x ^= x << 13;
+                    x ^= x >> 7;
+                    x ^= x << 17;
+                    match x % 3 {
+                        0 => f32::from_bits((x >> 32) as u32) as f64,
+                        1 => f64::from_bits(x),
+                        _ => (x >> 54) as f64 - 512.0,
+                    }
+                })
+                .collect();
+            let mut pieces = Vec::new();
+            format_rows(&rows, nf, first, &mut pieces);
+            let got: Vec<u8> = pieces.concat();
+            let want = reference(&rows, nf, first);
+            assert!(got == want, "nf {nf} first {first}");
+            let mut one = Vec::new();
+            for (j, r) in rows.chunks(nf).enumerate() {
+                write_row(&mut one, first + j as u64, r);
+            }
+            assert!(one == want, "write_row: nf {nf} first {first}");
         }
     }
 }

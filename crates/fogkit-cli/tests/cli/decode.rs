@@ -392,3 +392,99 @@ fn frame_flag_is_documented() {
         "{t}"
     );
 }
+
+/// The fast row formatter of `decode` writes byte for byte what the simple
+/// per-value path (`fmt_f64` for every value, `index` in decimal) writes,
+/// on awkward values: random f32 bit patterns (subnormals, NaN, ±inf,
+/// huge and tiny magnitudes), ±0, powers of ten, integers, values where
+/// the notation switches, and enough rows that the index crosses 9→10,
+/// 99→100, ..., 99999→100000 inside and across batches.
+#[test]
+fn decode_bytes_equal_the_per_value_reference() {
+    let d = tmp();
+    let mut x: u64 = 0x2545_F491_4F6C_DD1D;
+    let mut rnd = || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        x
+    };
+    let special = [
+        0.0f32,
+        -0.0,
+        f32::NAN,
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+        f32::MAX,
+        f32::MIN,
+        f32::MIN_POSITIVE,
+        f32::from_bits(1),
+        f32::from_bits(0x8000_0001),
+        1e-5,
+        9.99999e-6,
+        1e16,
+        9.999999e15,
+        1e21,
+        -9.81,
+        0.1,
+        16777217.0,
+        123456.0,
+        -1.0,
+    ];
+    let n = 300_000;
+    let f: Vec<Kvh1750Frame> = (0..n)
+        .map(|i| {
+            let mut v = [0f32; 6];
+            for (k, v) in v.iter_mut().enumerate() {
+                let r = rnd();
+                *v = match (i + k) % 4 {
+                    0 => f32::from_bits(r as u32),
+                    1 => special[(r % special.len() as u64) as usize],
+                    2 => (r % 20001) as f32 - 10000.0,
+                    _ => ((r >> 11) as f64 / (1u64 << 53) as f64 * 2e-3 - 1e-3) as f32,
+                };
+            }
+            Kvh1750Frame {
+                gyro: [v[0], v[1], v[2]],
+                accel: [v[3], v[4], v[5]],
+                status: (rnd() % 256) as u8,
+                sequence: (i % 128) as u8,
+                temp: (rnd() % 65536) as u16 as i16,
+            }
+        })
+        .collect();
+    write(d.path(), "cap.bin", capture(&f));
+    ok(
+        d.path(),
+        &[
+            "decode", "cap.bin", "--frame", "kvh1750", "-o", "out.csv", "-q",
+        ],
+    );
+    let mut want =
+        String::from("index,gyro_x,gyro_y,gyro_z,accel_x,accel_y,accel_z,status,sequence,temp\n");
+    for (i, fr) in f.iter().enumerate() {
+        want.push_str(&i.to_string());
+        for v in fr.values() {
+            want.push(',');
+            want.push_str(&fogkit::io::write::fmt_f64(v));
+        }
+        want.push('\n');
+    }
+    let got = fs::read(d.path().join("out.csv")).unwrap();
+    if got != want.as_bytes() {
+        let got = String::from_utf8_lossy(&got);
+        let (g, w): (Vec<_>, Vec<_>) = (got.lines().collect(), want.lines().collect());
+        let i = g
+            .iter()
+            .zip(&w)
+            .position(|(a, b)| a != b)
+            .unwrap_or(g.len().min(w.len()));
+        panic!(
+            "line {i} differs ({} vs {} lines):\n got  {:?}\n want {:?}",
+            g.len(),
+            w.len(),
+            g.get(i),
+            w.get(i)
+        );
+    }
+}

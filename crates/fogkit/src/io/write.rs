@@ -562,7 +562,17 @@ mod tests {
     #[test]
     fn put_integers() {
         let mut b = [0u8; 20];
-        for x in [0u64, 9, 10, 99, 100, 12345, u64::MAX, 10u64.pow(19), 10u64.pow(19) - 1] {
+        for x in [
+            0u64,
+            9,
+            10,
+            99,
+            100,
+            12345,
+            u64::MAX,
+            10u64.pow(19),
+            10u64.pow(19) - 1,
+        ] {
             let n = put_u64(&mut b, x);
             assert_eq!(&b[..n], x.to_string().as_bytes());
         }
