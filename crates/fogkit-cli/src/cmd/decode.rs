@@ -293,8 +293,7 @@ const ROW_BUF: usize = 256;
 /// The digits of the longest index (u64).
 const INDEX_DIGITS: usize = 20;
 
-/// Room for one more field and the line end.
-const FIELD_ROOM: usize = 1 + fogkit::io::write::F64_TEXT_MAX + 1;
+use fogkit::io::write::FIELD_TEXT_MAX;
 
 /// A row's text, built on the stack and copied to the output once per row
 /// (no copy per number); the index is kept as decimal digits and counted
@@ -341,15 +340,20 @@ impl RowBuf {
         let b = &mut self.buf;
         let mut from = self.start;
         let mut n = INDEX_DIGITS;
-        for &v in values {
-            if n > ROW_BUF - FIELD_ROOM {
+        let mut rest = values;
+        while !rest.is_empty() {
+            // as many fields as surely fit, keeping a byte for the line end
+            let fit = (ROW_BUF - 1 - n) / FIELD_TEXT_MAX;
+            if fit == 0 {
                 // a long row: out with what is here, go on from the start
                 out.extend_from_slice(&b[from..n]);
                 from = INDEX_DIGITS;
                 n = INDEX_DIGITS;
+                continue;
             }
-            b[n] = b',';
-            n += 1 + put_value(&mut b[n + 1..], v);
+            let (now, later) = rest.split_at(fit.min(rest.len()));
+            n += fogkit::io::write::put_fields(&mut b[n..], now);
+            rest = later;
         }
         b[n] = b'\n';
         out.extend_from_slice(&b[from..n + 1]);

@@ -53,7 +53,8 @@ pub const F64_TEXT_MAX: usize = 24;
 /// its length: the same bytes, written without a temporary `Vec` (for row
 /// formatters that fill a stack buffer and copy it out once per row).
 ///
-/// Values that are an f32 widened to f64 (the decoded frame fields) with
+/// Integral values below 10¹⁵ are written by the integer path; other
+/// values that are an f32 widened to f64 (the decoded frame fields) with
 /// magnitude below 10¹⁶ take the faster `zmij` conversion, whose text for
 /// every such value is the one Ryū gives (tested over all 2³² f32 bit
 /// patterns: `put_f64_is_push_f64_for_every_f32`, run by hand); everything
@@ -75,19 +76,74 @@ pub const F64_TEXT_MAX: usize = 24;
 #[inline]
 pub fn put_f64(dst: &mut [u8], x: f64) -> usize {
     let dst = &mut dst[..F64_TEXT_MAX];
-    let s = if x.abs() < 1e16 && (x as f32) as f64 == x {
+    if let Some(i) = small_integer(x) {
+        return put_i64(dst, i);
+    }
+    let s = if zmij_exact(x) {
         let mut b = zmij::Buffer::new();
         copy_short(dst, b.format_finite(x).as_bytes())
     } else {
         let mut b = ryu::Buffer::new();
         copy_short(dst, b.format(x).as_bytes())
     };
-    // integral values: no trailing `.0`
-    if s >= 2 && dst[s - 2] == b'.' && dst[s - 1] == b'0' {
-        s - 2
+    strip_point_zero(dst, s)
+}
+
+/// `x` as an i64 when it is integral with |x| < 10¹⁵ (not −0): there Ryū
+/// writes the integer's digits and `.0`, which [`push_f64`] strips, so
+/// the integer path writes the same text.
+#[inline(always)]
+fn small_integer(x: f64) -> Option<i64> {
+    let i = x as i64;
+    (x.abs() < 1e15 && x == i as f64 && !(x == 0.0 && x.is_sign_negative())).then_some(i)
+}
+
+/// Whether `zmij` writes Ryū's text for `x`: an f32 widened, |x| < 10¹⁶
+/// (so neither NaN nor infinite, and never with a positive exponent).
+#[inline(always)]
+fn zmij_exact(x: f64) -> bool {
+    x.abs() < 1e16 && (x as f32) as f64 == x
+}
+
+/// Drop a trailing `.0` from the `n` bytes at the start of `dst`.
+#[inline(always)]
+fn strip_point_zero(dst: &[u8], n: usize) -> usize {
+    if n >= 2 && dst[n - 2] == b'.' && dst[n - 1] == b'0' {
+        n - 2
     } else {
-        s
+        n
     }
+}
+
+/// The bytes [`put_fields`] may need per value: a comma and a number.
+pub const FIELD_TEXT_MAX: usize = 1 + F64_TEXT_MAX;
+
+/// Write `,v` for each of `values` (each number as [`put_f64`]) at the
+/// start of `dst` and return the length: a CSV row's fields after its
+/// first.
+///
+/// (Converting a group of values first and copying their text after, to
+/// keep the copies off the conversions' just-written bytes, measured
+/// slower in `fogkit decode`: BENCHMARKS.md, "Frame decoding (#10)".)
+///
+/// # Panics
+/// If `dst` is shorter than `values.len()` × [`FIELD_TEXT_MAX`].
+///
+/// # Examples
+/// ```
+/// let mut b = [0u8; 3 * fogkit::io::write::FIELD_TEXT_MAX];
+/// let n = fogkit::io::write::put_fields(&mut b, &[1.0, 0.5f32 as f64, 0.1]);
+/// assert_eq!(&b[..n], b",1,0.5,0.1");
+/// ```
+#[inline]
+pub fn put_fields(dst: &mut [u8], values: &[f64]) -> usize {
+    let mut n = 0;
+    for &v in values {
+        let d = &mut dst[n..n + FIELD_TEXT_MAX];
+        d[0] = b',';
+        n += 1 + put_f64(&mut d[1..], v);
+    }
+    n
 }
 
 /// Copy `s` (at most [`F64_TEXT_MAX`] bytes) to the start of `dst` with
@@ -422,6 +478,14 @@ mod tests {
     }
 
     fn check(x: f64) {
+        let mut f = [0u8; 3 * FIELD_TEXT_MAX];
+        let n = put_fields(&mut f, &[x, 0.25, x]);
+        let mut r = Vec::new();
+        for v in [x, 0.25, x] {
+            r.push(b',');
+            push_f64(&mut r, v);
+        }
+        assert_eq!(f[..n], r[..], "put_fields {x:e}");
         let (a, r) = both(x);
         assert_eq!(
             a,
@@ -523,7 +587,7 @@ mod tests {
     }
 
     /// Every f32 bit pattern, widened: `put_f64` writes what `push_f64`
-    /// writes. Minutes in release mode:
+    /// writes, and `put_fields` on them eight at a time. Minutes in release mode:
     ///
     ///     cargo test --release -p fogkit --lib -- --ignored put_f64_is_push_f64_for_every_f32
     #[test]
@@ -536,11 +600,27 @@ mod tests {
                 let mut bad = 0u64;
                 let mut r = Vec::with_capacity(32);
                 let mut b = [0u8; F64_TEXT_MAX];
+                let mut f = [0u8; 8 * FIELD_TEXT_MAX];
+                let mut g = Vec::with_capacity(8 * FIELD_TEXT_MAX);
                 for lo in 0..1u32 << 16 {
                     let x = f32::from_bits(hi << 16 | lo) as f64;
                     let n = put_f64(&mut b, x);
                     r.clear();
                     push_f64(&mut r, x);
+                    g.push(b',');
+                    g.extend_from_slice(&r);
+                    if lo % 8 == 7 {
+                        // the same 8 values through put_fields
+                        let v: [f64; 8] = std::array::from_fn(|k| {
+                            f32::from_bits(hi << 16 | (lo - 7 + k as u32)) as f64
+                        });
+                        let m = put_fields(&mut f, &v);
+                        if f[..m] != g[..] {
+                            eprintln!("put_fields at {:#010x}", hi << 16 | lo);
+                            bad += 1;
+                        }
+                        g.clear();
+                    }
                     if b[..n] != r[..] {
                         if bad < 5 {
                             eprintln!(
