@@ -1,7 +1,10 @@
 //! Benchmarks of the frame decoder kernels (issue 10): the kvh1750
 //! decoder on 10⁶ clean frames (36 MB) pushed in 4 MB chunks, the same
 //! capture with 1 % of its bytes corrupted, the CRC-32/MPEG-2 alone, the
-//! fog38400 spec and dsp3000 lines. Throughput is in input bytes.
+//! fog38400 spec and dsp3000 lines; and the CSV text of decoded kvh1750
+//! rows (what `fogkit decode` spends most of its time on), by the
+//! reference per-value path (`push_f64`, Ryū) and by `put_fields` (zmij
+//! for the f32 values, a row at a time). Throughput is in input bytes.
 //!
 //!     cargo bench -p fogkit --bench frames
 
@@ -11,6 +14,7 @@ use criterion::{Criterion, Throughput};
 use fogkit::frames::dsp3000::{self, Dsp3000Decoder};
 use fogkit::frames::kvh1750::{self, Kvh1750Frame};
 use fogkit::frames::{ChecksumKind, FrameDecoder, FrameSpec};
+use fogkit::io::write::{push_f64, push_u64, put_fields, FIELD_TEXT_MAX};
 
 /// splitmix64.
 struct SplitMix(u64);
@@ -116,6 +120,40 @@ fn main() {
                 black_box(&lines),
                 &mut out,
             ))
+        })
+    });
+
+    // CSV text of 10⁵ decoded rows (the capture generator's values)
+    let mut rows = Vec::new();
+    decode_all(&mut kvh1750::decoder(), &clean[..100_000 * 36], &mut rows);
+    let rows = rows;
+    let mut text = Vec::with_capacity(200 * 100_000);
+    g.throughput(Throughput::Bytes(100_000 * 36));
+    g.bench_function("kvh1750_csv_text_1e5_rows_push_f64_per_value", |b| {
+        b.iter(|| {
+            text.clear();
+            for (i, r) in black_box(&rows).chunks_exact(9).enumerate() {
+                push_u64(&mut text, i as u64);
+                for &v in r {
+                    text.push(b',');
+                    push_f64(&mut text, v);
+                }
+                text.push(b'\n');
+            }
+            black_box(text.len())
+        })
+    });
+    g.bench_function("kvh1750_csv_text_1e5_rows_put_fields", |b| {
+        b.iter(|| {
+            text.clear();
+            let mut row = [0u8; 20 + 9 * FIELD_TEXT_MAX + 1];
+            for (i, r) in black_box(&rows).chunks_exact(9).enumerate() {
+                push_u64(&mut text, i as u64);
+                let n = put_fields(&mut row, r);
+                row[n] = b'\n';
+                text.extend_from_slice(&row[..n + 1]);
+            }
+            black_box(text.len())
         })
     });
     g.finish();

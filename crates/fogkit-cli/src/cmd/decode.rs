@@ -103,10 +103,13 @@ pub fn run(args: Args) -> CliResult {
 
     // reading and decoding on their own thread, a batch or two ahead
     let (tx, rx) = std::sync::mpsc::sync_channel::<Result<Batch, CliError>>(2);
+    // and the row buffers come back to it for reuse (fresh ones would be
+    // fresh pages: page faults and cache misses)
+    let (back_tx, back_rx) = std::sync::mpsc::sync_channel::<Vec<f64>>(4);
     let reader_name = name.clone();
     let reader = std::thread::Builder::new()
         .name("fogkit-decode".into())
-        .spawn(move || decode_batches(input, decoder, &reader_name, &tx))
+        .spawn(move || decode_batches(input, decoder, &reader_name, &tx, &back_rx))
         .map_err(|e| CliError::input(format!("cannot start the reading thread: {e}")))?;
 
     let mut index: u64 = 0;
@@ -141,6 +144,7 @@ pub fn run(args: Args) -> CliResult {
         pieces = next;
         index += n as u64;
         stats = batch.stats;
+        let _ = back_tx.try_send(batch.rows);
         if let Err(e) = write_result {
             result = Err(e);
             break;
@@ -210,12 +214,13 @@ pub(crate) fn stats_json(name: &str, format: &str, s: &FrameStats) -> serde_json
 }
 
 /// The reading thread: read, decode, send batches (the last one with
-/// `end`), or the read error.
+/// `end`), or the read error; the rows of batches done come `back`.
 fn decode_batches(
     mut input: Box<dyn Read + Send>,
     mut decoder: Box<dyn FrameDecoder>,
     name: &str,
     tx: &std::sync::mpsc::SyncSender<Result<Batch, CliError>>,
+    back: &std::sync::mpsc::Receiver<Vec<f64>>,
 ) {
     let mut buf = vec![0u8; BATCH_BYTES];
     let mut offset: u64 = 0;
@@ -241,7 +246,8 @@ fn decode_batches(
             }
         }
         offset += got as u64;
-        let mut rows = Vec::new();
+        let mut rows = back.try_recv().unwrap_or_default();
+        rows.clear();
         decoder.push(&buf[..got], &mut rows);
         if eof {
             decoder.finish(&mut rows);
