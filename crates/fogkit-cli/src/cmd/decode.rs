@@ -4,6 +4,7 @@
 use crate::error::{CliError, CliResult};
 use crate::output::{Output, Pending};
 use fogkit::frames::{self, FrameDecoder, FrameStats};
+use fogkit::io::write::FIELD_TEXT_MAX;
 use serde_json::json;
 use std::io::Read;
 use std::path::PathBuf;
@@ -298,8 +299,6 @@ const ROW_BUF: usize = 256;
 
 /// The digits of the longest index (u64).
 const INDEX_DIGITS: usize = 20;
-
-use fogkit::io::write::FIELD_TEXT_MAX;
 
 /// A row's text, built on the stack and copied to the output once per row
 /// (no copy per number); the index is kept as decimal digits and counted
