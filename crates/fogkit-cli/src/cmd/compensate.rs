@@ -776,20 +776,26 @@ fn format_rows(
     true
 }
 
+/// One CSV row, built on the stack and copied out once (the numbers as
+/// [`fogkit::io::write::push_f64`] writes them: `put_f64` is the same
+/// bytes without a temporary per number).
 fn write_row(buf: &mut Vec<u8>, r: &Row, t: Option<f64>) {
-    use fogkit::io::write::{push_f64, push_u64};
-    push_u64(buf, r.index);
-    buf.push(b',');
+    use fogkit::io::write::{put_f64, put_fields, put_u64, FIELD_TEXT_MAX};
+    let mut b = [0u8; 20 + 6 * FIELD_TEXT_MAX + 3];
+    let mut n = put_u64(&mut b, r.index);
     if let Some(t) = t {
-        push_f64(buf, t);
-        buf.push(b',');
+        b[n] = b',';
+        n += 1;
+        n += put_f64(&mut b[n..], t);
     }
-    for v in [r.raw, r.despiked, r.trend, r.detrended, r.compensated] {
-        push_f64(buf, v);
-        buf.push(b',');
-    }
-    buf.push(if r.outlier { b'1' } else { b'0' });
-    buf.push(b'\n');
+    n += put_fields(
+        &mut b[n..],
+        &[r.raw, r.despiked, r.trend, r.detrended, r.compensated],
+    );
+    b[n] = b',';
+    b[n + 1] = if r.outlier { b'1' } else { b'0' };
+    b[n + 2] = b'\n';
+    buf.extend_from_slice(&b[..n + 3]);
 }
 
 /// `--plot DIR`: a directory; a name ending in `.png` or `.svg` is a
@@ -808,6 +814,10 @@ fn check_plot_dir(dir: &std::path::Path) -> CliResult<output::OutDir> {
     }
     output::OutDir::check(dir)
 }
+
+/// Samples the stages' thread pushes through the pipeline at a time (a
+/// read chunk in pieces): the rows of three such batches are in flight.
+const STAGE_ROWS: usize = 1 << 15;
 
 /// One batch of rows from the stages' thread.
 struct Batch {
@@ -836,14 +846,19 @@ struct Staged {
 
 impl Staged {
     fn spawn(mut opened: Opened, mut pipeline: Pipeline, has_time: bool, follow: bool) -> Self {
-        let (tx, rx) = std::sync::mpsc::sync_channel::<CliResult<Batch>>(2);
+        let (tx, rx) = std::sync::mpsc::sync_channel::<CliResult<Batch>>(1);
         let (back, returned) = std::sync::mpsc::channel::<Vec<Row>>();
+        // the row buffers in flight: one being filled, one in the channel,
+        // one being written (memory does not grow with the record)
+        for _ in 0..3 {
+            let _ = back.send(Vec::with_capacity(STAGE_ROWS + 64));
+        }
         let thread = std::thread::Builder::new()
             .name("fogkit-stages".into())
             .spawn(move || {
                 let mut times = std::collections::VecDeque::<f64>::new();
                 let (mut vals, mut tbuf) = (Vec::new(), Vec::new());
-                loop {
+                'read: loop {
                     let n = match opened.read_chunk(&mut vals, &mut tbuf) {
                         Ok(n) => n,
                         Err(e) => {
@@ -851,37 +866,49 @@ impl Staged {
                             break;
                         }
                     };
-                    let mut rows = returned
-                        .try_recv()
-                        .unwrap_or_else(|_| Vec::with_capacity(crate::input::CHUNK + 64));
-                    rows.clear();
+                    times.extend(tbuf.iter().copied());
                     let end = n == 0;
-                    if end {
-                        pipeline.finish(&mut rows);
-                    } else {
-                        pipeline.push(&vals, &mut rows);
-                        times.extend(tbuf.iter().copied());
-                    }
-                    // the timestamps of these rows, in order
-                    let t = if has_time {
-                        times.drain(..rows.len().min(times.len())).collect()
-                    } else {
-                        Vec::new()
-                    };
-                    let segments = if follow {
-                        pipeline.take_segments()
-                    } else {
-                        Vec::new()
-                    };
-                    let b = Batch {
-                        rows,
-                        t,
-                        segments,
-                        end,
-                    };
-                    // a closed channel: the command stopped (an error)
-                    if tx.send(Ok(b)).is_err() || end {
-                        break;
+                    // the chunk in pieces of STAGE_ROWS (the stages give
+                    // the same rows for any split of their input)
+                    let mut pieces = vals.chunks(STAGE_ROWS).peekable();
+                    loop {
+                        let piece = pieces.next();
+                        if piece.is_none() && !end {
+                            break;
+                        }
+                        // a closed channel: the command stopped (an error)
+                        let Ok(mut rows) = returned.recv() else {
+                            break 'read;
+                        };
+                        rows.clear();
+                        match piece {
+                            Some(p) => pipeline.push(p, &mut rows),
+                            None => pipeline.finish(&mut rows),
+                        }
+                        // the timestamps of these rows, in order
+                        let t = if has_time {
+                            times.drain(..rows.len().min(times.len())).collect()
+                        } else {
+                            Vec::new()
+                        };
+                        let segments = if follow {
+                            pipeline.take_segments()
+                        } else {
+                            Vec::new()
+                        };
+                        let last = piece.is_none();
+                        let b = Batch {
+                            rows,
+                            t,
+                            segments,
+                            end: last,
+                        };
+                        if tx.send(Ok(b)).is_err() || last {
+                            break 'read;
+                        }
+                        if pieces.peek().is_none() && !end {
+                            break;
+                        }
                     }
                 }
                 (opened, pipeline)
