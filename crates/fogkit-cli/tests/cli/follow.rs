@@ -382,6 +382,15 @@ fn final_rows_are_in_the_output_while_the_writer_pauses() {
         at = end;
         let need = rows - lookahead;
         wait_for("the final rows", || data_rows(&out) >= need);
+        // the rows final at this pause may still be being written: read
+        // the output once it has stopped growing (a reader may see a row
+        // half-written while a write is under way, as `tail -f` does)
+        let mut last = fs::metadata(&out).map(|m| m.len()).unwrap_or(0);
+        wait_for("the output to settle", || {
+            std::thread::sleep(Duration::from_millis(150));
+            let now = fs::metadata(&out).map(|m| m.len()).unwrap_or(0);
+            std::mem::replace(&mut last, now) == now
+        });
         // what is there is the batch output's beginning, whole rows only
         let got = fs::read(&out).unwrap();
         assert!(got.len() <= want.len() && want.starts_with(&got[..got.len()]));
