@@ -394,15 +394,14 @@ impl Default for Stop {
 /// a read blocked on a silent pipe or serial port is then simply left
 /// behind (the process exits with it).
 ///
-/// For `fogkit record` (a serial port until Ctrl-C or `--duration`): call
+/// `fogkit record` (a serial port until Ctrl-C or `--duration`) calls
 /// `let stop = cleanup::stop_on_signal(quiet).with_deadline(duration)`
-/// once the port is open and the outputs created; read the port on its own
-/// thread, e.g. with [`crate::follow::Feed::spawn`] (which stops taking
-/// bytes when `stop` is set: a stream ends at the stop) or with the port's
-/// own read timeout and `stop.is_set()` between reads; on the main thread
-/// decode what arrives, waiting with a timeout (`Feed::recv`), and when the
-/// feed ends (or `stop.is_set()`), finish the decoder (its truncated tail
-/// counted), write STATS.json, commit the outputs and return `Ok` (exit 0).
+/// once the port is open and the outputs created, reads the port on its
+/// own thread with the port's read timeout and `stop.is_set()` between
+/// reads (at a stop it first takes what the kernel holds, so no frame
+/// already received is lost), decodes on the main thread what arrives,
+/// and at the end finishes the decoder (its truncated tail counted),
+/// writes STATS.json, commits the outputs and returns `Ok` (exit 0).
 /// [`Stop::signal`] names the signal for the closing message.
 pub fn stop_on_signal(quiet: bool) -> Stop {
     let stop = Stop::new();

@@ -93,21 +93,6 @@ impl Feed {
         })
     }
 
-    /// Read any reader (a serial port, a socket) as a stream on a new
-    /// thread (for `fogkit record`).
-    #[allow(dead_code)]
-    pub fn spawn_stream<R: Read + Send + 'static>(src: R, stop: &Stop) -> io::Result<Feed> {
-        let (tx, rx) = mpsc::sync_channel(AHEAD);
-        std::thread::Builder::new()
-            .name("fogkit-follow".into())
-            .spawn(move || pump_stream(src, &tx))?;
-        Ok(Feed {
-            rx,
-            kind: Kind::Stream,
-            stop: stop.clone(),
-        })
-    }
-
     /// The next bytes, waiting at most `timeout` for them. A stream ends
     /// at a stop; a file goes on to its size at the stop. Errors are the
     /// input's read errors (and a followed file's truncation), final.
