@@ -524,22 +524,10 @@ impl Opened {
                 eprintln!("warning: {}: {w}", self.name());
             }
         }
-        let mut v = fogkit::report::read_summary_json(s);
-        if let Some((label, f)) = &self.frames {
-            // `frames` after `rows`, as `input_report` has it
-            let stats = crate::cmd::decode::stats_json(&self.name(), label, f);
-            if let serde_json::Value::Object(m) = &mut v {
-                let mut o = serde_json::Map::new();
-                for (k, x) in std::mem::take(m) {
-                    let rows = k == "rows";
-                    o.insert(k, x);
-                    if rows {
-                        o.insert("frames".into(), stats.clone());
-                    }
-                }
-                *m = o;
-            }
-        }
-        v
+        let frames = self
+            .frames
+            .as_ref()
+            .map(|(label, f)| crate::cmd::decode::stats_json(&self.name(), label, f));
+        fogkit::report::read_summary_json(s, frames)
     }
 }

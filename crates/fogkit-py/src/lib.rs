@@ -293,7 +293,7 @@ fn read(
     d.set_item("extra", ex)?;
     d.set_item(
         "input_report",
-        to_py(py, &fogkit::report::read_summary_json(&rec.summary))?,
+        to_py(py, &fogkit::report::read_summary_json(&rec.summary, None))?,
     )?;
     Ok(d.into_any().unbind())
 }

@@ -42,7 +42,7 @@
 use crate::allan::curve::fit_record;
 use crate::allan::dev::try_rate_to_phase;
 use crate::allan::fit::{NoiseTerms, Term, TermKind};
-use crate::pipeline::{Pipeline, PipelineConfig, Row};
+use crate::pipeline::{CompensateTally, Pipeline, PipelineConfig, Row};
 use crate::stats::{bias_stability, Summary};
 use crate::Stage;
 
@@ -69,7 +69,7 @@ pub enum CharacteriseError {
     NotFinite {
         /// 0-based sample.
         index: u64,
-        /// The stage's column (`despiked`, `trend`, …).
+        /// The stage's column (`despiked value`, `trend`, …).
         column: &'static str,
         /// Its value.
         value: f64,
@@ -163,8 +163,7 @@ pub fn characterise(
     }
     let mut pipeline =
         Pipeline::new(cfg).map_err(|e| CharacteriseError::Pipeline(e.to_string()))?;
-    let (mut raw, mut comp) = (Summary::default(), Summary::default());
-    let (mut outliers, mut up) = (0u64, 0u64);
+    let mut tally = CompensateTally::default();
     let mut rows: Vec<Row> = Vec::with_capacity(CHUNK);
     let mut chunks = rate.chunks(CHUNK);
     loop {
@@ -180,7 +179,7 @@ pub fn characterise(
             }
         };
         for r in &rows {
-            if let Some((column, value)) = non_finite(r) {
+            if let Some((column, value)) = r.first_non_finite() {
                 return Err(CharacteriseError::NotFinite {
                     index: r.index,
                     column,
@@ -188,12 +187,7 @@ pub fn characterise(
                     raw: r.raw,
                 });
             }
-            raw.add(r.raw);
-            comp.add(r.compensated);
-            if r.outlier {
-                outliers += 1;
-                up += u64::from(r.raw > r.despiked);
-            }
+            tally.add(r);
         }
         if last {
             break;
@@ -211,27 +205,15 @@ pub fn characterise(
     Ok(Figures {
         samples: rate.len(),
         sample_rate_hz,
-        raw,
-        compensated: comp,
-        outliers,
-        outliers_positive: up,
+        raw: tally.raw,
+        compensated: tally.compensated,
+        outliers: tally.outliers,
+        outliers_positive: tally.outliers_up,
         bias: Summary::of(rate).mean(),
         bias_stability_10s: bias_stability(rate, window(10.0)),
         bias_stability_100s: bias_stability(rate, window(100.0)),
         terms,
     })
-}
-
-/// The first non-finite stage output of a row (as the CLI checks them).
-fn non_finite(r: &Row) -> Option<(&'static str, f64)> {
-    [
-        ("despiked", r.despiked),
-        ("trend", r.trend),
-        ("detrended", r.detrended),
-        ("compensated", r.compensated),
-    ]
-    .into_iter()
-    .find(|(_, v)| !v.is_finite())
 }
 
 impl Figures {

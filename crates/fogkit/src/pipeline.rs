@@ -11,6 +11,7 @@ use crate::despike::{HampelConfig, HampelPasses};
 use crate::detrend::{DetrendError, DetrendMethod, Detrender, Segment};
 use crate::savgol::{SavGol, SavGolError, Smoother};
 use crate::stage::{Sample, Stage};
+use crate::stats::Summary;
 
 /// Default number of Hampel passes: the second catches bursts that break
 /// one pass down (see [`HampelPasses`]).
@@ -104,6 +105,32 @@ impl Row {
         ]
         .into_iter()
         .find(|(_, v)| !v.is_finite())
+    }
+}
+
+/// The running figures of a compensation, one [`Row`] at a time (report.json, `fogkit batch`): the raw
+/// and compensated summaries (Welford's update, in row order) and the
+/// outliers by sign.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct CompensateTally {
+    /// The raw column's summary.
+    pub raw: Summary,
+    /// The compensated column's summary.
+    pub compensated: Summary,
+    /// Samples the despiker replaced.
+    pub outliers: u64,
+    /// Of those, the ones above the replacing median (positive spikes).
+    pub outliers_up: u64,
+}
+
+impl CompensateTally {
+    /// Count one row.
+    #[inline]
+    pub fn add(&mut self, r: &Row) {
+        self.raw.add(r.raw);
+        self.compensated.add(r.compensated);
+        self.outliers += r.outlier as u64;
+        self.outliers_up += (r.outlier && r.raw > r.despiked) as u64;
     }
 }
 

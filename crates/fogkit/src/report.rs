@@ -64,45 +64,30 @@ pub fn summary_deg_h(s: &Summary, k: f64) -> Value {
 
 /// What reading found, as the `input_report` of every JSON output: rows,
 /// the time-unit warning, skipped and interpolated values, gaps and the
-/// one-line notes ([`ReadSummary::notes`]).
-pub fn read_summary_json(s: &ReadSummary) -> Value {
+/// one-line notes ([`ReadSummary::notes`]); with `frames` (a serial
+/// frame decoder's counts, as `fogkit decode`'s STATS.json has them) also
+/// `frames`, after `rows`.
+pub fn read_summary_json(s: &ReadSummary, frames: Option<Value>) -> Value {
     let warnings: Vec<String> = s.time_unit_warning().into_iter().collect();
-    json!({
-        "rows": s.rows,
+    let mut v = json!({ "rows": s.rows });
+    if let Some(f) = frames {
+        v["frames"] = f;
+    }
+    let rest = json!({
         "warnings": warnings,
         "skipped": s.skipped,
         "interpolated": s.interpolated,
         "gaps": s.gaps,
         "first_gap_line": s.first_gap.map(|g| g.line),
         "notes": s.notes(),
-    })
-}
-
-/// The running figures of a compensation, one [`Row`] at a time: the raw
-/// and compensated summaries (Welford's update, in row order) and the
-/// outliers by sign.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct CompensateTally {
-    /// The raw column's summary.
-    pub raw: Summary,
-    /// The compensated column's summary.
-    pub compensated: Summary,
-    /// Samples the despiker replaced.
-    pub outliers: u64,
-    /// Of those, the ones above the replacing median (positive spikes).
-    pub outliers_up: u64,
-}
-
-impl CompensateTally {
-    /// Count one row.
-    #[inline]
-    pub fn add(&mut self, r: &Row) {
-        self.raw.add(r.raw);
-        self.compensated.add(r.compensated);
-        self.outliers += r.outlier as u64;
-        self.outliers_up += (r.outlier && r.raw > r.despiked) as u64;
+    });
+    if let (Value::Object(m), Value::Object(r)) = (&mut v, rest) {
+        m.extend(r);
     }
+    v
 }
+
+pub use crate::pipeline::CompensateTally;
 
 /// The one-line error for a row with a column that is not finite (finite
 /// input near the f64 limit overflows the pipeline's sums), `input` the

@@ -858,27 +858,12 @@ impl Staged {
             .spawn(move || {
                 let mut times = std::collections::VecDeque::<f64>::new();
                 let (mut vals, mut tbuf) = (Vec::new(), Vec::new());
-                'read: loop {
-                    let n = match opened.read_chunk(&mut vals, &mut tbuf) {
-                        Ok(n) => n,
-                        Err(e) => {
-                            let _ = tx.send(Err(e));
-                            break;
-                        }
-                    };
-                    times.extend(tbuf.iter().copied());
-                    let end = n == 0;
-                    // the chunk in pieces of STAGE_ROWS (the stages give
-                    // the same rows for any split of their input)
-                    let mut pieces = vals.chunks(STAGE_ROWS).peekable();
-                    loop {
-                        let piece = pieces.next();
-                        if piece.is_none() && !end {
-                            break;
-                        }
-                        // a closed channel: the command stopped (an error)
+                // one batch: `piece` pushed (None: the stages' tails); false
+                // when the command has stopped (a closed channel: an error)
+                let mut emit =
+                    |piece: Option<&[f64]>, times: &mut std::collections::VecDeque<f64>| {
                         let Ok(mut rows) = returned.recv() else {
-                            break 'read;
+                            return false;
                         };
                         rows.clear();
                         match piece {
@@ -896,18 +881,32 @@ impl Staged {
                         } else {
                             Vec::new()
                         };
-                        let last = piece.is_none();
-                        let b = Batch {
+                        let end = piece.is_none();
+                        tx.send(Ok(Batch {
                             rows,
                             t,
                             segments,
-                            end: last,
-                        };
-                        if tx.send(Ok(b)).is_err() || last {
-                            break 'read;
-                        }
-                        if pieces.peek().is_none() && !end {
+                            end,
+                        }))
+                        .is_ok()
+                    };
+                loop {
+                    match opened.read_chunk(&mut vals, &mut tbuf) {
+                        Err(e) => {
+                            let _ = tx.send(Err(e));
                             break;
+                        }
+                        Ok(0) => {
+                            emit(None, &mut times);
+                            break;
+                        }
+                        Ok(_) => {
+                            times.extend(tbuf.iter().copied());
+                            // in pieces of STAGE_ROWS (the stages give the
+                            // same rows for any split of their input)
+                            if !vals.chunks(STAGE_ROWS).all(|p| emit(Some(p), &mut times)) {
+                                break;
+                            }
                         }
                     }
                 }
