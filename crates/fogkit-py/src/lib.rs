@@ -24,7 +24,7 @@ use fogkit::allan::{deviation_phase, DataKind, DevKind, TauGrid};
 use fogkit::despike::HampelConfig;
 use fogkit::detrend::DetrendMethod;
 use fogkit::io::{ColumnSel, Format, Missing, ReadFlags, RecordingReader};
-use fogkit::pipeline::{Pipeline, PipelineConfig};
+use fogkit::pipeline::{Columns, Pipeline, PipelineConfig};
 use fogkit::report::{
     bias_figures, compensate_report, fit_file_json, fit_terms_json, non_finite_row_error,
     stats_json, CompensateContext, CompensateTally, FitContext, WindowStat,
@@ -33,7 +33,6 @@ use fogkit::savgol::SavGol;
 use fogkit::sim::{Preset, SimFlags, Simulator};
 use fogkit::stats::{bias_stability, window_len, Summary};
 use fogkit::units::RateUnit;
-use fogkit::Stage;
 use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -397,52 +396,54 @@ fn compensate<'py>(
     let view = raw.readonly();
     let xs = view.as_slice()?;
     check_finite(xs)?;
-    type Columns = (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, Vec<bool>);
     let run = py.allow_threads(|| -> Result<(Columns, CompensateTally), String> {
-        let n = xs.len();
-        let mut cols: Columns = (
-            Vec::with_capacity(n),
-            Vec::with_capacity(n),
-            Vec::with_capacity(n),
-            Vec::with_capacity(n),
-            Vec::with_capacity(n),
-        );
+        // the whole record's columns but `raw`, appended piece by piece
+        let mut cols = Columns::default();
+        let mut piece = Columns::default();
         let mut tally = CompensateTally::default();
-        let mut rows = Vec::with_capacity(fogkit::io::READ_CHUNK);
         let mut chunks = xs.chunks(fogkit::io::READ_CHUNK);
         loop {
-            rows.clear();
+            piece.clear();
             let end = match chunks.next() {
                 Some(c) => {
-                    pipeline.push(c, &mut rows);
+                    pipeline.push_columns(c, &mut piece);
                     false
                 }
                 None => {
-                    pipeline.finish(&mut rows);
+                    pipeline.finish_columns(&mut piece);
                     true
                 }
             };
-            for r in &rows {
-                if let Some(e) = non_finite_row_error(ARRAY_NAME, r) {
-                    return Err(e);
-                }
-                tally.add(r);
-                cols.0.push(r.despiked);
-                cols.1.push(r.trend);
-                cols.2.push(r.detrended);
-                cols.3.push(r.compensated);
-                cols.4.push(r.outlier);
+            if let Some(r) = piece.first_non_finite() {
+                return Err(non_finite_row_error(ARRAY_NAME, &r).expect("a non-finite row"));
             }
+            tally.add_columns(&piece);
+            // (not `raw`: the input array itself is the raw column)
+            cols.despiked.extend_from_slice(&piece.despiked);
+            cols.trend.extend_from_slice(&piece.trend);
+            cols.detrended.extend_from_slice(&piece.detrended);
+            cols.compensated.extend_from_slice(&piece.compensated);
+            cols.outlier.extend_from_slice(&piece.outlier);
             if end {
                 break;
             }
         }
-        if tally.raw.count() == 0 {
+        if tally.count() == 0 {
             return Err(format!("{ARRAY_NAME}: no samples"));
         }
         Ok((cols, tally))
     });
-    let ((despiked, trend, detrended, compensated, outlier), tally) = run.map_err(err)?;
+    let (
+        Columns {
+            despiked,
+            trend,
+            detrended,
+            compensated,
+            outlier,
+            ..
+        },
+        tally,
+    ) = run.map_err(err)?;
     let report = compensate_report(
         &tally,
         &CompensateContext {

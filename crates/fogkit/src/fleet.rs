@@ -42,9 +42,8 @@
 use crate::allan::curve::fit_record;
 use crate::allan::dev::try_rate_to_phase;
 use crate::allan::fit::{NoiseTerms, Term, TermKind};
-use crate::pipeline::{CompensateTally, Pipeline, PipelineConfig, Row};
+use crate::pipeline::{Columns, CompensateTally, Pipeline, PipelineConfig};
 use crate::stats::{bias_stability, Summary};
-use crate::Stage;
 
 /// Samples pushed through the pipeline at a time.
 const CHUNK: usize = 1 << 16;
@@ -164,31 +163,30 @@ pub fn characterise(
     let mut pipeline =
         Pipeline::new(cfg).map_err(|e| CharacteriseError::Pipeline(e.to_string()))?;
     let mut tally = CompensateTally::default();
-    let mut rows: Vec<Row> = Vec::with_capacity(CHUNK);
+    let mut cols = Columns::default();
     let mut chunks = rate.chunks(CHUNK);
     loop {
-        rows.clear();
+        cols.clear();
         let last = match chunks.next() {
             Some(c) => {
-                pipeline.push(c, &mut rows);
+                pipeline.push_columns(c, &mut cols);
                 false
             }
             None => {
-                pipeline.finish(&mut rows);
+                pipeline.finish_columns(&mut cols);
                 true
             }
         };
-        for r in &rows {
-            if let Some((column, value)) = r.first_non_finite() {
-                return Err(CharacteriseError::NotFinite {
-                    index: r.index,
-                    column,
-                    value,
-                    raw: r.raw,
-                });
-            }
-            tally.add(r);
+        if let Some(r) = cols.first_non_finite() {
+            let (column, value) = r.first_non_finite().expect("a non-finite column");
+            return Err(CharacteriseError::NotFinite {
+                index: r.index,
+                column,
+                value,
+                raw: r.raw,
+            });
         }
+        tally.add_columns(&cols);
         if last {
             break;
         }
@@ -205,8 +203,8 @@ pub fn characterise(
     Ok(Figures {
         samples: rate.len(),
         sample_rate_hz,
-        raw: tally.raw,
-        compensated: tally.compensated,
+        raw: tally.raw(),
+        compensated: tally.compensated(),
         outliers: tally.outliers,
         outliers_positive: tally.outliers_up,
         bias: Summary::of(rate).mean(),
@@ -273,6 +271,7 @@ impl Figures {
 mod tests {
     use super::*;
     use crate::sim::{SimConfig, Simulator};
+    use crate::Stage;
 
     #[test]
     fn table_one_is_the_pipelines() {
@@ -286,12 +285,11 @@ mod tests {
         let mut rows = Vec::new();
         p.push(&x, &mut rows);
         p.finish(&mut rows);
-        // summed in order, as compensate's report sums them
-        let (mut comp, mut raw) = (Summary::default(), Summary::default());
-        for r in &rows {
-            comp.add(r.compensated);
-            raw.add(r.raw);
-        }
+        // summarised in blocks, as compensate's report summarises them
+        let block = crate::pipeline::TALLY_BLOCK;
+        let c: Vec<f64> = rows.iter().map(|r| r.compensated).collect();
+        let comp = Summary::of_chunks(&c, block);
+        let raw = Summary::of_chunks(&x, block);
         assert_eq!(f.compensated.mean(), comp.mean());
         assert_eq!(f.compensated.variance(), comp.variance());
         assert_eq!(f.raw.variance(), raw.variance());

@@ -108,15 +108,48 @@ impl Row {
     }
 }
 
-/// The running figures of a compensation, one [`Row`] at a time (report.json, `fogkit batch`): the raw
-/// and compensated summaries (Welford's update, in row order) and the
-/// outliers by sign.
-#[derive(Debug, Clone, Copy, Default)]
+/// Samples per block of [`CompensateTally`]'s summaries: the reading
+/// chunk, so the raw column's summary is the one `fogkit stats` gives the
+/// same input ([`Summary::of_chunks`] with [`READ_CHUNK`](crate::io::READ_CHUNK)).
+pub const TALLY_BLOCK: usize = crate::io::READ_CHUNK;
+
+/// The running figures of a compensation (report.json, `fogkit batch`):
+/// the raw and compensated summaries and the outliers by sign.
+///
+/// The summaries are those of [`Summary::of_chunks`] with
+/// [`TALLY_BLOCK`]: each block of rows (by index, whatever the pieces the
+/// rows come in) is summarised by [`Summary::of`] (two compensated passes)
+/// and merged in order, so the figures do not depend on how the rows were
+/// delivered, and a record is not held.
+///
+/// # Examples
+/// ```
+/// use fogkit::pipeline::{CompensateTally, Pipeline, PipelineConfig, Columns};
+/// use fogkit::stats::Summary;
+/// let x: Vec<f64> = (0..100_000).map(|i| (i as f64 * 0.1).sin()).collect();
+/// let mut p = Pipeline::new(&PipelineConfig::default()).unwrap();
+/// let (mut c, mut t) = (Columns::default(), CompensateTally::default());
+/// for piece in x.chunks(7_777) {
+///     c.clear();
+///     p.push_columns(piece, &mut c);
+///     t.add_columns(&c);
+/// }
+/// c.clear();
+/// p.finish_columns(&mut c);
+/// t.add_columns(&c);
+/// let raw = t.raw();
+/// assert_eq!(raw.count(), 100_000);
+/// assert_eq!(raw.mean(), Summary::of_chunks(&x, fogkit::pipeline::TALLY_BLOCK).mean());
+/// ```
+#[derive(Debug, Clone, Default)]
 pub struct CompensateTally {
-    /// The raw column's summary.
-    pub raw: Summary,
-    /// The compensated column's summary.
-    pub compensated: Summary,
+    /// The raw column's summary of the blocks done.
+    raw_done: Summary,
+    /// The compensated column's summary of the blocks done.
+    compensated_done: Summary,
+    /// The rows of the block being filled.
+    raw_block: Vec<f64>,
+    compensated_block: Vec<f64>,
     /// Samples the despiker replaced.
     pub outliers: u64,
     /// Of those, the ones above the replacing median (positive spikes).
@@ -124,19 +157,167 @@ pub struct CompensateTally {
 }
 
 impl CompensateTally {
-    /// Count one row.
+    /// Count one row (rows come in order).
     #[inline]
     pub fn add(&mut self, r: &Row) {
-        self.raw.add(r.raw);
-        self.compensated.add(r.compensated);
+        self.push_values(&[r.raw], &[r.compensated]);
         self.outliers += r.outlier as u64;
         self.outliers_up += (r.outlier && r.raw > r.despiked) as u64;
+    }
+
+    /// Count the rows of `c` (they follow the rows counted so far).
+    pub fn add_columns(&mut self, c: &Columns) {
+        self.push_values(&c.raw, &c.compensated);
+        for ((&o, &raw), &d) in c.outlier.iter().zip(&c.raw).zip(&c.despiked) {
+            self.outliers += o as u64;
+            self.outliers_up += (o && raw > d) as u64;
+        }
+    }
+
+    fn push_values(&mut self, mut raw: &[f64], mut comp: &[f64]) {
+        debug_assert_eq!(raw.len(), comp.len());
+        while !raw.is_empty() {
+            let room = TALLY_BLOCK - self.raw_block.len();
+            if self.raw_block.is_empty() && raw.len() >= TALLY_BLOCK {
+                // a whole block in place (no copy)
+                let (r, rest) = raw.split_at(TALLY_BLOCK);
+                let (c, crest) = comp.split_at(TALLY_BLOCK);
+                self.raw_done.merge(&Summary::of(r));
+                self.compensated_done.merge(&Summary::of(c));
+                (raw, comp) = (rest, crest);
+                continue;
+            }
+            let k = room.min(raw.len());
+            self.raw_block.extend_from_slice(&raw[..k]);
+            self.compensated_block.extend_from_slice(&comp[..k]);
+            (raw, comp) = (&raw[k..], &comp[k..]);
+            if self.raw_block.len() == TALLY_BLOCK {
+                self.raw_done.merge(&Summary::of(&self.raw_block));
+                self.compensated_done
+                    .merge(&Summary::of(&self.compensated_block));
+                self.raw_block.clear();
+                self.compensated_block.clear();
+            }
+        }
+    }
+
+    /// The raw column's summary (of the rows counted so far).
+    pub fn raw(&self) -> Summary {
+        let mut s = self.raw_done;
+        s.merge(&Summary::of(&self.raw_block));
+        s
+    }
+
+    /// The compensated column's summary (of the rows counted so far).
+    pub fn compensated(&self) -> Summary {
+        let mut s = self.compensated_done;
+        s.merge(&Summary::of(&self.compensated_block));
+        s
+    }
+
+    /// Rows counted.
+    pub fn count(&self) -> u64 {
+        self.raw_done.count() + self.raw_block.len() as u64
     }
 }
 
 impl Sample for Row {
     fn value(&self) -> f64 {
         self.compensated
+    }
+}
+
+/// Rows in columns: what [`Pipeline::push_columns`] emits, one entry per
+/// sample in each column, rows `first_index`, `first_index + 1`, … (the
+/// [`Row`]s of [`Stage::push`], laid out so that each column is a slice:
+/// statistics and writers run over a column without gathering it).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Columns {
+    /// The index of the first row.
+    pub first_index: u64,
+    /// The input samples.
+    pub raw: Vec<f64>,
+    /// After despiking.
+    pub despiked: Vec<f64>,
+    /// Whether the despiker flagged the sample.
+    pub outlier: Vec<bool>,
+    /// The trend removed.
+    pub trend: Vec<f64>,
+    /// Despiked minus trend.
+    pub detrended: Vec<f64>,
+    /// After smoothing: the pipeline's output.
+    pub compensated: Vec<f64>,
+}
+
+impl Columns {
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.raw.len()
+    }
+
+    /// Whether there are no rows.
+    pub fn is_empty(&self) -> bool {
+        self.raw.is_empty()
+    }
+
+    /// Empty every column (keeping their memory).
+    pub fn clear(&mut self) {
+        self.raw.clear();
+        self.despiked.clear();
+        self.outlier.clear();
+        self.trend.clear();
+        self.detrended.clear();
+        self.compensated.clear();
+    }
+
+    /// Row `j` (0-based within these columns).
+    #[inline]
+    pub fn row(&self, j: usize) -> Row {
+        Row {
+            index: self.first_index + j as u64,
+            raw: self.raw[j],
+            despiked: self.despiked[j],
+            outlier: self.outlier[j],
+            trend: self.trend[j],
+            detrended: self.detrended[j],
+            compensated: self.compensated[j],
+        }
+    }
+
+    /// The rows, in order.
+    pub fn rows(&self) -> impl ExactSizeIterator<Item = Row> + '_ {
+        (0..self.len()).map(|j| self.row(j))
+    }
+
+    /// The first row with a column that is not finite
+    /// ([`Row::first_non_finite`]); the columns are scanned whole (a sum
+    /// of each is finite exactly when all its values are, the usual
+    /// case), then row by row only when one is not.
+    pub fn first_non_finite(&self) -> Option<Row> {
+        let all_finite = |c: &[f64]| {
+            // a non-finite value makes its lane's product NaN (0·inf is
+            // NaN too); finite ones give 0
+            let mut acc = [0.0f64; 4];
+            let mut it = c.chunks_exact(4);
+            for q in &mut it {
+                for k in 0..4 {
+                    acc[k] += q[k] * 0.0;
+                }
+            }
+            acc.iter().all(|a| *a == 0.0) && it.remainder().iter().all(|v| v.is_finite())
+        };
+        if [
+            &self.despiked,
+            &self.trend,
+            &self.detrended,
+            &self.compensated,
+        ]
+        .into_iter()
+        .all(|c| all_finite(c))
+        {
+            return None;
+        }
+        self.rows().find(|r| r.first_non_finite().is_some())
     }
 }
 
@@ -158,18 +339,18 @@ pub struct Pipeline {
     despike: Option<HampelPasses>,
     detrend: Option<Detrender>,
     smooth: Option<Smoother>,
-    /// Raw samples not yet despiked.
-    raw: Vec<f64>,
-    /// (raw, despiked, outlier) not yet detrended.
-    despiked: Vec<(f64, f64, bool)>,
-    /// Rows missing only `compensated`.
-    detrended: Vec<Row>,
-    next_index: u64,
-    segments: Vec<Segment>,
+    /// The columns of the samples pushed but not yet emitted: `raw` of
+    /// every one, `despiked`/`outlier` of those the despiker has emitted,
+    /// `trend`/`detrended` of those the detrender has emitted (each
+    /// stage emits in order, one output per input, so these are prefixes
+    /// of the same run of samples, starting at `first_index`).
+    wait: Columns,
     scratch_d: Vec<crate::despike::Despiked>,
     scratch_t: Vec<crate::detrend::Detrended>,
-    scratch_v: Vec<f64>,
     scratch_s: Vec<f64>,
+    /// [`Stage::push`]'s columns, turned into rows.
+    scratch_c: Columns,
+    segments: Vec<Segment>,
 }
 
 impl Pipeline {
@@ -186,15 +367,12 @@ impl Pipeline {
                 .clone()
                 .map(|(d, p)| Smoother::new(d, p))
                 .transpose()?,
-            raw: Vec::new(),
-            despiked: Vec::new(),
-            detrended: Vec::new(),
-            next_index: 0,
-            segments: Vec::new(),
+            wait: Columns::default(),
             scratch_d: Vec::new(),
             scratch_t: Vec::new(),
-            scratch_v: Vec::new(),
             scratch_s: Vec::new(),
+            scratch_c: Columns::default(),
+            segments: Vec::new(),
         })
     }
 
@@ -223,105 +401,98 @@ impl Pipeline {
         std::mem::take(&mut self.segments)
     }
 
+    /// [`Stage::push`] into columns: append the rows that are now final
+    /// to `out` (whose `first_index` is set when it is empty; otherwise
+    /// the rows continue it). The same rows as `push`, for any split of
+    /// the input.
+    pub fn push_columns(&mut self, input: &[f64], out: &mut Columns) {
+        self.step(input, false, out);
+    }
+
+    /// [`Stage::finish`] into columns (see [`Pipeline::push_columns`]).
+    pub fn finish_columns(&mut self, out: &mut Columns) {
+        self.step(&[], true, out);
+    }
+
     /// One push (or, with `end`, the finish) through the stages, a slice
-    /// at a time: each stage's outputs are the first of the values waiting
-    /// for it, in order, so the waiting rows are completed in bulk and the
-    /// completed ones drained from the front (only the stages' look-ahead
-    /// is left waiting, so the drains move little).
-    fn step(&mut self, input: &[f64], end: bool, out: &mut Vec<Row>) {
-        // 1. despike: (raw, despiked, outlier) for each despiker output
-        let fed_from = self.despiked.len();
+    /// at a time, column by column: each stage's outputs are the next of
+    /// the samples waiting for it, in order, so its columns are appended
+    /// in bulk, and the rows the last stage completes are moved out of
+    /// the front of the waiting columns (only the stages' look-ahead is
+    /// left waiting, so the moves are short).
+    fn step(&mut self, input: &[f64], end: bool, out: &mut Columns) {
+        let w = &mut self.wait;
+        w.raw.extend_from_slice(input);
+        // 1. despike: the despiked values of the next samples
+        let fed_from = w.despiked.len();
         match &mut self.despike {
             Some(h) => {
-                self.raw.extend_from_slice(input);
                 self.scratch_d.clear();
                 h.push(input, &mut self.scratch_d);
                 if end {
                     h.finish(&mut self.scratch_d);
                 }
-                let k = self.scratch_d.len();
-                debug_assert!(k <= self.raw.len(), "one output per input");
-                self.despiked.extend(
-                    self.raw[..k]
-                        .iter()
-                        .zip(&self.scratch_d)
-                        .map(|(&raw, d)| (raw, d.value, d.outlier)),
-                );
-                self.raw.drain(..k);
+                debug_assert!(fed_from + self.scratch_d.len() <= w.raw.len());
+                w.despiked.extend(self.scratch_d.iter().map(|d| d.value));
+                w.outlier.extend(self.scratch_d.iter().map(|d| d.outlier));
             }
-            None => self.despiked.extend(input.iter().map(|&v| (v, v, false))),
+            None => {
+                w.despiked.extend_from_slice(input);
+                w.outlier.resize(w.despiked.len(), false);
+            }
         }
-        // 2. detrend: feed the despiked values that have not been fed yet
-        self.scratch_v.clear();
-        self.scratch_v
-            .extend(self.despiked[fed_from..].iter().map(|t| t.1));
-        self.scratch_t.clear();
+        // 2. detrend the despiked values not yet fed
+        let new_desp = &w.despiked[fed_from..];
+        let smooth_from = w.detrended.len();
         match &mut self.detrend {
             Some(d) => {
-                d.push(&self.scratch_v, &mut self.scratch_t);
+                self.scratch_t.clear();
+                d.push(new_desp, &mut self.scratch_t);
                 if end {
                     d.finish(&mut self.scratch_t);
                 }
                 self.segments.extend(d.take_segments());
+                debug_assert!(smooth_from + self.scratch_t.len() <= w.despiked.len());
+                w.trend.extend(self.scratch_t.iter().map(|t| t.trend));
+                w.detrended.extend(self.scratch_t.iter().map(|t| t.value));
             }
             None => {
-                self.scratch_t
-                    .extend(self.scratch_v.iter().map(|&v| crate::detrend::Detrended {
-                        trend: 0.0,
-                        value: v,
-                    }))
+                w.trend.resize(w.trend.len() + new_desp.len(), 0.0);
+                w.detrended.extend_from_slice(new_desp);
             }
         }
-        let m = self.scratch_t.len();
-        debug_assert!(m <= self.despiked.len(), "one output per input");
-        let base = self.next_index;
-        self.detrended.extend(
-            self.despiked[..m]
-                .iter()
-                .zip(&self.scratch_t)
-                .zip(base..)
-                .map(|((&(raw, despiked, outlier), t), index)| Row {
-                    index,
-                    raw,
-                    despiked,
-                    outlier,
-                    trend: t.trend,
-                    detrended: t.value,
-                    compensated: t.value,
-                }),
-        );
-        self.despiked.drain(..m);
-        self.next_index += m as u64;
-        // 3. smooth
-        match &mut self.smooth {
+        // 3. smooth the detrended values not yet fed: the rows it
+        // completes go out
+        if out.is_empty() {
+            out.first_index = w.first_index;
+        }
+        debug_assert_eq!(out.first_index + out.len() as u64, w.first_index);
+        let c = match &mut self.smooth {
             Some(s) => {
-                self.scratch_v.clear();
-                self.scratch_v
-                    .extend(self.scratch_t.iter().map(|t| t.value));
                 self.scratch_s.clear();
-                s.push(&self.scratch_v, &mut self.scratch_s);
+                s.push(&w.detrended[smooth_from..], &mut self.scratch_s);
                 if end {
                     s.finish(&mut self.scratch_s);
                 }
-                let c = self.scratch_s.len();
-                debug_assert!(c <= self.detrended.len(), "one output per input");
-                out.extend(
-                    self.detrended
-                        .drain(..c)
-                        .zip(&self.scratch_s)
-                        .map(|(row, &compensated)| Row { compensated, ..row }),
-                );
+                out.compensated.extend_from_slice(&self.scratch_s);
+                self.scratch_s.len()
             }
             None => {
-                debug_assert_eq!(self.detrended.len(), m);
-                out.append(&mut self.detrended);
+                out.compensated
+                    .extend_from_slice(&w.detrended[smooth_from..]);
+                w.detrended.len()
             }
-        }
+        };
+        debug_assert!(c <= w.detrended.len(), "one output per input");
+        out.raw.extend(w.raw.drain(..c));
+        out.despiked.extend(w.despiked.drain(..c));
+        out.outlier.extend(w.outlier.drain(..c));
+        out.trend.extend(w.trend.drain(..c));
+        out.detrended.extend(w.detrended.drain(..c));
+        w.first_index += c as u64;
         if end {
-            debug_assert!(
-                self.raw.is_empty() && self.despiked.is_empty() && self.detrended.is_empty()
-            );
-            self.next_index = 0;
+            debug_assert!(w.is_empty() && w.despiked.is_empty() && w.detrended.is_empty());
+            w.first_index = 0;
         }
     }
 }
@@ -330,11 +501,19 @@ impl Stage for Pipeline {
     type Out = Row;
 
     fn push(&mut self, input: &[f64], out: &mut Vec<Row>) {
-        self.step(input, false, out);
+        let mut c = std::mem::take(&mut self.scratch_c);
+        c.clear();
+        self.step(input, false, &mut c);
+        out.extend(c.rows());
+        self.scratch_c = c;
     }
 
     fn finish(&mut self, out: &mut Vec<Row>) {
-        self.step(&[], true, out);
+        let mut c = std::mem::take(&mut self.scratch_c);
+        c.clear();
+        self.step(&[], true, &mut c);
+        out.extend(c.rows());
+        self.scratch_c = c;
     }
 
     fn lookahead(&self) -> usize {
@@ -346,5 +525,94 @@ impl Stage for Pipeline {
 
     fn label(&self) -> String {
         self.labels().join(",")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::stage::Stage;
+
+    /// The tally's summaries are `Summary::of_chunks` with `TALLY_BLOCK`
+    /// to the bit, whatever the pieces the rows come in (pieces that
+    /// straddle blocks, whole blocks, single rows), and the columns are
+    /// the rows of `Stage::push`.
+    #[test]
+    fn tally_is_blockwise_for_any_pieces() {
+        let n = 3 * TALLY_BLOCK + 12_345;
+        let x: Vec<f64> = (0..n)
+            .map(|i| 1e3 + (i as f64 * 0.013).sin() * 7.0 + if i % 4099 == 0 { 90.0 } else { 0.0 })
+            .collect();
+        let cfg = PipelineConfig::default();
+        let rows = Pipeline::new(&cfg).unwrap().run(&x);
+        let comp: Vec<f64> = rows.iter().map(|r| r.compensated).collect();
+        let want_raw = Summary::of_chunks(&x, TALLY_BLOCK);
+        let want_comp = Summary::of_chunks(&comp, TALLY_BLOCK);
+        for pieces in [
+            vec![1usize, 7, 1000],
+            vec![TALLY_BLOCK],
+            vec![2 * TALLY_BLOCK + 3],
+            vec![n],
+        ] {
+            let mut p = Pipeline::new(&cfg).unwrap();
+            let (mut c, mut t) = (Columns::default(), CompensateTally::default());
+            let mut got = Vec::new();
+            let (mut pos, mut k) = (0, 0);
+            while pos < n {
+                let end = (pos + pieces[k % pieces.len()]).min(n);
+                c.clear();
+                p.push_columns(&x[pos..end], &mut c);
+                t.add_columns(&c);
+                got.extend(c.rows());
+                (pos, k) = (end, k + 1);
+            }
+            c.clear();
+            p.finish_columns(&mut c);
+            t.add_columns(&c);
+            got.extend(c.rows());
+            assert_eq!(got, rows);
+            assert_eq!(t.count(), n as u64);
+            for (a, b) in [(t.raw(), want_raw), (t.compensated(), want_comp)] {
+                assert_eq!(a.mean().to_bits(), b.mean().to_bits());
+                assert_eq!(a.variance().to_bits(), b.variance().to_bits());
+                assert_eq!((a.min(), a.max()), (b.min(), b.max()));
+            }
+            let outliers = rows.iter().filter(|r| r.outlier).count() as u64;
+            assert!(outliers > 0);
+            assert_eq!(t.outliers, outliers);
+        }
+    }
+
+    /// A non-finite value in any column is found, at its row.
+    #[test]
+    fn first_non_finite_finds_the_row() {
+        let mut c = Columns {
+            first_index: 10,
+            raw: vec![1.0; 9],
+            despiked: vec![1.0; 9],
+            outlier: vec![false; 9],
+            trend: vec![0.0; 9],
+            detrended: vec![1.0; 9],
+            compensated: vec![1.0; 9],
+        };
+        assert_eq!(c.first_non_finite(), None);
+        for (col, at) in [(0, 8), (1, 3), (2, 0), (3, 5)] {
+            let mut d = c.clone();
+            let v = [
+                &mut d.despiked,
+                &mut d.trend,
+                &mut d.detrended,
+                &mut d.compensated,
+            ];
+            *v.into_iter().nth(col).unwrap().get_mut(at).unwrap() = if col % 2 == 0 {
+                f64::NAN
+            } else {
+                f64::NEG_INFINITY
+            };
+            assert_eq!(d.first_non_finite().map(|r| r.index), Some(10 + at as u64));
+        }
+        c.compensated[7] = f64::INFINITY;
+        c.trend[2] = f64::NAN;
+        assert_eq!(c.first_non_finite().map(|r| r.index), Some(12));
     }
 }

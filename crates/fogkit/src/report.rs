@@ -129,22 +129,23 @@ pub fn compensate_report(t: &CompensateTally, c: &CompensateContext<'_>) -> Valu
     let k = c.unit.to_deg_h();
     let unit = c.unit.to_string();
     let seg_json: Vec<_> = c.segments.iter().map(|s| segment_json(s, fs, k)).collect();
-    let variance_reduction = t.raw.variance() / t.compensated.variance();
+    let (raw, compensated) = (t.raw(), t.compensated());
+    let variance_reduction = raw.variance() / compensated.variance();
     json!({
         "input": c.input,
-        "samples": t.raw.count(),
+        "samples": raw.count(),
         "unit": unit,
         "scale_lsb_per_deg_s": match c.unit {
             RateUnit::Lsb { scale_lsb_per_deg_s } => json!(scale_lsb_per_deg_s),
             _ => Value::Null,
         },
         "sample_rate_hz": fs,
-        "raw": summary_json(&t.raw),
-        "compensated": summary_json(&t.compensated),
+        "raw": summary_json(&raw),
+        "compensated": summary_json(&compensated),
         "variance_unit": format!("{unit}^2"),
         "variance_reduction": finite(variance_reduction),
-        "raw_deg_h": k.map(|k| summary_deg_h(&t.raw, k)),
-        "compensated_deg_h": k.map(|k| summary_deg_h(&t.compensated, k)),
+        "raw_deg_h": k.map(|k| summary_deg_h(&raw, k)),
+        "compensated_deg_h": k.map(|k| summary_deg_h(&compensated, k)),
         "outliers": t.outliers,
         "outliers_positive": t.outliers_up,
         "outliers_negative": t.outliers - t.outliers_up,

@@ -6,13 +6,12 @@ use crate::output::{self, Output, Pending};
 use crate::plot::{CompensateContext, CompensatePlots};
 use fogkit::despike::HampelConfig;
 use fogkit::detrend::{DetrendMethod, Segment};
-use fogkit::pipeline::{Pipeline, PipelineConfig, Row};
+use fogkit::pipeline::{Columns, Pipeline, PipelineConfig, Row};
 use fogkit::report::{
     compensate_report, non_finite_row_error, segment_json, CompensateContext as ReportContext,
     CompensateTally,
 };
 use fogkit::savgol::SavGol;
-use fogkit::Stage;
 use std::path::PathBuf;
 
 const AFTER_HELP: &str = "\
@@ -406,22 +405,22 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
     while !ended {
         let batch = staged.next()?;
         ended = batch.end;
-        let (rows, row_t) = (&batch.rows, &batch.t);
-        for (j, r) in rows.iter().enumerate() {
-            let t = row_t.get(j).copied();
-            if let Some(e) = non_finite_row_error(&name, r) {
-                return Err(CliError::input(e));
-            }
-            tally.add(r);
-            if let Some(p) = plots.as_mut() {
-                let x = t.unwrap_or(r.index as f64 / plot_rate);
-                p.push(x, r);
-            }
-            if !csv {
-                buf.extend_from_slice(&r.compensated.to_le_bytes());
+        let (cols, row_t) = (&batch.cols, &batch.t);
+        if let Some(r) = cols.first_non_finite() {
+            return Err(CliError::input(
+                non_finite_row_error(&name, &r).expect("a non-finite row"),
+            ));
+        }
+        tally.add_columns(cols);
+        if let Some(p) = plots.as_mut() {
+            for (j, r) in cols.rows().enumerate() {
+                let x = row_t.get(j).copied().unwrap_or(r.index as f64 / plot_rate);
+                p.push(x, &r);
             }
         }
-        if csv && format_rows(rows, has_time.then_some(&row_t[..]), &mut pieces, &mut buf) {
+        if !csv {
+            push_f64le(&mut buf, &cols.compensated);
+        } else if format_rows(cols, has_time.then_some(&row_t[..]), &mut pieces, &mut buf) {
             // the pieces go out as they are (no copy into `buf`)
             out.write_all(&buf)?;
             buf.clear();
@@ -429,13 +428,13 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
                 out.write_all(p)?;
             }
         }
-        if buf.len() >= 1 << 20 || (args.follow && !rows.is_empty()) {
+        if buf.len() >= 1 << 20 || (args.follow && !cols.is_empty()) {
             out.write_all(&buf)?;
             buf.clear();
         }
         if args.follow {
             // every row final so far is out (`tail -f` shows it)
-            if !rows.is_empty() {
+            if !cols.is_empty() {
                 out.flush()?;
             }
             let done = &batch.segments;
@@ -463,7 +462,7 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
     } else {
         pipeline.segments().to_vec()
     };
-    let samples = tally.raw.count();
+    let samples = tally.count();
     if samples == 0 {
         return Err(CliError::input(format!("{}: no samples", opened.name())));
     }
@@ -748,16 +747,16 @@ const FORMAT_PIECE_ROWS: usize = 4096;
 /// shortest round-trip formatting is most of the cost of a CSV output.
 /// `pieces` are reused buffers.
 fn format_rows(
-    rows: &[Row],
+    cols: &Columns,
     t: Option<&[f64]>,
     pieces: &mut Vec<Vec<u8>>,
     buf: &mut Vec<u8>,
 ) -> bool {
-    let n = rows.len();
+    let n = cols.len();
     let threads = rayon::current_num_threads();
     if n < 2 * FORMAT_PIECE_ROWS || threads < 2 {
-        for (j, r) in rows.iter().enumerate() {
-            write_row(buf, r, t.map(|t| t[j]));
+        for j in 0..n {
+            write_row(buf, &cols.row(j), t.map(|t| t[j]));
         }
         return false;
     }
@@ -770,10 +769,19 @@ fn format_rows(
         let lo = (p * per).min(n);
         let hi = ((p + 1) * per).min(n);
         for j in lo..hi {
-            write_row(out, &rows[j], t.map(|t| t[j]));
+            write_row(out, &cols.row(j), t.map(|t| t[j]));
         }
     });
     true
+}
+
+/// Append `values` as little-endian f64 bytes (the `f64le` output).
+fn push_f64le(buf: &mut Vec<u8>, values: &[f64]) {
+    let at = buf.len();
+    buf.resize(at + 8 * values.len(), 0);
+    for (d, v) in buf[at..].chunks_exact_mut(8).zip(values) {
+        d.copy_from_slice(&v.to_le_bytes());
+    }
 }
 
 /// One CSV row, built on the stack and copied out once (the numbers as
@@ -821,7 +829,7 @@ const STAGE_ROWS: usize = 1 << 15;
 
 /// One batch of rows from the stages' thread.
 struct Batch {
-    rows: Vec<Row>,
+    cols: Columns,
     /// The rows' timestamps (with a time column).
     t: Vec<f64>,
     /// Under `--follow`: the detrend segments completed with these rows.
@@ -840,18 +848,18 @@ struct Batch {
 struct Staged {
     rx: std::sync::mpsc::Receiver<CliResult<Batch>>,
     /// Row buffers handed back for reuse.
-    back: std::sync::mpsc::Sender<Vec<Row>>,
+    back: std::sync::mpsc::Sender<Columns>,
     thread: Option<std::thread::JoinHandle<(Opened, Pipeline)>>,
 }
 
 impl Staged {
     fn spawn(mut opened: Opened, mut pipeline: Pipeline, has_time: bool, follow: bool) -> Self {
         let (tx, rx) = std::sync::mpsc::sync_channel::<CliResult<Batch>>(1);
-        let (back, returned) = std::sync::mpsc::channel::<Vec<Row>>();
+        let (back, returned) = std::sync::mpsc::channel::<Columns>();
         // the row buffers in flight: one being filled, one in the channel,
         // one being written (memory does not grow with the record)
         for _ in 0..3 {
-            let _ = back.send(Vec::with_capacity(STAGE_ROWS + 64));
+            let _ = back.send(Columns::default());
         }
         let thread = std::thread::Builder::new()
             .name("fogkit-stages".into())
@@ -862,17 +870,17 @@ impl Staged {
                 // when the command has stopped (a closed channel: an error)
                 let mut emit =
                     |piece: Option<&[f64]>, times: &mut std::collections::VecDeque<f64>| {
-                        let Ok(mut rows) = returned.recv() else {
+                        let Ok(mut cols) = returned.recv() else {
                             return false;
                         };
-                        rows.clear();
+                        cols.clear();
                         match piece {
-                            Some(p) => pipeline.push(p, &mut rows),
-                            None => pipeline.finish(&mut rows),
+                            Some(p) => pipeline.push_columns(p, &mut cols),
+                            None => pipeline.finish_columns(&mut cols),
                         }
                         // the timestamps of these rows, in order
                         let t = if has_time {
-                            times.drain(..rows.len().min(times.len())).collect()
+                            times.drain(..cols.len().min(times.len())).collect()
                         } else {
                             Vec::new()
                         };
@@ -883,7 +891,7 @@ impl Staged {
                         };
                         let end = piece.is_none();
                         tx.send(Ok(Batch {
-                            rows,
+                            cols,
                             t,
                             segments,
                             end,
@@ -934,7 +942,7 @@ impl Staged {
 
     /// Hand a batch's row buffer back for reuse.
     fn recycle(&self, b: Batch) {
-        let _ = self.back.send(b.rows);
+        let _ = self.back.send(b.cols);
     }
 
     /// After the last batch: the recording and the pipeline back.
@@ -950,6 +958,22 @@ impl Staged {
 #[cfg(test)]
 mod format_tests {
     use super::*;
+
+    fn columns_of(rows: &[Row]) -> Columns {
+        let mut c = Columns {
+            first_index: rows[0].index,
+            ..Columns::default()
+        };
+        for r in rows {
+            c.raw.push(r.raw);
+            c.despiked.push(r.despiked);
+            c.outlier.push(r.outlier);
+            c.trend.push(r.trend);
+            c.detrended.push(r.detrended);
+            c.compensated.push(r.compensated);
+        }
+        c
+    }
 
     /// The rows formatted in pieces on several threads are byte for byte
     /// the rows formatted one after another, with and without times.
@@ -981,13 +1005,19 @@ mod format_tests {
                 .unwrap();
             let mut pieces = Vec::new();
             let mut buf = b"head\n".to_vec();
-            let in_pieces = pool.install(|| format_rows(&rows, times, &mut pieces, &mut buf));
+            let cols = columns_of(&rows);
+            let in_pieces = pool.install(|| format_rows(&cols, times, &mut pieces, &mut buf));
             assert!(in_pieces && pieces.len() > 1, "formatted in pieces");
             assert_eq!(buf, b"head\n", "buf untouched");
             assert_eq!(pieces.concat(), serial);
             // few rows: into buf, on this thread
             let mut small = Vec::new();
-            assert!(!format_rows(&rows[..100], times, &mut pieces, &mut small));
+            assert!(!format_rows(
+                &columns_of(&rows[..100]),
+                times,
+                &mut pieces,
+                &mut small
+            ));
             let end = serial
                 .iter()
                 .enumerate()

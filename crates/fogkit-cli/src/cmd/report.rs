@@ -26,12 +26,11 @@ use fogkit::allan::{DataKind, DevKind, TauGrid};
 use fogkit::despike::HampelConfig;
 use fogkit::detrend::Segment;
 use fogkit::io::write::fmt_f64;
-use fogkit::pipeline::{Pipeline, PipelineConfig, Row};
+use fogkit::pipeline::{Columns, CompensateTally, Pipeline, PipelineConfig};
 use fogkit::report::{non_finite_row_error, summary_deg_h as stats_in, summary_json as stats_json};
 use fogkit::savgol::SavGol;
 use fogkit::stats::Summary;
 use fogkit::units::RateUnit;
-use fogkit::Stage;
 use serde_json::{json, Value};
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -307,44 +306,47 @@ fn compensate(
             values.len()
         ))
     })?;
-    let mut rows: Vec<Row> = Vec::with_capacity(CHUNK);
+    let mut tally = CompensateTally::default();
+    let mut cols = Columns::default();
     let mut chunks = values.chunks(CHUNK);
     loop {
-        rows.clear();
+        cols.clear();
         let last = match chunks.next() {
             Some(chunk) => {
-                pipeline.push(chunk, &mut rows);
+                pipeline.push_columns(chunk, &mut cols);
                 false
             }
             None => {
-                pipeline.finish(&mut rows);
+                pipeline.finish_columns(&mut cols);
                 true
             }
         };
-        for r in &rows {
-            if let Some(e) = non_finite_row_error(name, r) {
-                return Err(CliError::input(e));
-            }
+        if let Some(r) = cols.first_non_finite() {
+            return Err(CliError::input(
+                non_finite_row_error(name, &r).expect("a non-finite row"),
+            ));
+        }
+        tally.add_columns(&cols);
+        for r in cols.rows() {
             let t = match times {
                 Some(t) => t[r.index as usize],
                 None => r.index as f64 / fs,
             };
-            c.raw.add(r.raw);
-            c.comp.add(r.compensated);
-            if r.outlier {
-                c.outliers += 1;
-                c.outliers_up += (r.raw > r.despiked) as u64;
-                if c.listed.len() < OUTLIERS_LISTED {
-                    c.listed.push((r.index, t, r.raw, r.despiked));
-                }
+            if r.outlier && c.listed.len() < OUTLIERS_LISTED {
+                c.listed.push((r.index, t, r.raw, r.despiked));
             }
-            c.plots.push(t, r);
-            c.compensated.push(r.compensated);
+            c.plots.push(t, &r);
         }
+        c.compensated.extend_from_slice(&cols.compensated);
         if last {
             break;
         }
     }
+    // the figures of `compensate --report` (the same tally)
+    c.raw = tally.raw();
+    c.comp = tally.compensated();
+    c.outliers = tally.outliers;
+    c.outliers_up = tally.outliers_up;
     c.segments = pipeline.segments().to_vec();
     Ok(c)
 }
