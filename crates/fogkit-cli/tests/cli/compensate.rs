@@ -193,6 +193,36 @@ fn report_keys_and_values_match_the_csv() {
     );
 }
 
+/// The report's raw figures are `fogkit stats`' of the same input to the
+/// bit (one blockwise summary, over more than one block here).
+#[test]
+fn report_raw_figures_are_stats_figures() {
+    let d = tmp();
+    let x: Vec<f64> = (0..150_001)
+        .map(|i| 236.0 + ((i as f64) * 0.37).sin() * 50.0 + (i % 7) as f64)
+        .collect();
+    write_rate_csv(d.path(), "rec.csv", &x);
+    ok(
+        d.path(),
+        &[
+            "compensate",
+            "rec.csv",
+            "-o",
+            "out.csv",
+            "--report",
+            "r.json",
+            "-q",
+        ],
+    );
+    let s = ok(d.path(), &["stats", "rec.csv", "--json"]);
+    let s: serde_json::Value = serde_json::from_slice(&s.stdout).expect("stats JSON");
+    let r = report(d.path(), "r.json");
+    for key in ["mean", "variance", "std", "min", "max"] {
+        assert_eq!(r["raw"][key], s[key], "{key}");
+    }
+    assert_eq!(r["samples"], s["samples"]);
+}
+
 #[test]
 fn report_to_stdout_with_dash() {
     let d = tmp();
