@@ -216,9 +216,11 @@ impl Detrender {
         }
     }
 
-    /// Emit the first `len` buffered samples as one segment.
-    fn emit(&mut self, len: usize, out: &mut Vec<Detrended>) {
-        let x = &self.buf[..len];
+    /// Emit the `len` buffered samples from `buf[at..]` as one segment
+    /// (the caller drains the emitted samples from `buf` once, after its
+    /// last segment: a drain per segment would move the rest each time).
+    fn emit(&mut self, at: usize, len: usize, out: &mut Vec<Detrended>) {
+        let x = &self.buf[at..at + len];
         let slope = match self.method {
             DetrendMethod::LeastSquares(_) => lsq_slope(x),
             _ => average_point_slope(x),
@@ -239,7 +241,6 @@ impl Detrender {
             }
         }));
         self.segments.push(seg);
-        self.buf.drain(..len);
         self.start += len;
     }
 
@@ -247,17 +248,25 @@ impl Detrender {
         let Some(seg) = self.seg_len() else {
             if ended && !self.buf.is_empty() {
                 let n = self.buf.len();
-                self.emit(n, out);
+                self.emit(0, n, out);
+                self.buf.clear();
             }
             return;
         };
+        // `start` is the input index of `buf[at]`
+        let mut at = 0;
         loop {
-            let seen = self.start + self.buf.len();
+            let seen = self.start - at + self.buf.len();
             match block_end(self.start, seen, seg, ended) {
-                Some(end) => self.emit(end - self.start, out),
+                Some(end) => {
+                    let len = end - self.start;
+                    self.emit(at, len, out);
+                    at += len;
+                }
                 None => break,
             }
         }
+        self.buf.drain(..at);
     }
 }
 
