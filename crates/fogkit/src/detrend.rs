@@ -117,6 +117,32 @@ pub fn average_point_slope(x: &[f64]) -> f64 {
     (p2 - p1) / (n as f64 / 2.0)
 }
 
+/// [`average_point_slope`] and the mean of `x`, in one pass (the three
+/// compensated sums run side by side, each as alone: the same bits).
+fn average_point_slope_and_mean(x: &[f64]) -> (f64, f64) {
+    let n = x.len();
+    if n < 2 {
+        return (0.0, mean(x));
+    }
+    let n1 = n.div_ceil(2);
+    let (mut a, mut b, mut all) = (
+        NeumaierSum::default(),
+        NeumaierSum::default(),
+        NeumaierSum::default(),
+    );
+    for &v in &x[..n1] {
+        a.add(v);
+        all.add(v);
+    }
+    for &v in &x[n1..] {
+        b.add(v);
+        all.add(v);
+    }
+    let p1 = a.sum() / n1 as f64;
+    let p2 = b.sum() / (n - n1) as f64;
+    ((p2 - p1) / (n as f64 / 2.0), all.sum() / n as f64)
+}
+
 /// The least-squares slope of `x` against its index, per sample.
 ///
 /// # Examples
@@ -221,16 +247,16 @@ impl Detrender {
     /// last segment: a drain per segment would move the rest each time).
     fn emit(&mut self, at: usize, len: usize, out: &mut Vec<Detrended>) {
         let x = &self.buf[at..at + len];
-        let slope = match self.method {
-            DetrendMethod::LeastSquares(_) => lsq_slope(x),
-            _ => average_point_slope(x),
+        let (slope, mean) = match self.method {
+            DetrendMethod::LeastSquares(_) => (lsq_slope(x), mean(x)),
+            _ => average_point_slope_and_mean(x),
         };
         let seg = Segment {
             start: self.start,
             len,
             slope,
             centre: self.start as f64 + (len as f64 - 1.0) / 2.0,
-            mean: mean(x),
+            mean,
         };
         let c = (len as f64 - 1.0) / 2.0;
         out.extend(x.iter().enumerate().map(|(k, &v)| {
@@ -300,6 +326,22 @@ impl Stage for Detrender {
 mod tests {
     use super::*;
     use crate::stage::run_chunked;
+
+    /// The one-pass slope and mean are the separate ones to the bit.
+    #[test]
+    fn one_pass_slope_and_mean_are_the_separate_ones() {
+        for n in [0usize, 1, 2, 3, 1499, 1500, 2249] {
+            let x: Vec<f64> = (0..n)
+                .map(|i| 1e5 * ((i as f64) * 0.61).sin() + (i % 13) as f64 * 1e-9 - 3.0)
+                .collect();
+            let (s, m) = average_point_slope_and_mean(&x);
+            assert_eq!(s.to_bits(), average_point_slope(&x).to_bits(), "n {n}");
+            assert!(
+                m.to_bits() == mean(&x).to_bits() || (n == 0 && m.is_nan()),
+                "n {n}"
+            );
+        }
+    }
 
     #[test]
     fn hand_computed_even() {

@@ -168,9 +168,10 @@ impl CompensateTally {
     /// Count the rows of `c` (they follow the rows counted so far).
     pub fn add_columns(&mut self, c: &Columns) {
         self.push_values(&c.raw, &c.compensated);
-        for ((&o, &raw), &d) in c.outlier.iter().zip(&c.raw).zip(&c.despiked) {
-            self.outliers += o as u64;
-            self.outliers_up += (o && raw > d) as u64;
+        // (outliers are rare: the values are read at them only)
+        for (j, _) in c.outlier.iter().enumerate().filter(|(_, &o)| o) {
+            self.outliers += 1;
+            self.outliers_up += (c.raw[j] > c.despiked[j]) as u64;
         }
     }
 
@@ -290,31 +291,26 @@ impl Columns {
     }
 
     /// The first row with a column that is not finite
-    /// ([`Row::first_non_finite`]); the columns are scanned whole (a sum
-    /// of each is finite exactly when all its values are, the usual
-    /// case), then row by row only when one is not.
+    /// ([`Row::first_non_finite`]).
+    ///
+    /// Only the `compensated` column is scanned whole (then, when it has a
+    /// value that is not finite, every column row by row): a row whose
+    /// despiked value, trend or detrended value is not finite has a
+    /// compensated value that is not finite either. Despiked − trend is
+    /// then ±inf or NaN, and each smoothing pass gives each output a
+    /// non-zero weight on its own input (the centre weight of the
+    /// Savitzky–Golay interior formula, the hat-matrix diagonal of the
+    /// edge fits, h_ii ≥ 1/n), so ±inf times it, plus anything, is not
+    /// finite: no finite compensated value can hide one.
     pub fn first_non_finite(&self) -> Option<Row> {
-        let all_finite = |c: &[f64]| {
-            // a non-finite value makes its lane's product NaN (0·inf is
-            // NaN too); finite ones give 0
-            let mut acc = [0.0f64; 4];
-            let mut it = c.chunks_exact(4);
-            for q in &mut it {
-                for k in 0..4 {
-                    acc[k] += q[k] * 0.0;
-                }
-            }
-            acc.iter().all(|a| *a == 0.0) && it.remainder().iter().all(|v| v.is_finite())
-        };
-        if [
-            &self.despiked,
-            &self.trend,
-            &self.detrended,
-            &self.compensated,
-        ]
-        .into_iter()
-        .all(|c| all_finite(c))
-        {
+        // the exponent bits all set: infinite or NaN (an OR over the
+        // column, which vectorises; `all` would stop at each value)
+        const EXP: u64 = 0x7ff0_0000_0000_0000;
+        let bad = self
+            .compensated
+            .iter()
+            .fold(0u64, |a, v| a | ((v.to_bits() & EXP) == EXP) as u64);
+        if bad == 0 {
             return None;
         }
         self.rows().find(|r| r.first_non_finite().is_some())
@@ -583,36 +579,79 @@ mod tests {
         }
     }
 
-    /// A non-finite value in any column is found, at its row.
+    /// The columns' check finds the first row with any column not
+    /// finite (the rows' own check) for every stage combination, when
+    /// values near the f64 limit overflow the stages' sums at various
+    /// places; and nothing on finite results.
     #[test]
-    fn first_non_finite_finds_the_row() {
-        let mut c = Columns {
-            first_index: 10,
-            raw: vec![1.0; 9],
-            despiked: vec![1.0; 9],
-            outlier: vec![false; 9],
-            trend: vec![0.0; 9],
-            detrended: vec![1.0; 9],
-            compensated: vec![1.0; 9],
-        };
-        assert_eq!(c.first_non_finite(), None);
-        for (col, at) in [(0, 8), (1, 3), (2, 0), (3, 5)] {
-            let mut d = c.clone();
-            let v = [
-                &mut d.despiked,
-                &mut d.trend,
-                &mut d.detrended,
-                &mut d.compensated,
-            ];
-            *v.into_iter().nth(col).unwrap().get_mut(at).unwrap() = if col % 2 == 0 {
-                f64::NAN
-            } else {
-                f64::NEG_INFINITY
-            };
-            assert_eq!(d.first_non_finite().map(|r| r.index), Some(10 + at as u64));
+    fn first_non_finite_is_the_rows_check() {
+        use crate::despike::HampelConfig;
+        use crate::savgol::SavGol;
+        let despikes = [
+            None,
+            Some((HampelConfig::default(), 1)),
+            Some((HampelConfig::default(), 2)),
+        ];
+        let detrends = [
+            None,
+            Some(DetrendMethod::Segmented(40)),
+            Some(DetrendMethod::LeastSquares(40)),
+            Some(DetrendMethod::Classic),
+        ];
+        let smooths = [
+            None,
+            Some((SavGol::sg5(), 1)),
+            Some((SavGol::sg5(), 3)),
+            Some((SavGol::new(9, 4).unwrap(), 1)),
+        ];
+        let mut found = 0;
+        for despike in &despikes {
+            for detrend in &detrends {
+                for smooth in &smooths {
+                    let cfg = PipelineConfig {
+                        despike: *despike,
+                        detrend: *detrend,
+                        smooth: smooth.clone(),
+                    };
+                    for at in [None, Some(0), Some(3), Some(57), Some(118), Some(119)] {
+                        let mut x: Vec<f64> = (0..120).map(|i| (i as f64 * 0.3).sin()).collect();
+                        if let Some(at) = at {
+                            // a run of huge values: their sums overflow
+                            for k in at..(at + 6).min(x.len()) {
+                                x[k] = if k % 2 == 0 { f64::MAX } else { f64::MAX * 0.9 };
+                            }
+                        }
+                        let mut p = Pipeline::new(&cfg).unwrap();
+                        for piece in [&x[..50], &x[50..]] {
+                            let mut c = Columns::default();
+                            p.push_columns(piece, &mut c);
+                            let want = c
+                                .rows()
+                                .find(|r| r.first_non_finite().is_some())
+                                .map(|r| r.index);
+                            assert_eq!(
+                                c.first_non_finite().map(|r| r.index),
+                                want,
+                                "{cfg:?} at {at:?}"
+                            );
+                            found += want.is_some() as usize;
+                        }
+                        let mut c = Columns::default();
+                        p.finish_columns(&mut c);
+                        let want = c
+                            .rows()
+                            .find(|r| r.first_non_finite().is_some())
+                            .map(|r| r.index);
+                        assert_eq!(
+                            c.first_non_finite().map(|r| r.index),
+                            want,
+                            "{cfg:?} at {at:?}"
+                        );
+                        found += want.is_some() as usize;
+                    }
+                }
+            }
         }
-        c.compensated[7] = f64::INFINITY;
-        c.trend[2] = f64::NAN;
-        assert_eq!(c.first_non_finite().map(|r| r.index), Some(12));
+        assert!(found > 50, "overflows were produced: {found}");
     }
 }

@@ -12,11 +12,14 @@ impl NeumaierSum {
     #[inline]
     pub fn add(&mut self, v: f64) {
         let t = self.sum + v;
-        if self.sum.abs() >= v.abs() {
-            self.comp += (self.sum - t) + v;
+        // the larger magnitude first: (big − t) + small (selected, not
+        // branched on: the branch follows the data)
+        let (big, small) = if self.sum.abs() >= v.abs() {
+            (self.sum, v)
         } else {
-            self.comp += (v - t) + self.sum;
-        }
+            (v, self.sum)
+        };
+        self.comp += (big - t) + small;
         self.sum = t;
     }
 
@@ -119,22 +122,19 @@ impl Summary {
     /// assert_eq!((s.min(), s.max()), (1.0, 4.0));
     /// ```
     pub fn of(x: &[f64]) -> Self {
-        // two passes (mean, then squared deviations from it), each summed in
-        // blocks with compensated block totals: as accurate as Welford's
-        // update and several times faster on long records
+        // two passes (the mean with the extremes, then the squared
+        // deviations from it with their plain sum), each sum in blocks with
+        // compensated block totals: as accurate as Welford's update and
+        // several times faster on long records
         let n = x.len();
         if n == 0 {
             return Summary::default();
         }
-        let mean = block_sum(x, |v| v) / n as f64;
-        let m2 = block_sum(x, |v| (v - mean) * (v - mean));
+        let ([sum], (min, max)) = block_sums_min_max(x, |v| [v]);
+        let mean = sum / n as f64;
+        let [m2, dev] = block_sums(x, |v| [(v - mean) * (v - mean), v - mean]);
         // the mean of the deviations corrects the first pass's rounding
-        let corr = block_sum(x, |v| v - mean) / n as f64;
-        let (min, max) = x
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
-                (a.min(v), b.max(v))
-            });
+        let corr = dev / n as f64;
         Summary {
             n: n as u64,
             mean: mean + corr,
@@ -240,22 +240,87 @@ const BLOCK: usize = 4096;
 /// Σ f(x_i): plain sums over blocks of 4096 in 4 lanes, block totals
 /// added with Neumaier's compensation.
 fn block_sum(x: &[f64], f: impl Fn(f64) -> f64) -> f64 {
-    let mut total = NeumaierSum::default();
+    block_sums(x, |v| [f(v)])[0]
+}
+
+/// The sums of [`block_sum`] of each of the `K` functions `f` gives, in
+/// one pass (each summed exactly as alone).
+#[inline]
+fn block_sums<const K: usize>(x: &[f64], f: impl Fn(f64) -> [f64; K]) -> [f64; K] {
+    let mut total = [NeumaierSum::default(); K];
     for block in x.chunks(BLOCK) {
-        let mut lanes = [0.0f64; 4];
+        let s = block_lanes(block, &f);
+        for (t, s) in total.iter_mut().zip(s) {
+            t.add(s);
+        }
+    }
+    total.map(|t| t.sum())
+}
+
+/// [`block_sums`], and the smallest and largest of `x` as a left-to-right
+/// `f64::min`/`f64::max` fold gives them, in the same pass.
+fn block_sums_min_max<const K: usize>(
+    x: &[f64],
+    f: impl Fn(f64) -> [f64; K],
+) -> ([f64; K], (f64, f64)) {
+    let mut total = [NeumaierSum::default(); K];
+    let (mut lo, mut hi) = ([f64::INFINITY; 4], [f64::NEG_INFINITY; 4]);
+    for block in x.chunks(BLOCK) {
+        let s = block_lanes(block, &f);
+        for (t, s) in total.iter_mut().zip(s) {
+            t.add(s);
+        }
+        // in 4 lanes (a sequential fold is one `min` latency per value);
+        // `f64::min`/`max` skip NaN in any order, so the lanes give the
+        // fold's value except, perhaps, the sign of a zero
         let mut it = block.chunks_exact(4);
         for c in &mut it {
             for k in 0..4 {
-                lanes[k] += f(c[k]);
+                lo[k] = lo[k].min(c[k]);
+                hi[k] = hi[k].max(c[k]);
             }
         }
-        let mut s = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
         for &v in it.remainder() {
-            s += f(v);
+            lo[0] = lo[0].min(v);
+            hi[0] = hi[0].max(v);
         }
-        total.add(s);
     }
-    total.sum()
+    let (mut min, mut max) = (
+        lo[0].min(lo[1]).min(lo[2].min(lo[3])),
+        hi[0].max(hi[1]).max(hi[2].max(hi[3])),
+    );
+    if min == 0.0 || max == 0.0 {
+        // a zero extreme: its sign is the sequential fold's
+        (min, max) = x
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                (a.min(v), b.max(v))
+            });
+    }
+    (total.map(|t| t.sum()), (min, max))
+}
+
+/// One block's sums of each of the `K` functions, in 4 lanes.
+#[inline(always)]
+fn block_lanes<const K: usize>(block: &[f64], f: &impl Fn(f64) -> [f64; K]) -> [f64; K] {
+    let mut lanes = [[0.0f64; 4]; K];
+    let mut it = block.chunks_exact(4);
+    for c in &mut it {
+        for k in 0..4 {
+            let v = f(c[k]);
+            for j in 0..K {
+                lanes[j][k] += v[j];
+            }
+        }
+    }
+    let mut s = lanes.map(|l| (l[0] + l[1]) + (l[2] + l[3]));
+    for &v in it.remainder() {
+        let v = f(v);
+        for j in 0..K {
+            s[j] += v[j];
+        }
+    }
+    s
 }
 
 /// Samples in a window of `w_s` seconds at `fs` Hz: round(w_s·fs) (0: the
@@ -477,6 +542,87 @@ mod tests {
                 whole.variance()
             );
             assert_eq!((s.min(), s.max()), (whole.min(), whole.max()));
+        }
+    }
+
+    /// `Summary::of` in one pass per sum group gives the bits of the
+    /// pass-per-sum form it replaced (each sum alone, then a sequential
+    /// min/max fold), signed zeros and NaN included.
+    #[test]
+    fn fused_passes_are_the_separate_passes() {
+        fn reference(x: &[f64]) -> Summary {
+            let n = x.len();
+            let mean = block_sum(x, |v| v) / n as f64;
+            let m2 = block_sum(x, |v| (v - mean) * (v - mean));
+            let corr = block_sum(x, |v| v - mean) / n as f64;
+            let (min, max) = x
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                    (a.min(v), b.max(v))
+                });
+            Summary {
+                n: n as u64,
+                mean: mean + corr,
+                m2: m2 - corr * corr * n as f64,
+                min,
+                max,
+            }
+        }
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        for n in [1usize, 2, 3, 5, 4095, 4096, 4097, 10_001, 70_003] {
+            for kind in 0..5 {
+                let x: Vec<f64> = (0..n)
+                    .map(|i| {
+                        let r = next();
+                        match kind {
+                            0 => (r >> 11) as f64 * 1e-10 - 400.0,
+                            1 => {
+                                if r % 3 == 0 {
+                                    -0.0
+                                } else if r % 3 == 1 {
+                                    0.0
+                                } else {
+                                    -((r % 5) as f64)
+                                }
+                            }
+                            2 => {
+                                if i % 17 == 0 {
+                                    f64::NAN
+                                } else {
+                                    (r % 1000) as f64
+                                }
+                            }
+                            3 => {
+                                if r % 2 == 0 {
+                                    0.0
+                                } else {
+                                    -0.0
+                                }
+                            }
+                            _ => f64::from_bits(r) % 1e6,
+                        }
+                    })
+                    .collect();
+                let (a, b) = (Summary::of(&x), reference(&x));
+                assert_eq!(a.n, b.n);
+                for (p, q) in [
+                    (a.mean, b.mean),
+                    (a.m2, b.m2),
+                    (a.min, b.min),
+                    (a.max, b.max),
+                ] {
+                    assert!(
+                        p.to_bits() == q.to_bits() || (p.is_nan() && q.is_nan()),
+                        "n {n} kind {kind}: {p} vs {q}"
+                    );
+                }
+            }
         }
     }
 }
