@@ -245,7 +245,7 @@ impl Detrender {
     /// Emit the `len` buffered samples from `buf[at..]` as one segment
     /// (the caller drains the emitted samples from `buf` once, after its
     /// last segment: a drain per segment would move the rest each time).
-    fn emit(&mut self, at: usize, len: usize, out: &mut Vec<Detrended>) {
+    fn emit(&mut self, at: usize, len: usize, out: &mut impl Sink) {
         let x = &self.buf[at..at + len];
         let (slope, mean) = match self.method {
             DetrendMethod::LeastSquares(_) => (lsq_slope(x), mean(x)),
@@ -258,19 +258,12 @@ impl Detrender {
             centre: self.start as f64 + (len as f64 - 1.0) / 2.0,
             mean,
         };
-        let c = (len as f64 - 1.0) / 2.0;
-        out.extend(x.iter().enumerate().map(|(k, &v)| {
-            let trend = slope * (k as f64 - c);
-            Detrended {
-                trend,
-                value: v - trend,
-            }
-        }));
+        out.put(x, slope, (len as f64 - 1.0) / 2.0);
         self.segments.push(seg);
         self.start += len;
     }
 
-    fn drain(&mut self, ended: bool, out: &mut Vec<Detrended>) {
+    fn drain(&mut self, ended: bool, out: &mut impl Sink) {
         let Some(seg) = self.seg_len() else {
             if ended && !self.buf.is_empty() {
                 let n = self.buf.len();
@@ -293,6 +286,53 @@ impl Detrender {
             }
         }
         self.buf.drain(..at);
+    }
+}
+
+/// Where a segment's detrended samples go: the stage's [`Detrended`]
+/// pairs, or two columns (trend, value).
+trait Sink {
+    /// The samples `x` of a segment with `slope` per sample about its
+    /// centre `c` (in samples from its start): trend `slope·(k − c)`,
+    /// value `x_k − trend`.
+    fn put(&mut self, x: &[f64], slope: f64, c: f64);
+}
+
+impl Sink for Vec<Detrended> {
+    fn put(&mut self, x: &[f64], slope: f64, c: f64) {
+        self.extend(x.iter().enumerate().map(|(k, &v)| {
+            let trend = slope * (k as f64 - c);
+            Detrended {
+                trend,
+                value: v - trend,
+            }
+        }));
+    }
+}
+
+impl Sink for (&mut Vec<f64>, &mut Vec<f64>) {
+    fn put(&mut self, x: &[f64], slope: f64, c: f64) {
+        let trend = |k: usize| slope * (k as f64 - c);
+        self.0.extend((0..x.len()).map(trend));
+        self.1
+            .extend(x.iter().enumerate().map(|(k, &v)| v - trend(k)));
+    }
+}
+
+impl Detrender {
+    /// [`Stage::push`] into two columns: the trends of the samples now
+    /// final appended to `trend`, their detrended values to `value` (the
+    /// same numbers as the [`Detrended`] pairs).
+    pub fn push_columns(&mut self, input: &[f64], trend: &mut Vec<f64>, value: &mut Vec<f64>) {
+        self.buf.extend_from_slice(input);
+        self.drain(false, &mut (trend, value));
+    }
+
+    /// [`Stage::finish`] into two columns (see [`Detrender::push_columns`]).
+    pub fn finish_columns(&mut self, trend: &mut Vec<f64>, value: &mut Vec<f64>) {
+        self.drain(true, &mut (trend, value));
+        self.start = 0;
+        self.buf.clear();
     }
 }
 

@@ -342,8 +342,6 @@ pub struct Pipeline {
     /// of the same run of samples, starting at `first_index`).
     wait: Columns,
     scratch_d: Vec<crate::despike::Despiked>,
-    scratch_t: Vec<crate::detrend::Detrended>,
-    scratch_s: Vec<f64>,
     /// [`Stage::push`]'s columns, turned into rows.
     scratch_c: Columns,
     segments: Vec<Segment>,
@@ -365,8 +363,6 @@ impl Pipeline {
                 .transpose()?,
             wait: Columns::default(),
             scratch_d: Vec::new(),
-            scratch_t: Vec::new(),
-            scratch_s: Vec::new(),
             scratch_c: Columns::default(),
             segments: Vec::new(),
         })
@@ -411,16 +407,29 @@ impl Pipeline {
     }
 
     /// One push (or, with `end`, the finish) through the stages, a slice
-    /// at a time, column by column: each stage's outputs are the next of
-    /// the samples waiting for it, in order, so its columns are appended
-    /// in bulk, and the rows the last stage completes are moved out of
-    /// the front of the waiting columns (only the stages' look-ahead is
-    /// left waiting, so the moves are short).
+    /// at a time, column by column, in `out` itself: the samples waiting
+    /// from earlier pushes and this input go to the end of `out`'s
+    /// columns, each stage's outputs (the next of the samples waiting for
+    /// it, in order) are appended to its columns in bulk, and what the
+    /// last stage has not completed (only the stages' look-ahead, a short
+    /// tail) is moved back to wait. Each value is written once.
     fn step(&mut self, input: &[f64], end: bool, out: &mut Columns) {
         let w = &mut self.wait;
-        w.raw.extend_from_slice(input);
+        if out.is_empty() {
+            out.first_index = w.first_index;
+        }
+        debug_assert_eq!(out.first_index + out.len() as u64, w.first_index);
+        // the waiting tails (ragged: each column as far as its stage got)
+        let despike_from = out.despiked.len() + w.despiked.len();
+        let smooth_from = out.detrended.len() + w.detrended.len();
+        let done = out.len();
+        out.raw.extend_from_slice(&w.raw);
+        out.raw.extend_from_slice(input);
+        out.despiked.extend_from_slice(&w.despiked);
+        out.outlier.extend_from_slice(&w.outlier);
+        out.trend.extend_from_slice(&w.trend);
+        out.detrended.extend_from_slice(&w.detrended);
         // 1. despike: the despiked values of the next samples
-        let fed_from = w.despiked.len();
         match &mut self.despike {
             Some(h) => {
                 self.scratch_d.clear();
@@ -428,66 +437,64 @@ impl Pipeline {
                 if end {
                     h.finish(&mut self.scratch_d);
                 }
-                debug_assert!(fed_from + self.scratch_d.len() <= w.raw.len());
-                w.despiked.extend(self.scratch_d.iter().map(|d| d.value));
-                w.outlier.extend(self.scratch_d.iter().map(|d| d.outlier));
+                out.despiked.extend(self.scratch_d.iter().map(|d| d.value));
+                out.outlier.extend(self.scratch_d.iter().map(|d| d.outlier));
             }
             None => {
-                w.despiked.extend_from_slice(input);
-                w.outlier.resize(w.despiked.len(), false);
+                out.despiked.extend_from_slice(input);
+                out.outlier.resize(out.despiked.len(), false);
             }
         }
+        debug_assert!(out.despiked.len() <= out.raw.len(), "one output per input");
         // 2. detrend the despiked values not yet fed
-        let new_desp = &w.despiked[fed_from..];
-        let smooth_from = w.detrended.len();
+        let fresh = &out.despiked[despike_from..];
         match &mut self.detrend {
             Some(d) => {
-                self.scratch_t.clear();
-                d.push(new_desp, &mut self.scratch_t);
+                d.push_columns(fresh, &mut out.trend, &mut out.detrended);
                 if end {
-                    d.finish(&mut self.scratch_t);
+                    d.finish_columns(&mut out.trend, &mut out.detrended);
                 }
                 self.segments.extend(d.take_segments());
-                debug_assert!(smooth_from + self.scratch_t.len() <= w.despiked.len());
-                w.trend.extend(self.scratch_t.iter().map(|t| t.trend));
-                w.detrended.extend(self.scratch_t.iter().map(|t| t.value));
             }
             None => {
-                w.trend.resize(w.trend.len() + new_desp.len(), 0.0);
-                w.detrended.extend_from_slice(new_desp);
+                out.trend.resize(out.trend.len() + fresh.len(), 0.0);
+                out.detrended.extend_from_slice(fresh);
             }
         }
+        debug_assert!(out.detrended.len() <= out.despiked.len(), "one output per input");
         // 3. smooth the detrended values not yet fed: the rows it
-        // completes go out
-        if out.is_empty() {
-            out.first_index = w.first_index;
-        }
-        debug_assert_eq!(out.first_index + out.len() as u64, w.first_index);
-        let c = match &mut self.smooth {
+        // completes are the rows of `out` (its outputs continue them)
+        let fresh = &out.detrended[smooth_from..];
+        match &mut self.smooth {
             Some(s) => {
-                self.scratch_s.clear();
-                s.push(&w.detrended[smooth_from..], &mut self.scratch_s);
+                s.push(fresh, &mut out.compensated);
                 if end {
-                    s.finish(&mut self.scratch_s);
+                    s.finish(&mut out.compensated);
                 }
-                out.compensated.extend_from_slice(&self.scratch_s);
-                self.scratch_s.len()
             }
-            None => {
-                out.compensated
-                    .extend_from_slice(&w.detrended[smooth_from..]);
-                w.detrended.len()
-            }
-        };
-        debug_assert!(c <= w.detrended.len(), "one output per input");
-        out.raw.extend(w.raw.drain(..c));
-        out.despiked.extend(w.despiked.drain(..c));
-        out.outlier.extend(w.outlier.drain(..c));
-        out.trend.extend(w.trend.drain(..c));
-        out.detrended.extend(w.detrended.drain(..c));
-        w.first_index += c as u64;
+            None => out.compensated.extend_from_slice(fresh),
+        }
+        let c = out.compensated.len();
+        debug_assert!(c <= out.detrended.len(), "one output per input");
+        // the rest waits
+        w.raw.clear();
+        w.raw.extend_from_slice(&out.raw[c..]);
+        out.raw.truncate(c);
+        w.despiked.clear();
+        w.despiked.extend_from_slice(&out.despiked[c..]);
+        out.despiked.truncate(c);
+        w.outlier.clear();
+        w.outlier.extend_from_slice(&out.outlier[c..]);
+        out.outlier.truncate(c);
+        w.trend.clear();
+        w.trend.extend_from_slice(&out.trend[c..]);
+        out.trend.truncate(c);
+        w.detrended.clear();
+        w.detrended.extend_from_slice(&out.detrended[c..]);
+        out.detrended.truncate(c);
+        w.first_index += (c - done) as u64;
         if end {
-            debug_assert!(w.is_empty() && w.despiked.is_empty() && w.detrended.is_empty());
+            debug_assert!(w.raw.is_empty() && w.despiked.is_empty() && w.detrended.is_empty());
             w.first_index = 0;
         }
     }
