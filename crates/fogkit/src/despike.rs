@@ -315,7 +315,7 @@ struct Scratch {
 /// Pushes that complete at least this many samples of whole blocks inside
 /// one input slice are despiked in parallel (rayon); the numbers are the
 /// same either way.
-const PAR_MIN_SAMPLES: usize = 1 << 16;
+const PAR_MIN_SAMPLES: usize = 1 << 14;
 
 impl Hampel {
     /// Validate `cfg` and build a despiker.
@@ -822,7 +822,8 @@ mod tests {
 #[derive(Debug, Clone)]
 pub struct HampelPasses {
     passes: Vec<Hampel>,
-    /// `flags[k]`: OR of the earlier passes' flags for the samples pass k holds.
+    /// `flags[k]` (k ≥ 1): OR of the earlier passes' flags for the samples
+    /// pass k holds (`flags[0]` stays empty: pass 0 has no earlier pass).
     flags: Vec<std::collections::VecDeque<bool>>,
     scratch: Vec<Despiked>,
     values: Vec<f64>,
@@ -856,23 +857,31 @@ impl HampelPasses {
 
     fn step(&mut self, input: &[f64], end: bool, out: &mut Vec<Despiked>) {
         let last = self.passes.len() - 1;
-        self.values.clear();
-        self.values.extend_from_slice(input);
-        self.flags[0].extend(std::iter::repeat_n(false, input.len()));
+        // pass 0 runs on the input itself (no earlier flags), straight
+        // into `out` when it is the only one
+        if last == 0 {
+            self.passes[0].push(input, out);
+            if end {
+                self.passes[0].finish(out);
+            }
+            return;
+        }
         for k in 0..=last {
             self.scratch.clear();
-            self.passes[k].push(&self.values, &mut self.scratch);
+            let x = if k == 0 { input } else { &self.values[..] };
+            self.passes[k].push(x, &mut self.scratch);
             if end {
                 self.passes[k].finish(&mut self.scratch);
             }
             self.values.clear();
-            for d in &mut self.scratch {
-                d.outlier |= self.flags[k].pop_front().expect("one output per input");
+            if k > 0 {
+                for d in &mut self.scratch {
+                    d.outlier |= self.flags[k].pop_front().expect("one output per input");
+                }
             }
             if k < last {
                 self.values.extend(self.scratch.iter().map(|d| d.value));
-                let (_, rest) = self.flags.split_at_mut(k + 1);
-                rest[0].extend(self.scratch.iter().map(|d| d.outlier));
+                self.flags[k + 1].extend(self.scratch.iter().map(|d| d.outlier));
             } else {
                 out.extend_from_slice(&self.scratch);
             }

@@ -461,7 +461,10 @@ impl Pipeline {
                 out.detrended.extend_from_slice(fresh);
             }
         }
-        debug_assert!(out.detrended.len() <= out.despiked.len(), "one output per input");
+        debug_assert!(
+            out.detrended.len() <= out.despiked.len(),
+            "one output per input"
+        );
         // 3. smooth the detrended values not yet fed: the rows it
         // completes are the rows of `out` (its outputs continue them)
         let fresh = &out.detrended[smooth_from..];
