@@ -9,6 +9,8 @@
 
 use std::io::{self, Write};
 
+mod f32text;
+
 /// Flush the buffer to the writer once it holds this many bytes.
 const FLUSH_AT: usize = 64 * 1024;
 
@@ -76,6 +78,12 @@ pub const F64_TEXT_MAX: usize = 24;
 #[inline]
 pub fn put_f64(dst: &mut [u8], x: f64) -> usize {
     let dst = &mut dst[..F64_TEXT_MAX];
+    let bits = x.to_bits();
+    if f32text::handles(bits) {
+        if let Some(n) = f32text::put(dst, bits) {
+            return n;
+        }
+    }
     if let Some(i) = small_integer(x) {
         return put_i64(dst, i);
     }

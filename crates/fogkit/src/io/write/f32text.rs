@@ -1,0 +1,457 @@
+//! Shortest round-trip text of an f64 that is an f32 widened exactly (every
+//! float field of a kvh1750 frame), written straight into the destination:
+//! the text Ryū writes for the f64 (`ryu::Buffer::format`, without a
+//! trailing `.0`), for 2⁻³⁷ ≤ |v| < 2²⁴ (about 7.3·10⁻¹² to 1.7·10⁷).
+//!
+//! # What Ryū writes
+//!
+//! For a finite f64 `v = m·2^e` (2⁵² ≤ m < 2⁵³ for normal values) Ryū
+//! (U. Adams, "Ryū: fast float-to-string conversion", PLDI 2018) writes the
+//! decimal `d·10^e10` with the fewest digits inside `v`'s rounding interval
+//! (the reals that round back to `v`: from half-way to the f64 below to
+//! half-way to the f64 above, both bounds included when `m` is even), and
+//! of those the one closest to `v`, an exact tie going to the even `d`
+//! (its "general case"; where it takes its "common case" no tie is
+//! possible). The notation depends on `kk = digits(d) + e10` (so that
+//! 10^(kk−1) ≤ `d·10^e10` < 10^kk): `e10 ≥ 0`, `kk ≤ 16` → the digits
+//! and `e10` zeros (`.0` after them, which we strip); `0 < kk ≤ 16` → a
+//! point after `kk` digits; `−5 < kk ≤ 0` → `0.`, `−kk` zeros, the digits;
+//! otherwise `d.ddde±x` (`de±x` for one digit), the exponent without a
+//! `+` or leading zeros.
+//!
+//! # The interval of an f32 widened
+//!
+//! Such a value is `v = M·2^E` with 2²³ ≤ M < 2²⁴ (the f32's significand;
+//! `E` its exponent) — as an f64, `m = M·2²⁹` (even: the bounds are
+//! included) and `e = E − 29`. Half an f64 ulp is 2^(E−30): the interval
+//! is `[v − 2^(E−30), v + 2^(E−30)]`, except that below a power of two
+//! (`M = 2²³`, the f64's stored significand zero) the lower half-gap is
+//! 2^(E−31). (f32 values are never f64 subnormals, so no other case.)
+//!
+//! # Exact scaling
+//!
+//! Multiply everything by 10^k, `k ≥ 0` the least with 10^k·2^(E−29) ≥ 1,
+//! so that the interval's width `w = 10^k·2^(E−29)` is in [1, 10) (×¾
+//! below a power of two). In units of `u = 2^(E+k−31)`:
+//!
+//! * `V = v·10^k = M·5^k·2³¹ u`,
+//! * the upper half-gap `2·5^k u`, the lower one `2·5^k u` or `5^k u`,
+//!
+//! all integers; an integer `n` (the decimal `n·10^−k`) is `n·2^sh u`
+//! with `sh = 31 − E − k`. For −60 ≤ E ≤ 0, `k ≤ 27` (5^k < 2⁶⁴, so
+//! `M·5^k` is one 64×64→128-bit product), `22 ≤ sh ≤ 64`, and
+//! `V < 2¹¹⁸ u`: the numbers are exact in u128, which is why the range
+//! stops at E = −60 (below it k = 28 and 5^k no longer fits a u64).
+//!
+//! # The shortest, then the closest
+//!
+//! `lo = ⌈(V − lower gap)/2^sh⌉` and `hi = ⌊(V + upper gap)/2^sh⌋` are
+//! the exact first and last integers in the (closed) interval at the
+//! scale 10^−k (u64: `V/2^sh` < 10·2⁵³ < 10¹⁷). The width is ≥ 1, so
+//! `lo ≤ hi` (below a power of two ¾ of it may be < 1: if then `lo > hi`,
+//! [`put`] gives up and the caller takes Ryū); it is < 10, so the interval
+//! holds at most one multiple of 10 and no two decimals shorter than those
+//! at 10^−k can be in it:
+//!
+//! * If `10·⌊hi/10⌋ ≥ lo`, that multiple of 10 is the only decimal in
+//!   the interval with fewer digits than the scale 10^−k gives; as it is
+//!   the only one, it is also the shortest of all (any shorter decimal
+//!   would be a multiple of 10 too), once its trailing zeros are dropped.
+//! * Otherwise every integer in `[lo, hi]` has the same, least, number of
+//!   digits (an interval spanning a power of ten would hold it, a multiple
+//!   of 10), and the closest to `V` is `V` rounded to the nearest integer
+//!   (the fraction `V mod 2^sh` compared with 2^(sh−1) exactly; a tie to
+//!   the even one), moved into `[lo, hi]` if it fell just outside.
+//!
+//! That is Ryū's choice (checked over every f32 bit pattern by the ignored
+//! test `put_f64_is_push_f64_for_every_f32` in `io::write`). `V` is in
+//! [2⁵², 10·2⁵³): the digits are 16 or 17 at 10^−k, 15 or 16 for the
+//! multiple of 10 before its zeros are dropped.
+//!
+//! # Writing
+//!
+//! The digits are left-aligned to 17 (multiplied by 10^(17−len)), turned
+//! into ASCII eight at a time in a u64 (split 4+4, 2+2, 1+1 by
+//! multiplications on the lanes), and the text (point, leading `0.000`,
+//! exponent) is assembled in registers and stored with fixed-size stores
+//! at its final place: nothing is written twice and then moved.
+
+/// The least and greatest f32 exponent `E` (`v = M·2^E`, 2²³ ≤ M < 2²⁴)
+/// handled: |v| in [2⁻³⁷, 2²⁴).
+const E_MIN: i32 = -60;
+const E_MAX: i32 = 0;
+
+/// `E` is the f64's biased exponent minus this (1023 + 52 − 29).
+const E_OFFSET: i32 = 1046;
+
+/// The biased f64 exponents of [`E_MIN`] and [`E_MAX`].
+const BE_MIN: u64 = (E_MIN + E_OFFSET) as u64;
+const BE_MAX: u64 = (E_MAX + E_OFFSET) as u64;
+
+/// The low bits of an f64's significand that are zero when it is an f32.
+const F32_LOW_BITS: u64 = (1 << 29) - 1;
+
+/// The decimal scale of one exponent `E`: `k` (the least with
+/// 10^k·2^(E−29) ≥ 1), 5^k, and the shift `sh = 31 − E − k`.
+#[derive(Clone, Copy)]
+struct Scale {
+    pow5: u64,
+    k: u8,
+    sh: u8,
+}
+
+const SCALES_LEN: usize = (E_MAX - E_MIN + 1) as usize;
+
+/// [`Scale`] of each `E` in [`E_MIN`], [`E_MAX`], found by exact integer
+/// comparison (10^k ≥ 2^(29−E)) at compile time.
+const SCALES: [Scale; SCALES_LEN] = {
+    let mut t = [Scale {
+        pow5: 0,
+        k: 0,
+        sh: 0,
+    }; SCALES_LEN];
+    let mut i = 0;
+    while i < SCALES_LEN {
+        let e = E_MIN + i as i32;
+        // 29 − E is 29..=89: 2^(29−E) and 10^27 fit a u128
+        let need = 1u128 << (29 - e);
+        let mut k = 0u32;
+        let mut p10 = 1u128;
+        while p10 < need {
+            k += 1;
+            p10 *= 10;
+        }
+        assert!(k >= 1 && k <= 27, "5^k must fit a u64");
+        let sh = 31 - e - k as i32;
+        assert!(sh >= 1 && sh <= 64);
+        t[i] = Scale {
+            pow5: 5u64.pow(k),
+            k: k as u8,
+            sh: sh as u8,
+        };
+        i += 1;
+    }
+    t
+};
+
+/// Powers of ten, 10⁰ to 10¹⁷.
+const POW10: [u64; 18] = {
+    let mut t = [1u64; 18];
+    let mut i = 1;
+    while i < 18 {
+        t[i] = t[i - 1] * 10;
+        i += 1;
+    }
+    t
+};
+
+/// Whether [`put`] takes `bits` (an f64's): an f32 widened (the low 29
+/// bits of the significand zero) with 2⁻³⁷ ≤ |v| < 2²⁴. (An f64 in that
+/// exponent range whose low 29 bits are zero is exactly an f32: the range
+/// is inside the f32's normal range.)
+#[inline(always)]
+pub(super) fn handles(bits: u64) -> bool {
+    let be = (bits >> 52) & 0x7ff;
+    bits & F32_LOW_BITS == 0 && be.wrapping_sub(BE_MIN) <= BE_MAX - BE_MIN
+}
+
+/// Write the f64 of `bits` (one [`handles`] takes) as Ryū does, without a
+/// trailing `.0`, at the start of `dst` (at least 24 bytes); its length,
+/// or `None` when it is left to the caller (below a power of two when the
+/// interval holds no decimal at the scale chosen: 2 in 2³² values at most).
+#[inline(always)]
+pub(super) fn put(dst: &mut [u8], bits: u64) -> Option<usize> {
+    debug_assert!(handles(bits));
+    let dst = &mut dst[..24];
+    let neg = bits >> 63 != 0;
+    let be = (bits >> 52) & 0x7ff;
+    let stored = bits & ((1 << 52) - 1);
+    let m = (stored >> 29) | (1 << 23);
+    let e = be as i32 - E_OFFSET;
+    dst[0] = b'-';
+    let o = neg as usize;
+    let d = &mut dst[o..o + 23];
+
+    // integers (|v| < 2²⁴: at most 8 digits): Ryū's shortest is the
+    // integer itself (its rounding interval is far narrower than 1)
+    let fbits = (-e) as u32;
+    if fbits < 24 && m & ((1 << fbits) - 1) == 0 {
+        return Some(o + put_small(d, m >> fbits));
+    }
+
+    let s = SCALES[(be - BE_MIN) as usize];
+    let k = s.k as i32;
+    let sh = s.sh as u32;
+    // V, the half-gaps, in units of 2^(E+k−31) (module doc)
+    let pow5 = s.pow5 as u128;
+    let v = ((m as u128) * pow5) << 31;
+    let up = pow5 << 1;
+    let down = if stored == 0 { pow5 } else { up };
+    let mask = (1u128 << sh) - 1;
+    let hi = ((v + up) >> sh) as u64;
+    let lo = ((v - down + mask) >> sh) as u64;
+    if lo > hi {
+        return None;
+    }
+    let t = hi / 10;
+    let (digits, len, e10) = if t * 10 >= lo {
+        // the one multiple of 10 in the interval: the shortest
+        let mut t = t;
+        let mut len = 15 + (t >= POW10[15]) as usize;
+        let mut e10 = 1 - k;
+        while t % 10 == 0 {
+            t /= 10;
+            len -= 1;
+            e10 += 1;
+        }
+        (t, len, e10)
+    } else {
+        // V rounded to the nearest integer (a tie to even), kept inside
+        let c = (v >> sh) as u64;
+        let frac = v & mask;
+        let half = 1u128 << (sh - 1);
+        let mut r = c + (frac > half || (frac == half && c & 1 == 1)) as u64;
+        if r < lo {
+            r = lo;
+        } else if r > hi {
+            r = hi;
+        }
+        (r, 16 + (r >= POW10[16]) as usize, -k)
+    };
+
+    let (p, q) = ascii17(digits * POW10[17 - len]);
+    let kk = len as i32 + e10;
+    // |v| < 2²⁴ < 10⁸, so kk ≤ 8
+    debug_assert!(kk <= 8);
+    let n = if e10 >= 0 {
+        // an integral decimal (not reached from put_f64, whose integers
+        // take the branch above; kept for completeness): digits, zeros
+        store16(d, 0, p);
+        d[16] = q;
+        kk as usize
+    } else if kk > 0 {
+        // d.ddd: the point after kk digits
+        let kk = kk as u32;
+        let below = (1u128 << (8 * kk)) - 1;
+        let out =
+            (p & below) | (u128::from(b'.') << (8 * kk)) | ((p << 8) & !((below << 8) | 0xff));
+        store16(d, 0, out);
+        d[16] = (p >> 120) as u8;
+        d[17] = q;
+        len + 1
+    } else if kk > -5 {
+        // 0.000ddd: 2 − kk (2 to 6) bytes before the digits
+        d[..8].copy_from_slice(b"0.000000");
+        let z = (2 - kk) as usize;
+        store16(d, z, p);
+        d[z + 16] = q;
+        z + len
+    } else {
+        // d.ddde-x (de-x): |v| < 10⁻⁵, the exponent 1 − kk is 6 to 37
+        let out = (p & 0xff) | (u128::from(b'.') << 8) | ((p << 8) & !0xffff);
+        store16(d, 0, out);
+        d[16] = (p >> 120) as u8;
+        d[17] = q;
+        let at = if len == 1 { 1 } else { len + 1 };
+        let x = (1 - kk) as u8;
+        if x < 10 {
+            d[at..at + 3].copy_from_slice(&[b'e', b'-', b'0' + x]);
+            at + 3
+        } else {
+            d[at..at + 4].copy_from_slice(&[b'e', b'-', b'0' + x / 10, b'0' + x % 10]);
+            at + 4
+        }
+    };
+    Some(o + n)
+}
+
+/// Store the 16 bytes of `x` (little-endian: its low byte first) at
+/// `d[at..at + 16]`.
+#[inline(always)]
+fn store16(d: &mut [u8], at: usize, x: u128) {
+    d[at..at + 16].copy_from_slice(&x.to_le_bytes());
+}
+
+/// The 17 decimal digits of `x` (10¹⁶ ≤ x < 10¹⁷) in ASCII: the first 16
+/// as the bytes of a u128 (the first digit its low byte), and the 17th.
+#[inline(always)]
+fn ascii17(x: u64) -> (u128, u8) {
+    let d0 = x / POW10[16];
+    let rest = x - d0 * POW10[16];
+    let a = rest / POW10[8];
+    let b = rest - a * POW10[8];
+    let (a, b) = (ascii8(a), ascii8(b));
+    let p = u128::from(b'0' + d0 as u8) | (u128::from(a) << 8) | (u128::from(b) << 72);
+    (p, (b >> 56) as u8)
+}
+
+/// The 8 decimal digits of `x` (< 10⁸, with leading zeros) in ASCII as
+/// the bytes of a u64, the first digit its low byte.
+///
+/// Lane arithmetic: `x` is split into two 4-digit halves in 32-bit lanes
+/// (the first half in the low lane, as it is the first in memory), each
+/// into two 2-digit quarters in 16-bit lanes, each into two digits in
+/// bytes. A lane's quotient by 100 is `(y·10486) >> 20` (exact for
+/// y < 10⁴: y·10486/2²⁰ exceeds y/100 by less than 0.0023, and the
+/// fraction of y/100 is at most 0.99), by 10 `(y·103) >> 10` (exact for
+/// y < 100: an excess below 0.06, a fraction at most 0.9); the products fit their lanes (< 2²⁷ in 32 bits, < 2¹⁴ in
+/// 16), and what a shift brings down from the lane above is masked off.
+#[inline(always)]
+fn ascii8(x: u64) -> u64 {
+    let hi = x / 10_000;
+    let lo = x - hi * 10_000;
+    let v = hi | (lo << 32);
+    let q = ((v * 10_486) >> 20) & 0x0000_007f_0000_007f;
+    let v = q | ((v - q * 100) << 16);
+    let q = ((v * 103) >> 10) & 0x000f_000f_000f_000f;
+    let v = q | ((v - q * 10) << 8);
+    v | 0x3030_3030_3030_3030
+}
+
+/// Write `x` (< 10⁸) in decimal at the start of `d` (at least 8 bytes);
+/// its length. (The digits left-aligned to 8, one 8-byte store.)
+#[inline(always)]
+pub(super) fn put_small(d: &mut [u8], x: u64) -> usize {
+    debug_assert!(x < POW10[8]);
+    let len = 1
+        + (x >= 10) as usize
+        + (x >= 100) as usize
+        + (x >= 1_000) as usize
+        + (x >= 10_000) as usize
+        + (x >= 100_000) as usize
+        + (x >= 1_000_000) as usize
+        + (x >= 10_000_000) as usize;
+    d[..8].copy_from_slice(&ascii8(x * POW10[8 - len]).to_le_bytes());
+    len
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `put`'s text for the f32 `f` (widened), if it takes it, and Ryū's
+    /// (`push_f64`).
+    fn check(f: f32) {
+        let x = f as f64;
+        let mut r = Vec::new();
+        super::super::push_f64(&mut r, x);
+        if !handles(x.to_bits()) {
+            return;
+        }
+        let mut b = [0xaau8; 24];
+        if let Some(n) = put(&mut b, x.to_bits()) {
+            assert_eq!(
+                b[..n],
+                r[..],
+                "{x:e} ({:#010x}): {:?} vs {:?}",
+                f.to_bits(),
+                String::from_utf8_lossy(&b[..n]),
+                String::from_utf8_lossy(&r)
+            );
+        }
+    }
+
+    #[test]
+    fn ascii_digits() {
+        for x in [
+            0u64, 1, 9, 10, 12_345_678, 99_999_999, 10_000_000, 40_302_010,
+        ] {
+            assert_eq!(ascii8(x).to_le_bytes(), format!("{x:08}").as_bytes());
+        }
+        for x in [
+            10_000_000_000_000_000u64,
+            12_345_678_901_234_567,
+            99_999_999_999_999_999,
+            50_000_000_000_000_001,
+        ] {
+            let (p, q) = ascii17(x);
+            let mut s = p.to_le_bytes().to_vec();
+            s.push(q);
+            assert_eq!(s, x.to_string().as_bytes());
+        }
+        let mut b = [0u8; 8];
+        for x in [0u64, 7, 10, 99, 100, 12345, 99_999_999, 16_777_215] {
+            let n = put_small(&mut b, x);
+            assert_eq!(&b[..n], x.to_string().as_bytes());
+        }
+    }
+
+    #[test]
+    fn scales_are_exact() {
+        for (i, s) in SCALES.iter().enumerate() {
+            let e = E_MIN + i as i32;
+            // the width 10^k·2^(E−29) in [1, 10): 10^k ≥ 2^(29−E) > 10^(k−1)
+            let p10 = 10u128.pow(s.k as u32);
+            assert!(p10 >= 1u128 << (29 - e) && p10 / 10 < 1u128 << (29 - e));
+            assert_eq!(s.sh as i32, 31 - e - s.k as i32);
+            assert_eq!(u128::from(s.pow5) << s.k, p10);
+        }
+    }
+
+    /// The range's bounds and their neighbours, every binade's first and
+    /// last values and powers of two, powers of ten and their neighbours,
+    /// the notation switches (10⁻⁵, 1, 10ᵏ), ties, integers.
+    #[test]
+    fn edges_as_ryu() {
+        let mut fs: Vec<f32> = vec![
+            2f32.powi(-37),
+            2f32.powi(24),
+            16_777_215.0,
+            16_777_215.5,
+            8_388_607.5,
+            1e-5,
+            9.99999e-6,
+            1.0000001e-5,
+            0.1,
+            0.5,
+            1.0,
+            -9.81,
+            512.000_06,
+            1e-11,
+            7.3e-12,
+        ];
+        for b in [2f32.powi(-37).to_bits(), 2f32.powi(24).to_bits()] {
+            for i in 0..2000 {
+                fs.push(f32::from_bits(b - 1000 + i));
+            }
+        }
+        for e in -40..=25 {
+            let p = 2f32.powi(e).to_bits();
+            for i in 0..64 {
+                fs.push(f32::from_bits(p - 32 + i));
+            }
+        }
+        for e in -12..=8 {
+            let p = format!("1e{e}").parse::<f32>().unwrap().to_bits();
+            for i in 0..200 {
+                fs.push(f32::from_bits(p - 100 + i));
+            }
+            // and the largest f32 below the notation switch, by bits
+            fs.push(f32::from_bits(p - 1));
+        }
+        // v = M·2⁻¹⁴ with M odd, 512 ≤ v < 1024: ties at the scale 10⁻¹³
+        for m in (1u32 << 23..(1 << 23) + 4001).step_by(2) {
+            fs.push(m as f32 * 2f32.powi(-14));
+        }
+        for i in 0..5000 {
+            fs.push(i as f32);
+            fs.push(i as f32 + 0.5);
+        }
+        for f in fs {
+            check(f);
+            check(-f);
+        }
+    }
+
+    /// Every f32 in one binade out of every five across the range, and a
+    /// random sample of all the others.
+    #[test]
+    fn binades_as_ryu() {
+        for e in (E_MIN..=E_MAX).step_by(12) {
+            let first = 2f32.powi(e + 23).to_bits();
+            for b in (first..first + (1 << 23)).step_by(7) {
+                check(f32::from_bits(b));
+            }
+        }
+    }
+}
