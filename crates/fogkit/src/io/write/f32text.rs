@@ -1,7 +1,7 @@
 //! Shortest round-trip text of an f64 that is an f32 widened exactly (every
 //! float field of a kvh1750 frame), written straight into the destination:
 //! the text Ryū writes for the f64 (`ryu::Buffer::format`, without a
-//! trailing `.0`), for 2⁻³⁷ ≤ |v| < 2²⁴ (about 7.3·10⁻¹² to 1.7·10⁷).
+//! trailing `.0`), for 2⁻³⁸ ≤ |v| < 2²⁴ (about 3.6·10⁻¹² to 1.7·10⁷).
 //!
 //! # What Ryū writes
 //!
@@ -30,28 +30,32 @@
 //!
 //! # Exact scaling
 //!
-//! Multiply everything by 10^k, `k ≥ 0` the least with 10^k·2^(E−29) ≥ 1,
-//! so that the interval's width `w = 10^k·2^(E−29)` is in [1, 10) (×¾
-//! below a power of two). In units of `u = 2^(E+k−31)`:
+//! Multiply everything by 10^k·2⁶⁴, `k ≥ 0` the least with 10^k·2^(E−29)
+//! ≥ 1, so that the interval's width at the scale 10^−k, `w =
+//! 10^k·2^(E−29)`, is in [1, 10) (×¾ below a power of two). Then, with
+//! `j = 64 + E + k` and `P = 5^k·2^j` (a table per `E`):
 //!
-//! * `V = v·10^k = M·5^k·2³¹ u`,
-//! * the upper half-gap `2·5^k u`, the lower one `2·5^k u` or `5^k u`,
+//! * `V = v·10^k·2⁶⁴ = M·P`,
+//! * the upper half-gap `2^(E−30)·10^k·2⁶⁴ = 5^k·2^(j−30) = P >> 30`,
+//! * the lower one the same, or `P >> 31` below a power of two,
 //!
-//! all integers; an integer `n` (the decimal `n·10^−k`) is `n·2^sh u`
-//! with `sh = 31 − E − k`. For −60 ≤ E ≤ 0, `k ≤ 27` (5^k < 2⁶⁴, so
-//! `M·5^k` is one 64×64→128-bit product), `22 ≤ sh ≤ 64`, and
-//! `V < 2¹¹⁸ u`: the numbers are exact in u128, which is why the range
-//! stops at E = −60 (below it k = 28 and 5^k no longer fits a u64).
+//! all integers as long as `j ≥ 31` (the shifts drop only zero bits), and
+//! all below 2¹²¹ (`V < 10·2⁵³·2⁶⁴`): exact in u128, with the integer
+//! part at the scale 10^−k in the high 64 bits and the fraction in the low
+//! 64. For −61 ≤ E ≤ 0, `9 ≤ k ≤ 28` and `31 ≤ j ≤ 73` (checked when the
+//! table is built); below E = −61, `j` would be 30 and the lower half-gap
+//! below a power of two no longer an integer, which is where the range
+//! stops (|v| ≥ 2⁻³⁸ ≈ 3.6·10⁻¹²). `P < 2⁹⁸`: `M·P` is two 64-bit
+//! multiplications.
 //!
 //! # The shortest, then the closest
 //!
-//! `lo = ⌈(V − lower gap)/2^sh⌉` and `hi = ⌊(V + upper gap)/2^sh⌋` are
-//! the exact first and last integers in the (closed) interval at the
-//! scale 10^−k (u64: `V/2^sh` < 10·2⁵³ < 10¹⁷). The width is ≥ 1, so
-//! `lo ≤ hi` (below a power of two ¾ of it may be < 1: if then `lo > hi`,
-//! [`put`] gives up and the caller takes Ryū); it is < 10, so the interval
-//! holds at most one multiple of 10 and no two decimals shorter than those
-//! at 10^−k can be in it:
+//! `lo = ⌈(V − lower gap)/2⁶⁴⌉` and `hi = ⌊(V + upper gap)/2⁶⁴⌋` are the
+//! exact first and last integers in the (closed) interval at the scale
+//! 10^−k (u64: `V/2⁶⁴` < 10·2⁵³ < 10¹⁷). The width is ≥ 1, so `lo ≤ hi`
+//! (below a power of two ¾ of it may be < 1: if then `lo > hi`, [`put`]
+//! gives up and the caller takes Ryū); it is < 10, so the interval holds
+//! at most one multiple of 10:
 //!
 //! * If `10·⌊hi/10⌋ ≥ lo`, that multiple of 10 is the only decimal in
 //!   the interval with fewer digits than the scale 10^−k gives; as it is
@@ -60,12 +64,12 @@
 //! * Otherwise every integer in `[lo, hi]` has the same, least, number of
 //!   digits (an interval spanning a power of ten would hold it, a multiple
 //!   of 10), and the closest to `V` is `V` rounded to the nearest integer
-//!   (the fraction `V mod 2^sh` compared with 2^(sh−1) exactly; a tie to
+//!   (the fraction, the low 64 bits, compared with 2⁶³ exactly; a tie to
 //!   the even one), moved into `[lo, hi]` if it fell just outside.
 //!
 //! That is Ryū's choice (checked over every f32 bit pattern by the ignored
-//! test `put_f64_is_push_f64_for_every_f32` in `io::write`). `V` is in
-//! [2⁵², 10·2⁵³): the digits are 16 or 17 at 10^−k, 15 or 16 for the
+//! test `put_f64_is_push_f64_for_every_f32` in `io::write`). `V/2⁶⁴` is
+//! in [2⁵², 10·2⁵³): the digits are 16 or 17 at 10^−k, 15 or 16 for the
 //! multiple of 10 before its zeros are dropped.
 //!
 //! # Writing
@@ -77,8 +81,8 @@
 //! at its final place: nothing is written twice and then moved.
 
 /// The least and greatest f32 exponent `E` (`v = M·2^E`, 2²³ ≤ M < 2²⁴)
-/// handled: |v| in [2⁻³⁷, 2²⁴).
-const E_MIN: i32 = -60;
+/// handled: |v| in [2⁻³⁸, 2²⁴).
+const E_MIN: i32 = -61;
 const E_MAX: i32 = 0;
 
 /// `E` is the f64's biased exponent minus this (1023 + 52 − 29).
@@ -91,13 +95,12 @@ const BE_MAX: u64 = (E_MAX + E_OFFSET) as u64;
 /// The low bits of an f64's significand that are zero when it is an f32.
 const F32_LOW_BITS: u64 = (1 << 29) - 1;
 
-/// The decimal scale of one exponent `E`: `k` (the least with
-/// 10^k·2^(E−29) ≥ 1), 5^k, and the shift `sh = 31 − E − k`.
+/// The decimal scale of one exponent `E`: `P = 5^k·2^(64+E+k)`, `k` the
+/// least with 10^k·2^(E−29) ≥ 1.
 #[derive(Clone, Copy)]
 struct Scale {
-    pow5: u64,
-    k: u8,
-    sh: u8,
+    p: u128,
+    k: i32,
 }
 
 const SCALES_LEN: usize = (E_MAX - E_MIN + 1) as usize;
@@ -105,15 +108,11 @@ const SCALES_LEN: usize = (E_MAX - E_MIN + 1) as usize;
 /// [`Scale`] of each `E` in [`E_MIN`], [`E_MAX`], found by exact integer
 /// comparison (10^k ≥ 2^(29−E)) at compile time.
 const SCALES: [Scale; SCALES_LEN] = {
-    let mut t = [Scale {
-        pow5: 0,
-        k: 0,
-        sh: 0,
-    }; SCALES_LEN];
+    let mut t = [Scale { p: 0, k: 0 }; SCALES_LEN];
     let mut i = 0;
     while i < SCALES_LEN {
         let e = E_MIN + i as i32;
-        // 29 − E is 29..=89: 2^(29−E) and 10^27 fit a u128
+        // 29 − E is 29..=90: 2^(29−E) and 10^28 fit a u128
         let need = 1u128 << (29 - e);
         let mut k = 0u32;
         let mut p10 = 1u128;
@@ -121,14 +120,12 @@ const SCALES: [Scale; SCALES_LEN] = {
             k += 1;
             p10 *= 10;
         }
-        assert!(k >= 1 && k <= 27, "5^k must fit a u64");
-        let sh = 31 - e - k as i32;
-        assert!(sh >= 1 && sh <= 64);
-        t[i] = Scale {
-            pow5: 5u64.pow(k),
-            k: k as u8,
-            sh: sh as u8,
-        };
+        let j = 64 + e + k as i32;
+        // the half-gaps P >> 30, P >> 31 exact; M·P < 2^24·2^98 no overflow
+        assert!(j >= 31 && j <= 73);
+        let p = 5u128.pow(k) << j;
+        assert!(p < 1 << 98);
+        t[i] = Scale { p, k: k as i32 };
         i += 1;
     }
     t
@@ -146,7 +143,7 @@ const POW10: [u64; 18] = {
 };
 
 /// Whether [`put`] takes `bits` (an f64's): an f32 widened (the low 29
-/// bits of the significand zero) with 2⁻³⁷ ≤ |v| < 2²⁴. (An f64 in that
+/// bits of the significand zero) with 2⁻³⁸ ≤ |v| < 2²⁴. (An f64 in that
 /// exponent range whose low 29 bits are zero is exactly an f32: the range
 /// is inside the f32's normal range.)
 #[inline(always)]
@@ -180,44 +177,37 @@ pub(super) fn put(dst: &mut [u8], bits: u64) -> Option<usize> {
     }
 
     let s = SCALES[(be - BE_MIN) as usize];
-    let k = s.k as i32;
-    let sh = s.sh as u32;
-    // V, the half-gaps, in units of 2^(E+k−31) (module doc)
-    let pow5 = s.pow5 as u128;
-    let v = ((m as u128) * pow5) << 31;
-    let up = pow5 << 1;
-    let down = if stored == 0 { pow5 } else { up };
-    let mask = (1u128 << sh) - 1;
-    let hi = ((v + up) >> sh) as u64;
-    let lo = ((v - down + mask) >> sh) as u64;
+    let k = s.k;
+    // V, the half-gaps, in units of 10^−k·2^−64 (module doc)
+    let v = s.p * u128::from(m);
+    let up = s.p >> 30;
+    let down = if stored == 0 { s.p >> 31 } else { up };
+    let hi = ((v + up) >> 64) as u64;
+    let below = v - down;
+    let lo = (below >> 64) as u64 + (below as u64 != 0) as u64;
     if lo > hi {
         return None;
     }
+    // V rounded to the nearest integer (a tie to even), kept inside
+    let c = (v >> 64) as u64;
+    let frac = v as u64;
+    let half = 1 << 63;
+    let r = c + (frac > half || (frac == half && c & 1 == 1)) as u64;
+    let r = if r < lo { lo } else { r.min(hi) };
+    // the multiple of 10 in the interval, if any: the shortest
     let t = hi / 10;
-    let (digits, len, e10) = if t * 10 >= lo {
-        // the one multiple of 10 in the interval: the shortest
-        let mut t = t;
-        let mut len = 15 + (t >= POW10[15]) as usize;
-        let mut e10 = 1 - k;
-        while t % 10 == 0 {
-            t /= 10;
-            len -= 1;
-            e10 += 1;
-        }
-        (t, len, e10)
+    let short = t * 10 >= lo;
+    let (mut digits, mut len, mut e10) = if short {
+        (t, 15 + (t >= POW10[15]) as usize, 1 - k)
     } else {
-        // V rounded to the nearest integer (a tie to even), kept inside
-        let c = (v >> sh) as u64;
-        let frac = v & mask;
-        let half = 1u128 << (sh - 1);
-        let mut r = c + (frac > half || (frac == half && c & 1 == 1)) as u64;
-        if r < lo {
-            r = lo;
-        } else if r > hi {
-            r = hi;
-        }
         (r, 16 + (r >= POW10[16]) as usize, -k)
     };
+    // (never a zero at the end of r: no multiple of 10 is in the interval)
+    while digits % 10 == 0 {
+        digits /= 10;
+        len -= 1;
+        e10 += 1;
+    }
 
     let (p, q) = ascii17(digits * POW10[17 - len]);
     let kk = len as i32 + e10;
@@ -247,7 +237,7 @@ pub(super) fn put(dst: &mut [u8], bits: u64) -> Option<usize> {
         d[z + 16] = q;
         z + len
     } else {
-        // d.ddde-x (de-x): |v| < 10⁻⁵, the exponent 1 − kk is 6 to 37
+        // d.ddde-x (de-x): |v| < 10⁻⁵, the exponent 1 − kk is 6 to 12
         let out = (p & 0xff) | (u128::from(b'.') << 8) | ((p << 8) & !0xffff);
         store16(d, 0, out);
         d[16] = (p >> 120) as u8;
@@ -383,8 +373,9 @@ mod tests {
             // the width 10^k·2^(E−29) in [1, 10): 10^k ≥ 2^(29−E) > 10^(k−1)
             let p10 = 10u128.pow(s.k as u32);
             assert!(p10 >= 1u128 << (29 - e) && p10 / 10 < 1u128 << (29 - e));
-            assert_eq!(s.sh as i32, 31 - e - s.k as i32);
-            assert_eq!(u128::from(s.pow5) << s.k, p10);
+            // P = 10^k·2^(64+E) with at least 31 zero bits at the end
+            assert_eq!(s.p, p10 << (64 + e));
+            assert!(s.p.trailing_zeros() >= 31);
         }
     }
 
@@ -394,7 +385,7 @@ mod tests {
     #[test]
     fn edges_as_ryu() {
         let mut fs: Vec<f32> = vec![
-            2f32.powi(-37),
+            2f32.powi(-38),
             2f32.powi(24),
             16_777_215.0,
             16_777_215.5,
@@ -409,8 +400,10 @@ mod tests {
             512.000_06,
             1e-11,
             7.3e-12,
+            3.6e-12,
+            3.7e-12,
         ];
-        for b in [2f32.powi(-37).to_bits(), 2f32.powi(24).to_bits()] {
+        for b in [2f32.powi(-38).to_bits(), 2f32.powi(24).to_bits()] {
             for i in 0..2000 {
                 fs.push(f32::from_bits(b - 1000 + i));
             }
