@@ -96,11 +96,14 @@ const BE_MAX: u64 = (E_MAX + E_OFFSET) as u64;
 const F32_LOW_BITS: u64 = (1 << 29) - 1;
 
 /// The decimal scale of one exponent `E`: `P = 5^k·2^(64+E+k)`, `k` the
-/// least with 10^k·2^(E−29) ≥ 1.
+/// least with 10^k·2^(E−29) ≥ 1; and the mask of the significand's bits
+/// below the point (all of them when |v| < 1): `v` is an integer when
+/// `M & int_mask` is zero.
 #[derive(Clone, Copy)]
 struct Scale {
     p: u128,
     k: i32,
+    int_mask: u32,
 }
 
 const SCALES_LEN: usize = (E_MAX - E_MIN + 1) as usize;
@@ -108,7 +111,11 @@ const SCALES_LEN: usize = (E_MAX - E_MIN + 1) as usize;
 /// [`Scale`] of each `E` in [`E_MIN`], [`E_MAX`], found by exact integer
 /// comparison (10^k ≥ 2^(29−E)) at compile time.
 const SCALES: [Scale; SCALES_LEN] = {
-    let mut t = [Scale { p: 0, k: 0 }; SCALES_LEN];
+    let mut t = [Scale {
+        p: 0,
+        k: 0,
+        int_mask: 0,
+    }; SCALES_LEN];
     let mut i = 0;
     while i < SCALES_LEN {
         let e = E_MIN + i as i32;
@@ -125,7 +132,13 @@ const SCALES: [Scale; SCALES_LEN] = {
         assert!(j >= 31 && j <= 73);
         let p = 5u128.pow(k) << j;
         assert!(p < 1 << 98);
-        t[i] = Scale { p, k: k as i32 };
+        // M ≥ 2^23: with 24 or more bits below the point, never an integer
+        let int_mask = if -e < 24 { (1u32 << -e) - 1 } else { u32::MAX };
+        t[i] = Scale {
+            p,
+            k: k as i32,
+            int_mask,
+        };
         i += 1;
     }
     t
@@ -159,25 +172,23 @@ pub(super) fn handles(bits: u64) -> bool {
 #[inline(always)]
 pub(super) fn put(dst: &mut [u8], bits: u64) -> Option<usize> {
     debug_assert!(handles(bits));
-    let dst = &mut dst[..24];
-    let neg = bits >> 63 != 0;
+    let dst: &mut [u8; 24] = (&mut dst[..24]).try_into().unwrap();
     let be = (bits >> 52) & 0x7ff;
     let stored = bits & ((1 << 52) - 1);
     let m = (stored >> 29) | (1 << 23);
-    let e = be as i32 - E_OFFSET;
+    let s = SCALES[(be - BE_MIN) as usize];
+    // the sign, and the text after it
     dst[0] = b'-';
-    let o = neg as usize;
-    let d = &mut dst[o..o + 23];
+    let o = (bits >> 63) as usize;
+    let d: &mut [u8; 23] = (&mut dst[o..o + 23]).try_into().unwrap();
 
-    // integers (|v| < 2²⁴: at most 8 digits): Ryū's shortest is the
-    // integer itself (its rounding interval is far narrower than 1)
-    let fbits = (-e) as u32;
-    if fbits < 24 && m & ((1 << fbits) - 1) == 0 {
+    if m as u32 & s.int_mask == 0 {
+        // an integer (< 2²⁴: at most 8 digits): Ryū's shortest is the
+        // integer itself (its rounding interval is far narrower than 1)
+        let fbits = (E_OFFSET as u64 - be) as u32;
         return Some(o + put_small(d, m >> fbits));
     }
 
-    let s = SCALES[(be - BE_MIN) as usize];
-    let k = s.k;
     // V, the half-gaps, in units of 10^−k·2^−64 (module doc)
     let v = s.p * u128::from(m);
     let up = s.p >> 30;
@@ -188,61 +199,71 @@ pub(super) fn put(dst: &mut [u8], bits: u64) -> Option<usize> {
     if lo > hi {
         return None;
     }
-    // V rounded to the nearest integer (a tie to even), kept inside
+    // V rounded to the nearest integer, kept inside [lo, hi]: the carry
+    // of frac + (2⁶³ − 1) + (c & 1) is frac > 2⁶³, or frac = 2⁶³ with c
+    // odd (a tie to even)
     let c = (v >> 64) as u64;
     let frac = v as u64;
-    let half = 1 << 63;
-    let r = c + (frac > half || (frac == half && c & 1 == 1)) as u64;
+    let r = c + frac.overflowing_add((1 << 63) - 1 + (c & 1)).1 as u64;
     let r = if r < lo { lo } else { r.min(hi) };
     // the multiple of 10 in the interval, if any: the shortest
     let t = hi / 10;
     let short = t * 10 >= lo;
-    let (mut digits, mut len, mut e10) = if short {
-        (t, 15 + (t >= POW10[15]) as usize, 1 - k)
+    // the digits left-aligned to 17 (unchanged by dropping t's trailing
+    // zeros), their count, and kk (10^(kk−1) ≤ the decimal < 10^kk)
+    let (left, mut len, kk) = if short {
+        let l = (t >= POW10[15]) as usize;
+        (
+            t * if l == 1 { 10 } else { 100 },
+            15 + l,
+            16 + l as i32 - s.k,
+        )
     } else {
-        (r, 16 + (r >= POW10[16]) as usize, -k)
+        let l = (r >= POW10[16]) as usize;
+        (if l == 1 { r } else { r * 10 }, 16 + l, 16 + l as i32 - s.k)
     };
-    // (never a zero at the end of r: no multiple of 10 is in the interval)
-    while digits % 10 == 0 {
-        digits /= 10;
-        len -= 1;
-        e10 += 1;
+    if short && t % 10 == 0 {
+        // (never a zero at the end of r: no multiple of 10 is in the
+        // interval when it is taken)
+        let mut t = t;
+        while t % 10 == 0 {
+            t /= 10;
+            len -= 1;
+        }
     }
 
-    let (p, q) = ascii17(digits * POW10[17 - len]);
-    let kk = len as i32 + e10;
-    // |v| < 2²⁴ < 10⁸, so kk ≤ 8
-    debug_assert!(kk <= 8);
-    let n = if e10 >= 0 {
-        // an integral decimal (not reached from put_f64, whose integers
-        // take the branch above; kept for completeness): digits, zeros
-        store16(d, 0, p);
-        d[16] = q;
-        kk as usize
-    } else if kk > 0 {
-        // d.ddd: the point after kk digits
+    let (lo8, hi8, last) = ascii17(left);
+    let n = if kk > 0 {
+        // d.ddd: the point after kk digits; |v| < 2²³ < 10⁷ (|v| ≥ 2²³
+        // is an integer), so kk ≤ 7 and the point is in the first 8 bytes
+        if kk > 7 {
+            return None;
+        }
         let kk = kk as u32;
-        let below = (1u128 << (8 * kk)) - 1;
-        let out =
-            (p & below) | (u128::from(b'.') << (8 * kk)) | ((p << 8) & !((below << 8) | 0xff));
-        store16(d, 0, out);
-        d[16] = (p >> 120) as u8;
-        d[17] = q;
+        let before = u64::MAX >> (64 - 8 * kk);
+        let through = u64::MAX >> (56 - 8 * kk);
+        let first = (lo8 & before) | (u64::from(b'.') << (8 * kk)) | ((lo8 << 8) & !through);
+        d[..8].copy_from_slice(&first.to_le_bytes());
+        d[8..16].copy_from_slice(&((hi8 << 8) | (lo8 >> 56)).to_le_bytes());
+        d[16] = (hi8 >> 56) as u8;
+        d[17] = last;
         len + 1
     } else if kk > -5 {
         // 0.000ddd: 2 − kk (2 to 6) bytes before the digits
         d[..8].copy_from_slice(b"0.000000");
         let z = (2 - kk) as usize;
-        store16(d, z, p);
-        d[z + 16] = q;
+        d[z..z + 8].copy_from_slice(&lo8.to_le_bytes());
+        d[z + 8..z + 16].copy_from_slice(&hi8.to_le_bytes());
+        d[z + 16] = last;
         z + len
     } else {
         // d.ddde-x (de-x): |v| < 10⁻⁵, the exponent 1 − kk is 6 to 12
-        let out = (p & 0xff) | (u128::from(b'.') << 8) | ((p << 8) & !0xffff);
-        store16(d, 0, out);
-        d[16] = (p >> 120) as u8;
-        d[17] = q;
-        let at = if len == 1 { 1 } else { len + 1 };
+        let first = (lo8 & 0xff) | (u64::from(b'.') << 8) | ((lo8 << 8) & !0xffff);
+        d[..8].copy_from_slice(&first.to_le_bytes());
+        d[8..16].copy_from_slice(&((hi8 << 8) | (lo8 >> 56)).to_le_bytes());
+        d[16] = (hi8 >> 56) as u8;
+        d[17] = last;
+        let at = len + (len > 1) as usize;
         let x = (1 - kk) as u8;
         if x < 10 {
             d[at..at + 3].copy_from_slice(&[b'e', b'-', b'0' + x]);
@@ -255,24 +276,20 @@ pub(super) fn put(dst: &mut [u8], bits: u64) -> Option<usize> {
     Some(o + n)
 }
 
-/// Store the 16 bytes of `x` (little-endian: its low byte first) at
-/// `d[at..at + 16]`.
+/// The 17 decimal digits of `x` (10¹⁶ ≤ x < 10¹⁷) in ASCII: the first 8
+/// and the next 8 as the bytes of a u64 each (the first digit the low
+/// byte), and the 17th.
 #[inline(always)]
-fn store16(d: &mut [u8], at: usize, x: u128) {
-    d[at..at + 16].copy_from_slice(&x.to_le_bytes());
-}
-
-/// The 17 decimal digits of `x` (10¹⁶ ≤ x < 10¹⁷) in ASCII: the first 16
-/// as the bytes of a u128 (the first digit its low byte), and the 17th.
-#[inline(always)]
-fn ascii17(x: u64) -> (u128, u8) {
-    let d0 = x / POW10[16];
-    let rest = x - d0 * POW10[16];
-    let a = rest / POW10[8];
-    let b = rest - a * POW10[8];
+fn ascii17(x: u64) -> (u64, u64, u8) {
+    let first9 = x / POW10[8];
+    let b = x - first9 * POW10[8];
+    // first9 < 10⁹ < 2³²
+    let d0 = first9 as u32 / POW10[8] as u32;
+    let a = first9 - u64::from(d0) * POW10[8];
     let (a, b) = (ascii8(a), ascii8(b));
-    let p = u128::from(b'0' + d0 as u8) | (u128::from(a) << 8) | (u128::from(b) << 72);
-    (p, (b >> 56) as u8)
+    let lo = u64::from(b'0' + d0 as u8) | (a << 8);
+    let hi = (a >> 56) | (b << 8);
+    (lo, hi, (b >> 56) as u8)
 }
 
 /// The 8 decimal digits of `x` (< 10⁸, with leading zeros) in ASCII as
@@ -284,17 +301,19 @@ fn ascii17(x: u64) -> (u128, u8) {
 /// bytes. A lane's quotient by 100 is `(y·10486) >> 20` (exact for
 /// y < 10⁴: y·10486/2²⁰ exceeds y/100 by less than 0.0023, and the
 /// fraction of y/100 is at most 0.99), by 10 `(y·103) >> 10` (exact for
-/// y < 100: an excess below 0.06, a fraction at most 0.9); the products fit their lanes (< 2²⁷ in 32 bits, < 2¹⁴ in
-/// 16), and what a shift brings down from the lane above is masked off.
+/// y < 100: an excess below 0.06, a fraction at most 0.9); the products
+/// fit their lanes (< 2²⁷ in 32 bits, < 2¹⁴ in 16), and what a shift
+/// brings down from the lane above is masked off. A lane pair `q | r<<w`
+/// with `r = y − q·n` is `(y << w) − q·(n·2^w − 1)`.
 #[inline(always)]
 fn ascii8(x: u64) -> u64 {
-    let hi = x / 10_000;
-    let lo = x - hi * 10_000;
-    let v = hi | (lo << 32);
+    // x < 10⁸ < 2³²
+    let hi = u64::from(x as u32 / 10_000);
+    let v = (x << 32) - hi * ((10_000 << 32) - 1);
     let q = ((v * 10_486) >> 20) & 0x0000_007f_0000_007f;
-    let v = q | ((v - q * 100) << 16);
+    let v = (v << 16) - q * ((100 << 16) - 1);
     let q = ((v * 103) >> 10) & 0x000f_000f_000f_000f;
-    let v = q | ((v - q * 10) << 8);
+    let v = (v << 8) - q * ((10 << 8) - 1);
     v | 0x3030_3030_3030_3030
 }
 
@@ -354,9 +373,10 @@ mod tests {
             99_999_999_999_999_999,
             50_000_000_000_000_001,
         ] {
-            let (p, q) = ascii17(x);
-            let mut s = p.to_le_bytes().to_vec();
-            s.push(q);
+            let (lo, hi, last) = ascii17(x);
+            let mut s = lo.to_le_bytes().to_vec();
+            s.extend_from_slice(&hi.to_le_bytes());
+            s.push(last);
             assert_eq!(s, x.to_string().as_bytes());
         }
         let mut b = [0u8; 8];
