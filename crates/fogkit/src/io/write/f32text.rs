@@ -1,7 +1,8 @@
 //! Shortest round-trip text of an f64 that is an f32 widened exactly (every
 //! float field of a kvh1750 frame), written straight into the destination:
 //! the text Ryū writes for the f64 (`ryu::Buffer::format`, without a
-//! trailing `.0`), for 2⁻³⁸ ≤ |v| < 2²⁴ (about 3.6·10⁻¹² to 1.7·10⁷).
+//! trailing `.0`), for 2⁻³⁹ ≤ |v| < 2²⁴ (about 1.8·10⁻¹² to 1.7·10⁷),
+//! powers of two excepted.
 //!
 //! # What Ryū writes
 //!
@@ -24,48 +25,47 @@
 //! Such a value is `v = M·2^E` with 2²³ ≤ M < 2²⁴ (the f32's significand;
 //! `E` its exponent) — as an f64, `m = M·2²⁹` (even: the bounds are
 //! included) and `e = E − 29`. Half an f64 ulp is 2^(E−30): the interval
-//! is `[v − 2^(E−30), v + 2^(E−30)]`, except that below a power of two
-//! (`M = 2²³`, the f64's stored significand zero) the lower half-gap is
-//! 2^(E−31). (f32 values are never f64 subnormals, so no other case.)
+//! is `[v − H, v + H]` with `H = 2^(E−30)`, except that below a power of
+//! two (`M = 2²³`, the f64's stored significand zero) the lower half-gap
+//! is 2^(E−31); those (1 in 2²³ values) are left to the caller. (f32
+//! values are never f64 subnormals, so there is no other case.)
 //!
 //! # Exact scaling
 //!
 //! Multiply everything by 10^k·2⁶⁴, `k ≥ 0` the least with 10^k·2^(E−29)
 //! ≥ 1, so that the interval's width at the scale 10^−k, `w =
-//! 10^k·2^(E−29)`, is in [1, 10) (×¾ below a power of two). Then, with
-//! `j = 64 + E + k` and `P = 5^k·2^j` (a table per `E`):
+//! 10^k·2^(E−29)`, is in [1, 10). Then, with `j = 64 + E + k` and `P =
+//! 5^k·2^j` (a table per `E`):
 //!
 //! * `V = v·10^k·2⁶⁴ = M·P`,
-//! * the upper half-gap `2^(E−30)·10^k·2⁶⁴ = 5^k·2^(j−30) = P >> 30`,
-//! * the lower one the same, or `P >> 31` below a power of two,
+//! * `H·10^k·2⁶⁴ = 2^(E−30)·10^k·2⁶⁴ = 5^k·2^(j−30) = P >> 30`,
 //!
-//! all integers as long as `j ≥ 31` (the shifts drop only zero bits), and
-//! all below 2¹²¹ (`V < 10·2⁵³·2⁶⁴`): exact in u128, with the integer
-//! part at the scale 10^−k in the high 64 bits and the fraction in the low
-//! 64. For −61 ≤ E ≤ 0, `9 ≤ k ≤ 28` and `31 ≤ j ≤ 73` (checked when the
-//! table is built); below E = −61, `j` would be 30 and the lower half-gap
-//! below a power of two no longer an integer, which is where the range
-//! stops (|v| ≥ 2⁻³⁸ ≈ 3.6·10⁻¹²). `P < 2⁹⁸`: `M·P` is two 64-bit
+//! integers as long as `j ≥ 30` (the shift drops only zero bits), and
+//! below 2¹²¹ (`V < 10·2⁵³·2⁶⁴`): exact in u128, with the integer part at
+//! the scale 10^−k in the high 64 bits and the fraction in the low 64.
+//! For −62 ≤ E ≤ 0, `9 ≤ k ≤ 28` and `30 ≤ j ≤ 73` (checked when the
+//! table is built); below E = −62, `j` would be 29, which is where the
+//! range stops (|v| ≥ 2⁻³⁹ ≈ 1.8·10⁻¹²). `P < 2⁹⁸`: `M·P` is two 64-bit
 //! multiplications.
 //!
 //! # The shortest, then the closest
 //!
-//! `lo = ⌈(V − lower gap)/2⁶⁴⌉` and `hi = ⌊(V + upper gap)/2⁶⁴⌋` are the
-//! exact first and last integers in the (closed) interval at the scale
-//! 10^−k (u64: `V/2⁶⁴` < 10·2⁵³ < 10¹⁷). The width is ≥ 1, so `lo ≤ hi`
-//! (below a power of two ¾ of it may be < 1: if then `lo > hi`, [`put`]
-//! gives up and the caller takes Ryū); it is < 10, so the interval holds
-//! at most one multiple of 10:
+//! At the scale 10^−k the interval is `[V − H, V + H]` (in units of
+//! 2⁻⁶⁴, `H` now meaning `P >> 30`), `hi = ⌊(V + H)/2⁶⁴⌋` its last integer
+//! (u64: `V/2⁶⁴` < 10·2⁵³ < 10¹⁷). Its width is in [1, 10): it holds an
+//! integer, and at most one multiple of 10:
 //!
-//! * If `10·⌊hi/10⌋ ≥ lo`, that multiple of 10 is the only decimal in
-//!   the interval with fewer digits than the scale 10^−k gives; as it is
-//!   the only one, it is also the shortest of all (any shorter decimal
-//!   would be a multiple of 10 too), once its trailing zeros are dropped.
-//! * Otherwise every integer in `[lo, hi]` has the same, least, number of
-//!   digits (an interval spanning a power of ten would hold it, a multiple
-//!   of 10), and the closest to `V` is `V` rounded to the nearest integer
-//!   (the fraction, the low 64 bits, compared with 2⁶³ exactly; a tie to
-//!   the even one), moved into `[lo, hi]` if it fell just outside.
+//! * If `10·⌊hi/10⌋·2⁶⁴ ≥ V − H`, that multiple of 10 is in it, the only
+//!   decimal in the interval with fewer digits than the scale 10^−k
+//!   gives; as it is the only one, it is also the shortest of all (any
+//!   shorter decimal would be a multiple of 10 too), once its trailing
+//!   zeros are dropped.
+//! * Otherwise every integer in the interval has the same, least, number
+//!   of digits (an interval spanning a power of ten would hold it, a
+//!   multiple of 10), and the closest to `V` is `V` rounded to the nearest
+//!   integer (the fraction, the low 64 bits, compared with 2⁶³ exactly; a
+//!   tie to the even one), which is in the interval: it is within ½ of
+//!   `V`, and the half-width is ≥ ½.
 //!
 //! That is Ryū's choice (checked over every f32 bit pattern by the ignored
 //! test `put_f64_is_push_f64_for_every_f32` in `io::write`). `V/2⁶⁴` is
@@ -81,8 +81,8 @@
 //! at its final place: nothing is written twice and then moved.
 
 /// The least and greatest f32 exponent `E` (`v = M·2^E`, 2²³ ≤ M < 2²⁴)
-/// handled: |v| in [2⁻³⁸, 2²⁴).
-const E_MIN: i32 = -61;
+/// handled: |v| in [2⁻³⁹, 2²⁴).
+const E_MIN: i32 = -62;
 const E_MAX: i32 = 0;
 
 /// `E` is the f64's biased exponent minus this (1023 + 52 − 29).
@@ -119,7 +119,7 @@ const SCALES: [Scale; SCALES_LEN] = {
     let mut i = 0;
     while i < SCALES_LEN {
         let e = E_MIN + i as i32;
-        // 29 − E is 29..=90: 2^(29−E) and 10^28 fit a u128
+        // 29 − E is 29..=91: 2^(29−E) and 10^28 fit a u128
         let need = 1u128 << (29 - e);
         let mut k = 0u32;
         let mut p10 = 1u128;
@@ -128,8 +128,8 @@ const SCALES: [Scale; SCALES_LEN] = {
             p10 *= 10;
         }
         let j = 64 + e + k as i32;
-        // the half-gaps P >> 30, P >> 31 exact; M·P < 2^24·2^98 no overflow
-        assert!(j >= 31 && j <= 73);
+        // the half-gap P >> 30 exact; M·P < 2^24·2^98 no overflow
+        assert!(j >= 30 && j <= 73);
         let p = 5u128.pow(k) << j;
         assert!(p < 1 << 98);
         // M ≥ 2^23: with 24 or more bits below the point, never an integer
@@ -156,7 +156,7 @@ const POW10: [u64; 18] = {
 };
 
 /// Whether [`put`] takes `bits` (an f64's): an f32 widened (the low 29
-/// bits of the significand zero) with 2⁻³⁸ ≤ |v| < 2²⁴. (An f64 in that
+/// bits of the significand zero) with 2⁻³⁹ ≤ |v| < 2²⁴. (An f64 in that
 /// exponent range whose low 29 bits are zero is exactly an f32: the range
 /// is inside the f32's normal range.)
 #[inline(always)]
@@ -167,8 +167,7 @@ pub(super) fn handles(bits: u64) -> bool {
 
 /// Write the f64 of `bits` (one [`handles`] takes) as Ryū does, without a
 /// trailing `.0`, at the start of `dst` (at least 24 bytes); its length,
-/// or `None` when it is left to the caller (below a power of two when the
-/// interval holds no decimal at the scale chosen: 2 in 2³² values at most).
+/// or `None` when it is left to the caller (powers of two).
 #[inline(always)]
 pub(super) fn put(dst: &mut [u8], bits: u64) -> Option<usize> {
     debug_assert!(handles(bits));
@@ -189,39 +188,38 @@ pub(super) fn put(dst: &mut [u8], bits: u64) -> Option<usize> {
         return Some(o + put_small(d, m >> fbits));
     }
 
-    // V, the half-gaps, in units of 10^−k·2^−64 (module doc)
-    let v = s.p * u128::from(m);
-    let up = s.p >> 30;
-    let down = if stored == 0 { s.p >> 31 } else { up };
-    let hi = ((v + up) >> 64) as u64;
-    let below = v - down;
-    let lo = (below >> 64) as u64 + (below as u64 != 0) as u64;
-    if lo > hi {
+    if stored == 0 {
+        // a power of two (its lower half-gap is half the upper one):
+        // left to the caller, as 1 in 2²³ values
         return None;
     }
-    // V rounded to the nearest integer, kept inside [lo, hi]: the carry
-    // of frac + (2⁶³ − 1) + (c & 1) is frac > 2⁶³, or frac = 2⁶³ with c
-    // odd (a tie to even)
+    // V and the half-gap H, in units of 10^−k·2^−64 (module doc)
+    let v = s.p * u128::from(m);
+    let h = s.p >> 30;
+    // the last integer in the interval, ⌊V + H⌋
+    let hi = ((v + h) >> 64) as u64;
+    // V rounded to the nearest integer: the carry of frac + (2⁶³ − 1) +
+    // (c & 1) is frac > 2⁶³, or frac = 2⁶³ with c odd (a tie to even).
+    // It is in the interval: |r − V| ≤ ½ ≤ H (the width is ≥ 1)
     let c = (v >> 64) as u64;
     let frac = v as u64;
     let r = c + frac.overflowing_add((1 << 63) - 1 + (c & 1)).1 as u64;
-    let r = if r < lo { lo } else { r.min(hi) };
-    // the multiple of 10 in the interval, if any: the shortest
+    // the multiple of 10 in the interval, if any (the shortest): the
+    // greatest, 10·⌊hi/10⌋, is in it when it is ≥ V − H
     let t = hi / 10;
-    let short = t * 10 >= lo;
+    let short = u128::from(t * 10) << 64 >= v - h;
     // the digits left-aligned to 17 (unchanged by dropping t's trailing
-    // zeros), their count, and kk (10^(kk−1) ≤ the decimal < 10^kk)
-    let (left, mut len, kk) = if short {
-        let l = (t >= POW10[15]) as usize;
-        (
-            t * if l == 1 { 10 } else { 100 },
-            15 + l,
-            16 + l as i32 - s.k,
-        )
-    } else {
-        let l = (r >= POW10[16]) as usize;
-        (if l == 1 { r } else { r * 10 }, 16 + l, 16 + l as i32 - s.k)
-    };
+    // zeros), their count, and kk (10^(kk−1) ≤ the decimal < 10^kk),
+    // chosen without a branch (`short` is as good as random)
+    let lt = (t >= POW10[15]) as u64;
+    let lr = (r >= POW10[16]) as u64;
+    let pick = (short as u64).wrapping_neg();
+    let left_t = t * (100 - 90 * lt);
+    let left_r = r * (10 - 9 * lr);
+    let left = left_r ^ ((left_r ^ left_t) & pick);
+    let l = lr ^ ((lr ^ lt) & pick);
+    let mut len = (16 + l - (short as u64)) as usize;
+    let kk = 16 + l as i32 - s.k;
     if short && t % 10 == 0 {
         // (never a zero at the end of r: no multiple of 10 is in the
         // interval when it is taken)
@@ -393,9 +391,9 @@ mod tests {
             // the width 10^k·2^(E−29) in [1, 10): 10^k ≥ 2^(29−E) > 10^(k−1)
             let p10 = 10u128.pow(s.k as u32);
             assert!(p10 >= 1u128 << (29 - e) && p10 / 10 < 1u128 << (29 - e));
-            // P = 10^k·2^(64+E) with at least 31 zero bits at the end
+            // P = 10^k·2^(64+E) with at least 30 zero bits at the end
             assert_eq!(s.p, p10 << (64 + e));
-            assert!(s.p.trailing_zeros() >= 31);
+            assert!(s.p.trailing_zeros() >= 30);
         }
     }
 
@@ -405,7 +403,7 @@ mod tests {
     #[test]
     fn edges_as_ryu() {
         let mut fs: Vec<f32> = vec![
-            2f32.powi(-38),
+            2f32.powi(-39),
             2f32.powi(24),
             16_777_215.0,
             16_777_215.5,
@@ -421,9 +419,10 @@ mod tests {
             1e-11,
             7.3e-12,
             3.6e-12,
-            3.7e-12,
+            1.8e-12,
+            1.9e-12,
         ];
-        for b in [2f32.powi(-38).to_bits(), 2f32.powi(24).to_bits()] {
+        for b in [2f32.powi(-39).to_bits(), 2f32.powi(24).to_bits()] {
             for i in 0..2000 {
                 fs.push(f32::from_bits(b - 1000 + i));
             }
