@@ -108,8 +108,8 @@ pub fn run(args: Args) -> CliResult {
         .map_err(|e| CliError::input(format!("cannot start the reading thread: {e}")))?;
 
     let mut index: u64 = 0;
-    let mut pieces: Vec<Vec<u8>> = Vec::new();
-    let mut spare: Vec<Vec<u8>> = Vec::new();
+    let mut pieces: Vec<Piece> = Vec::new();
+    let mut spare: Vec<Piece> = Vec::new();
     let mut stats = FrameStats::default();
     let mut result = Ok(());
     loop {
@@ -131,7 +131,7 @@ pub fn run(args: Args) -> CliResult {
             s.spawn(|_| format_rows(&batch.rows, nf, index, &mut next));
             for p in &prev {
                 if write_result.is_ok() {
-                    write_result = out.write_all(p);
+                    write_result = out.write_all(p.bytes());
                 }
             }
         });
@@ -152,7 +152,7 @@ pub fn run(args: Args) -> CliResult {
     let _ = reader.join();
     result?;
     for p in &pieces {
-        out.write_all(p)?;
+        out.write_all(p.bytes())?;
     }
     if stats.frames == 0 {
         return Err(CliError::input(fogkit::io::ReadError::NoFrames {
@@ -278,23 +278,49 @@ fn decode_batches(
     }
 }
 
+/// A piece of the CSV text: its first `len` bytes. The buffer keeps its
+/// length (zeros, then old text) from batch to batch, so that rows are
+/// written straight into it without zeroing it again or copying them.
+#[derive(Default)]
+struct Piece {
+    text: Vec<u8>,
+    len: usize,
+}
+
+impl Piece {
+    fn bytes(&self) -> &[u8] {
+        &self.text[..self.len]
+    }
+}
+
 /// The CSV rows of `rows` (`nf` values each, the first with index
 /// `first`), formatted in pieces on rayon's threads; `pieces` are reused.
-fn format_rows(rows: &[f64], nf: usize, first: u64, pieces: &mut Vec<Vec<u8>>) {
+fn format_rows(rows: &[f64], nf: usize, first: u64, pieces: &mut Vec<Piece>) {
     let n = rows.len() / nf;
     let k = n.div_ceil(PIECE_ROWS);
-    pieces.resize_with(k, Vec::new);
+    pieces.resize_with(k, Piece::default);
     use rayon::prelude::*;
     pieces.par_iter_mut().enumerate().for_each(|(p, out)| {
-        out.clear();
         let lo = p * PIECE_ROWS;
         let hi = ((p + 1) * PIECE_ROWS).min(n);
-        out.reserve((hi - lo) * (8 + nf * 20));
+        // room for every row at its longest
+        let need = (hi - lo) * row_max(nf);
+        if out.text.len() < need {
+            if out.text.is_empty() {
+                // fresh zeroed pages (not touched until written)
+                out.text = vec![0; need];
+            } else {
+                out.text.resize(need, 0);
+            }
+        }
+        let text = &mut out.text[..];
+        let mut at = 0;
         let mut row = RowBuf::new(first + lo as u64);
         for j in lo..hi {
-            row.write(out, &rows[j * nf..(j + 1) * nf]);
+            at += row.write(&mut text[at..], &rows[j * nf..(j + 1) * nf]);
             row.next_index();
         }
+        out.len = at;
     });
 }
 
@@ -303,78 +329,69 @@ fn format_rows(rows: &[f64], nf: usize, first: u64, pieces: &mut Vec<Vec<u8>>) {
 /// does; `format_rows` counts the index up in a [`RowBuf`] instead).
 #[inline]
 pub(crate) fn write_row(out: &mut Vec<u8>, index: u64, values: &[f64]) {
-    RowBuf::new(index).write(out, values);
+    let at = out.len();
+    out.resize(at + row_max(values.len()), 0);
+    let n = RowBuf::new(index).write(&mut out[at..], values);
+    out.truncate(at + n);
 }
-
-/// Bytes of [`RowBuf`]: the index, then fields (a comma and a value each)
-/// until the next one might not fit, when the buffer is copied out.
-const ROW_BUF: usize = 256;
 
 /// The digits of the longest index (u64).
 const INDEX_DIGITS: usize = 20;
 
-/// A row's text, built on the stack and copied to the output once per row
-/// (no copy per number); the index is kept as decimal digits and counted
-/// up in place for consecutive rows.
+/// The longest row of `nf` values: the index, the fields (a comma and a
+/// value each), the line end.
+const fn row_max(nf: usize) -> usize {
+    INDEX_DIGITS + nf * FIELD_TEXT_MAX + 1
+}
+
+/// The index of consecutive rows as decimal digits, counted up in place,
+/// and the writing of a row straight into the output.
 struct RowBuf {
-    buf: [u8; ROW_BUF],
-    /// Where the index's digits start (they end at [`INDEX_DIGITS`]).
-    start: usize,
+    /// The index's digits (from the first byte; the rest zeros).
+    digits: [u8; INDEX_DIGITS],
+    len: usize,
 }
 
 impl RowBuf {
     fn new(index: u64) -> Self {
-        let mut buf = [0u8; ROW_BUF];
-        let mut d = [0u8; INDEX_DIGITS];
-        let k = fogkit::io::write::put_u64(&mut d, index);
-        let start = INDEX_DIGITS - k;
-        buf[start..INDEX_DIGITS].copy_from_slice(&d[..k]);
-        RowBuf { buf, start }
+        let mut digits = [0u8; INDEX_DIGITS];
+        let len = fogkit::io::write::put_u64(&mut digits, index);
+        RowBuf { digits, len }
     }
 
     /// The next index (+1, in decimal digits).
     #[inline]
     fn next_index(&mut self) {
-        let mut i = INDEX_DIGITS;
+        let mut i = self.len;
         loop {
             i -= 1;
-            if self.buf[i] != b'9' {
-                self.buf[i] += 1;
+            if self.digits[i] != b'9' {
+                self.digits[i] += 1;
                 return;
             }
-            self.buf[i] = b'0';
-            if i == self.start {
-                // (a u64 has at most 20 digits: `start` never goes below 0)
-                self.start -= 1;
-                self.buf[self.start] = b'1';
+            self.digits[i] = b'0';
+            if i == 0 {
+                // 99…9 + 1 = 100…0 (a u64 has at most 20 digits: no
+                // index after u64::MAX is asked for)
+                self.digits[0] = b'1';
+                self.digits[self.len] = b'0';
+                self.len += 1;
                 return;
             }
         }
     }
 
-    /// Append the row (index, `values`, line end) to `out`.
+    /// Write the row (index, `values`, line end) at the start of `dst`
+    /// (at least [`row_max`]`(values.len())` bytes); its length.
     #[inline]
-    fn write(&mut self, out: &mut Vec<u8>, values: &[f64]) {
-        let b = &mut self.buf;
-        let mut from = self.start;
-        let mut n = INDEX_DIGITS;
-        let mut rest = values;
-        while !rest.is_empty() {
-            // as many fields as surely fit, keeping a byte for the line end
-            let fit = (ROW_BUF - 1 - n) / FIELD_TEXT_MAX;
-            if fit == 0 {
-                // a long row: out with what is here, go on from the start
-                out.extend_from_slice(&b[from..n]);
-                from = INDEX_DIGITS;
-                n = INDEX_DIGITS;
-                continue;
-            }
-            let (now, later) = rest.split_at(fit.min(rest.len()));
-            n += fogkit::io::write::put_fields(&mut b[n..], now);
-            rest = later;
-        }
-        b[n] = b'\n';
-        out.extend_from_slice(&b[from..n + 1]);
+    fn write(&self, dst: &mut [u8], values: &[f64]) -> usize {
+        let dst = &mut dst[..row_max(values.len())];
+        // all the index's bytes at once (what follows is overwritten)
+        dst[..INDEX_DIGITS].copy_from_slice(&self.digits);
+        let mut n = self.len;
+        n += fogkit::io::write::put_fields(&mut dst[n..], values);
+        dst[n] = b'\n';
+        n + 1
     }
 }
 
@@ -437,8 +454,8 @@ mod tests {
     }
 
     /// The row formatter against the per-value path: index digits counted
-    /// up across 9 → 10 → ... and from odd starts, long rows (more fields
-    /// than fit the row buffer at once), pieces of any length.
+    /// up across 9 → 10 → ... and from odd starts, long rows, pieces of
+    /// any length, buffers reused (holding longer old text).
     #[test]
     fn rows_as_the_per_value_path_writes_them() {
         let reference = |rows: &[f64], nf: usize, first: u64| {
@@ -476,7 +493,14 @@ mod tests {
                 .collect();
             let mut pieces = Vec::new();
             format_rows(&rows, nf, first, &mut pieces);
-            let got: Vec<u8> = pieces.concat();
+            let got: Vec<u8> = pieces.iter().flat_map(Piece::bytes).copied().collect();
+            // and again in the same (now used) buffers
+            format_rows(&rows, nf, first, &mut pieces);
+            let again: Vec<u8> = pieces.iter().flat_map(Piece::bytes).copied().collect();
+            assert!(
+                again == reference(&rows, nf, first),
+                "reused: nf {nf} first {first}"
+            );
             let want = reference(&rows, nf, first);
             assert!(got == want, "nf {nf} first {first}");
             let mut one = Vec::new();
