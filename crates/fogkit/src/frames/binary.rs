@@ -187,9 +187,8 @@ impl SpecDecoder {
             }
             let f = &d[pos..pos + len];
             if self.checksum_ok(f) {
-                for p in &self.plan {
-                    out.push(p.value(f));
-                }
+                // (one capacity check per frame, not one per field)
+                out.extend(self.plan.iter().map(|p| p.value(f)));
                 self.accept(f, base + pos as u64);
                 frames += 1;
                 pos += len;
