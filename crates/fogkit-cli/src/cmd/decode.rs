@@ -52,11 +52,13 @@ pub struct Args {
     pub quiet: bool,
 }
 
-/// Bytes read and decoded at a time.
-const BATCH_BYTES: usize = 4 << 20;
+/// Bytes read and decoded at a time. (1 MiB rather than 4: the batches'
+/// rows and text stay in the caches, the pipeline fills and drains
+/// sooner, peak RSS 78 → 25 MB; BENCHMARKS.md, "Frame decoding (#10)".)
+const BATCH_BYTES: usize = 1 << 20;
 
-/// Rows per formatting piece (one rayon task).
-const PIECE_ROWS: usize = 8192;
+/// Rows per formatting piece (one rayon task; about 14 per batch).
+const PIECE_ROWS: usize = 2048;
 
 /// One decoded batch: rows (row-major) and the decoder's counts after it.
 struct Batch {
