@@ -3,8 +3,10 @@
 //! capture with 1 % of its bytes corrupted, the CRC-32/MPEG-2 alone, the
 //! fog38400 spec and dsp3000 lines; and the CSV text of decoded kvh1750
 //! rows (what `fogkit decode` spends most of its time on), by the
-//! reference per-value path (`push_f64`, Ryū) and by `put_fields` (zmij
-//! for the f32 values, a row at a time). Throughput is in input bytes.
+//! reference per-value path (`push_f64`, Ryū) and by `put_fields` (the
+//! f32 conversion of `io::write`, a row at a time); and the f32 fields'
+//! numbers alone by `put_f64` and by `zmij` (the conversion `put_f64`
+//! used before). Throughput is in input bytes.
 //!
 //!     cargo bench -p fogkit --bench frames
 
@@ -14,7 +16,7 @@ use criterion::{Criterion, Throughput};
 use fogkit::frames::dsp3000::{self, Dsp3000Decoder};
 use fogkit::frames::kvh1750::{self, Kvh1750Frame};
 use fogkit::frames::{ChecksumKind, FrameDecoder, FrameSpec};
-use fogkit::io::write::{push_f64, push_u64, put_fields, FIELD_TEXT_MAX};
+use fogkit::io::write::{push_f64, push_u64, put_f64, put_fields, FIELD_TEXT_MAX};
 
 /// splitmix64.
 struct SplitMix(u64);
@@ -154,6 +156,35 @@ fn main() {
                 text.extend_from_slice(&row[..n + 1]);
             }
             black_box(text.len())
+        })
+    });
+    // the six f32 fields of each row, one number at a time
+    let floats: Vec<f64> = rows
+        .chunks_exact(9)
+        .flat_map(|r| r[..6].iter().copied())
+        .collect();
+    g.bench_function("kvh1750_f32_fields_6e5_put_f64", |b| {
+        let mut d = [0u8; 64];
+        b.iter(|| {
+            let mut n = 0;
+            for &v in black_box(&floats) {
+                n += put_f64(&mut d[n & 31..], v);
+            }
+            black_box(n)
+        })
+    });
+    g.bench_function("kvh1750_f32_fields_6e5_zmij", |b| {
+        let mut d = [0u8; 64];
+        b.iter(|| {
+            let mut n = 0;
+            for &v in black_box(&floats) {
+                let mut z = zmij::Buffer::new();
+                let s = z.format_finite(v).as_bytes();
+                let at = n & 31;
+                d[at..at + s.len()].copy_from_slice(s);
+                n += s.len();
+            }
+            black_box(n)
         })
     });
     g.finish();

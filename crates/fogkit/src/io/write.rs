@@ -55,12 +55,15 @@ pub const F64_TEXT_MAX: usize = 24;
 /// its length: the same bytes, written without a temporary `Vec` (for row
 /// formatters that fill a stack buffer and copy it out once per row).
 ///
-/// Integral values below 10¹⁵ are written by the integer path; other
-/// values that are an f32 widened to f64 (the decoded frame fields) with
-/// magnitude below 10¹⁶ take the faster `zmij` conversion, whose text for
-/// every such value is the one Ryū gives (tested over all 2³² f32 bit
-/// patterns: `put_f64_is_push_f64_for_every_f32`, run by hand); everything
-/// else (other f64, NaN, infinities, |x| ≥ 10¹⁶ where `zmij` writes `e+`)
+/// An f32 widened to f64 (every decoded frame field) with 2⁻³⁹ ≤ |x| <
+/// 2²⁴ that is not a power of two takes a dedicated conversion (module
+/// `f32text`: exact in 128-bit integers, the text written in place),
+/// integers among them a small-integer path; other integral values below
+/// 10¹⁵ are written by the integer path; other f32 values widened with
+/// |x| < 10¹⁶ take the `zmij` conversion. The text of all of them is the
+/// one Ryū gives (tested over all 2³² f32 bit patterns:
+/// `put_f64_is_push_f64_for_every_f32`, run by hand); everything else
+/// (other f64, NaN, infinities, |x| ≥ 10¹⁶ where `zmij` writes `e+`)
 /// takes Ryū itself.
 ///
 /// # Panics
