@@ -399,12 +399,13 @@ impl Opened {
             })
         };
         // binary input: the exact count is known, so the record is held once
-        // (no doubling growth)
+        // (no doubling growth), with one spare point (`allan` integrates a
+        // rate record into its n + 1 phase points in this buffer)
         let mut values = Vec::new();
         if let (Format::Binary(b), Some(t)) = (self.format, self.total) {
             let n = t / b.size() as u64;
             values
-                .try_reserve_exact(usize::try_from(n).unwrap_or(usize::MAX))
+                .try_reserve_exact(usize::try_from(n).unwrap_or(usize::MAX).saturating_add(1))
                 .map_err(|_| oom(self, n, true))?;
         }
         let mut times = Vec::new();

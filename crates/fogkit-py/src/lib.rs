@@ -17,10 +17,10 @@
 //! that are not one-dimensional, are refused.
 
 use fogkit::allan::checks::RecordChecks;
-use fogkit::allan::curve::{allan_curve, fit_record};
-use fogkit::allan::dev::{checked_phase, PhaseError};
+use fogkit::allan::curve::{allan_curve_finite, fit_record};
+use fogkit::allan::dev::{checked_phase, deviation_finite, FinitePhase, PhaseError};
 use fogkit::allan::taus::ALL_TAUS_MAX_SAMPLES;
-use fogkit::allan::{deviation_phase, DataKind, DevKind, TauGrid};
+use fogkit::allan::{DataKind, DevKind, TauGrid};
 use fogkit::despike::HampelConfig;
 use fogkit::detrend::DetrendMethod;
 use fogkit::io::{ColumnSel, Format, Missing, ReadFlags, RecordingReader};
@@ -550,7 +550,7 @@ fn data_kind(data: &str) -> PyResult<DataKind> {
 /// The phase (integrated angle) of a record as `fogkit allan` forms it
 /// ([`checked_phase`]: the input itself for angle data), with the CLI's
 /// messages.
-fn phase_of(x: &[f64], kind: DataKind, fs: f64) -> Result<std::borrow::Cow<'_, [f64]>, String> {
+fn phase_of(x: &[f64], kind: DataKind, fs: f64) -> Result<FinitePhase<'_>, String> {
     use fogkit::io::write::fmt_f64;
     let tau0 = 1.0 / fs;
     checked_phase(x, kind, tau0).map_err(|e| match e {
@@ -639,10 +639,10 @@ fn allan<'py>(
             let at = |e: fogkit::allan::AllanError| format!("{ARRAY_NAME}: {e}");
             Ok(match ci {
                 Some(ci) => {
-                    let rows = allan_curve(kind, &phase, tau0, &ms, ci).map_err(at)?;
+                    let rows = allan_curve_finite(kind, &phase, tau0, &ms, ci).map_err(at)?;
                     (rows.iter().map(|r| r.point).collect::<Vec<_>>(), Some(rows))
                 }
-                None => (deviation_phase(kind, &phase, tau0, &ms).map_err(at)?, None),
+                None => (deviation_finite(kind, &phase, tau0, &ms).map_err(at)?, None),
             })
         })
         .map_err(err)?;

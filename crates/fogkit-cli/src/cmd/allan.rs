@@ -5,8 +5,10 @@ use crate::error::{CliError, CliResult};
 use crate::input::{InputArgs, Opened};
 use crate::output::Output;
 use fogkit::allan::checks::RecordChecks;
-use fogkit::allan::curve::{allan_curve, allan_curve_with_progress, fit_record, BoundedPoint};
-use fogkit::allan::dev::try_rate_to_phase;
+use fogkit::allan::curve::{
+    allan_curve_finite, allan_curve_finite_with_progress, fit_record, BoundedPoint,
+};
+use fogkit::allan::dev::{phase_from_rate, FinitePhase, PhaseError};
 use fogkit::allan::taus::phase_len;
 use fogkit::allan::{DataKind, DevKind, TauGrid};
 use fogkit::io::write::push_f64;
@@ -112,7 +114,7 @@ pub enum DataArg {
 /// the taus when the job is large (`quiet`: never).
 fn curve(
     kind: DevKind,
-    phase: &[f64],
+    phase: &FinitePhase<'_>,
     tau0: f64,
     ms: &[usize],
     level: f64,
@@ -121,10 +123,11 @@ fn curve(
     // work in sample passes: one per tau
     let big = ms.len() as f64 * phase.len() as f64 > 2e9;
     if !big {
-        return allan_curve(kind, phase, tau0, ms, level);
+        return allan_curve_finite(kind, phase, tau0, ms, level);
     }
     let pb = crate::progress::items_bar(2 * ms.len() as u64, "taus", quiet);
-    let rows = allan_curve_with_progress(kind, phase, tau0, ms, level, &|k| pb.inc(k as u64));
+    let rows =
+        allan_curve_finite_with_progress(kind, phase, tau0, ms, level, &|k| pb.inc(k as u64));
     pb.finish_and_clear();
     rows
 }
@@ -229,38 +232,35 @@ pub fn run(args: Args) -> CliResult {
             )
         }
     };
-    if let Some(i) = data.iter().position(|v| !v.is_finite()) {
-        return Err(CliError::input(format!(
-            "{}: sample {i} is not finite",
-            opened.name()
-        )));
-    }
+    // the phase in the record's own buffer (rate data is integrated in
+    // place), checked finite in the same passes
+    let not_finite =
+        |index: usize| CliError::input(format!("{}: sample {index} is not finite", opened.name()));
     let phase = match data_kind {
-        DataKind::Rate => {
-            let p = try_rate_to_phase(&data, tau0)
-                .map_err(|_| no_memory(&opened.name(), "phase", n + 1))?;
-            drop(data);
-            p
-        }
-        DataKind::Angle => data,
+        DataKind::Rate => phase_from_rate(data, tau0).map_err(|e| match e {
+            PhaseError::NonFinite { index } => not_finite(index),
+            PhaseError::NoMemory { len } => no_memory(&opened.name(), "phase", len),
+            PhaseError::Overflow { index, value } => {
+                // finite rates whose integral (sum of rate × period) overflows
+                use fogkit::io::write::fmt_f64;
+                let from = if args.input.sample_rate.is_some() {
+                    format!("--sample-rate {}", fmt_f64(fs))
+                } else {
+                    format!("{} Hz from the time column", fmt_f64(fs))
+                };
+                CliError::input(format!(
+                    "{}: the integrated angle overflows f64 at sample {index} ({value}): the sum of rate × sample period ({} s, {from}) exceeds about 1.8e308; expected a larger sample rate or smaller values",
+                    opened.name(),
+                    fmt_f64(tau0)
+                ))
+            }
+        })?,
+        DataKind::Angle => FinitePhase::from_vec(data).map_err(|e| match e {
+            PhaseError::NonFinite { index } => not_finite(index),
+            other => CliError::input(format!("{}: {other}", opened.name())),
+        })?,
     };
     debug_assert_eq!(phase.len(), phase_len(n, data_kind));
-    if let Some(i) = phase.iter().position(|v| !v.is_finite()) {
-        // finite rates whose integral (sum of rate × period) overflows
-        use fogkit::io::write::fmt_f64;
-        let from = if args.input.sample_rate.is_some() {
-            format!("--sample-rate {}", fmt_f64(fs))
-        } else {
-            format!("{} Hz from the time column", fmt_f64(fs))
-        };
-        return Err(CliError::input(format!(
-            "{}: the integrated angle overflows f64 at sample {} ({}): the sum of rate × sample period ({} s, {from}) exceeds about 1.8e308; expected a larger sample rate or smaller values",
-            opened.name(),
-            i.saturating_sub(1),
-            phase[i],
-            fmt_f64(tau0)
-        )));
-    }
     let rows = curve(args.dev, &phase, tau0, &ms, args.ci, args.quiet)
         .map_err(|e| CliError::input(format!("{}: {e}", opened.name())))?;
     let pb = crate::progress::spinner("computing", args.quiet || n < 20_000_000);

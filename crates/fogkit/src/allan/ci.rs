@@ -68,16 +68,81 @@ pub fn confidence_interval(dev: f64, edf: f64, ci: f64) -> Result<(f64, f64), Ci
     if !(dev.is_finite() && dev >= 0.0) {
         return Err(CiError::InvalidDeviation(dev));
     }
-    let chi_hi = chi2_quantile(0.5 * (1.0 + ci), edf)?;
-    let chi_lo = chi2_quantile(0.5 * (1.0 - ci), edf)?;
-    let lo = dev * (edf / chi_hi).sqrt();
-    // χ² quantiles of tiny EDFs can underflow to 0: the bound is then +∞.
-    let hi = if chi_lo > 0.0 {
-        dev * (edf / chi_lo).sqrt()
-    } else {
-        f64::INFINITY
-    };
-    Ok((lo, hi))
+    let iv = Bounds::for_edf(edf, ci)?.apply(dev)?;
+    Ok((iv.lo, iv.hi))
+}
+
+/// What the bounds of a deviation at one τ need besides the deviation:
+/// the EDF and the two χ² quantiles. They depend on the noise type, m, the
+/// record length and the level only, so they can be found while the
+/// deviation is computed; [`Bounds::apply`] then gives the interval of
+/// [`interval`], bit for bit.
+///
+/// # Examples
+/// ```
+/// use fogkit::allan::{ci::{interval, Bounds}, DevKind};
+/// let b = Bounds::of(DevKind::Oadev, 0, 16, 1001, 0.683).unwrap();
+/// assert_eq!(b.apply(0.25).unwrap(), interval(DevKind::Oadev, 0.25, 0, 16, 1001, 0.683).unwrap());
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bounds {
+    edf: f64,
+    chi_hi: f64,
+    chi_lo: f64,
+}
+
+impl Bounds {
+    /// The EDF ([`edf`]) of a `kind` deviation at averaging factor `m` with
+    /// `n_phase` phase points and noise type `alpha`, and its quantiles at
+    /// confidence `ci`.
+    pub fn of(
+        kind: DevKind,
+        alpha: i32,
+        m: usize,
+        n_phase: usize,
+        ci: f64,
+    ) -> Result<Bounds, CiError> {
+        let e = edf(kind, alpha, m, n_phase)?;
+        if !(ci > 0.0 && ci < 1.0) {
+            return Err(CiError::InvalidConfidence(ci));
+        }
+        if !(e.is_finite() && e > 0.0) {
+            return Err(CiError::InvalidEdf(e));
+        }
+        Bounds::for_edf(e, ci)
+    }
+
+    /// The quantiles for a checked EDF and level.
+    fn for_edf(edf: f64, ci: f64) -> Result<Bounds, CiError> {
+        let chi_hi = chi2_quantile(0.5 * (1.0 + ci), edf)?;
+        let chi_lo = chi2_quantile(0.5 * (1.0 - ci), edf)?;
+        Ok(Bounds {
+            edf,
+            chi_hi,
+            chi_lo,
+        })
+    }
+
+    /// The EDF.
+    pub fn edf(&self) -> f64 {
+        self.edf
+    }
+
+    /// The interval of the deviation `dev` (finite, ≥ 0).
+    pub fn apply(&self, dev: f64) -> Result<Interval, CiError> {
+        if !(dev.is_finite() && dev >= 0.0) {
+            return Err(CiError::InvalidDeviation(dev));
+        }
+        let (edf, chi_hi, chi_lo) = (self.edf, self.chi_hi, self.chi_lo);
+        let lo = dev * (edf / chi_hi).sqrt();
+        // χ² quantiles of tiny EDFs can underflow to 0: the bound is then +∞.
+        let hi = if chi_lo > 0.0 {
+            dev * (edf / chi_lo).sqrt()
+        } else {
+            f64::INFINITY
+        };
+        Ok(Interval { lo, hi, edf })
+    }
 }
 
 /// EDF ([`edf`]) and confidence interval of a `kind` deviation `dev` at

@@ -3,8 +3,10 @@
 //! equivalent degrees of freedom and the chi-square bounds — what
 //! `fogkit allan` writes, and what the noise-term fit reads.
 
-use super::dev::{deviation_phase, DevPoint};
-use super::noise_id::{carry_forward, identify_alpha, smooth_alphas};
+use super::dev::{
+    check_args, check_finite, deviation_finite, deviation_phase, DevPoint, FinitePhase,
+};
+use super::noise_id::{carry_forward, identify_all, smooth_alphas};
 use super::{ci, edf, fit, AllanError, DataKind, DevKind, TauGrid};
 use rayon::prelude::*;
 
@@ -89,51 +91,142 @@ pub fn allan_curve_with_progress(
     level: f64,
     progress: &(dyn Fn(usize) + Sync),
 ) -> Result<Vec<BoundedPoint>, AllanError> {
-    let mut points = Vec::with_capacity(ms.len());
-    let mut found = Vec::with_capacity(ms.len());
-    for chunk in ms.chunks(PROGRESS_CHUNK) {
-        points.extend(deviation_phase(kind, phase, tau0_s, chunk)?);
-        found.par_extend(chunk.par_iter().map(|&m| identify_alpha(phase, m, kind)));
-        progress(chunk.len());
-    }
-    let alphas = carry_forward(found);
-    let first = alphas.iter().flatten().next().copied().unwrap_or(0);
+    // the deviation's checks, in its order (those of the first step's
+    // factors, the scan for non-finite points, the other factors)
+    let first = &ms[..ms.len().min(PROGRESS_CHUNK)];
+    check_args(kind, phase.len(), tau0_s, first)?;
+    check_finite(phase)?;
+    check_args(kind, phase.len(), tau0_s, ms)?;
+    let phase = FinitePhase::checked(phase);
+    allan_curve_finite_with_progress(kind, &phase, tau0_s, ms, level, progress)
+}
+
+/// [`allan_curve`] on phase already checked finite ([`FinitePhase`], e.g.
+/// from [`checked_phase`](super::dev::checked_phase)): the same points,
+/// without the scan of the record for non-finite values.
+///
+/// # Examples
+/// ```
+/// use fogkit::allan::curve::{allan_curve, allan_curve_finite};
+/// use fogkit::allan::dev::checked_phase;
+/// use fogkit::allan::{DataKind, DevKind};
+/// let y: Vec<f64> = (0..3000).map(|i| ((i * 7919) % 101) as f64).collect();
+/// let x = checked_phase(&y, DataKind::Rate, 0.1).unwrap();
+/// let ms = [1, 2, 4, 8, 16, 32];
+/// assert_eq!(
+///     allan_curve_finite(DevKind::Mdev, &x, 0.1, &ms, 0.683).unwrap(),
+///     allan_curve(DevKind::Mdev, &x, 0.1, &ms, 0.683).unwrap()
+/// );
+/// ```
+pub fn allan_curve_finite(
+    kind: DevKind,
+    phase: &FinitePhase<'_>,
+    tau0_s: f64,
+    ms: &[usize],
+    level: f64,
+) -> Result<Vec<BoundedPoint>, AllanError> {
+    allan_curve_finite_with_progress(kind, phase, tau0_s, ms, level, &|_| {})
+}
+
+/// [`allan_curve_with_progress`] on phase already checked finite.
+///
+/// Each step computes its deviations and, at the same time, the noise
+/// types of its taus ([`identify_all`]); a curve of one step (at most 64
+/// taus) also finds each tau's EDF and χ² quantiles meanwhile (they do not
+/// depend on the deviation: [`ci::Bounds`]), so only the multiplication
+/// by the deviation is left.
+pub fn allan_curve_finite_with_progress(
+    kind: DevKind,
+    phase: &FinitePhase<'_>,
+    tau0_s: f64,
+    ms: &[usize],
+    level: f64,
+    progress: &(dyn Fn(usize) + Sync),
+) -> Result<Vec<BoundedPoint>, AllanError> {
     let n_phase = phase.len();
-    let mut out = Vec::with_capacity(ms.len());
-    for (pc, ac) in points
-        .chunks(PROGRESS_CHUNK)
-        .zip(alphas.chunks(PROGRESS_CHUNK))
-    {
-        let part: Result<Vec<BoundedPoint>, AllanError> = pc
+    let found = |chunk: &[usize]| -> Vec<Option<i32>> {
+        identify_all(phase, chunk, kind)
+            .into_iter()
+            .map(|id| id.map(|id| id.alpha))
+            .collect()
+    };
+    // the noise types `alphas` (carried forward) of the factors `ms`, of
+    // the curve's `all`: with their EDFs and quantiles; where no type is
+    // identified (none before), the curve's first identified one (white FM
+    // when none is)
+    let bounds_from = |alphas: &[Option<i32>],
+                       ms: &[usize],
+                       all: &[Option<i32>]|
+     -> Vec<(i32, Result<ci::Bounds, ci::CiError>)> {
+        let first = all.iter().flatten().next().copied().unwrap_or(0);
+        alphas
             .par_iter()
-            .zip(ac.par_iter())
-            .map(|(p, a)| {
-                if !p.dev.is_finite() {
-                    return Err(AllanError::Overflow {
-                        kind,
-                        tau_s: p.tau,
-                        dev: p.dev,
-                    });
-                }
+            .zip(ms.par_iter())
+            .map(|(a, &m)| {
                 let alpha = a.unwrap_or(first);
-                let iv = ci::interval(kind, p.dev, alpha, p.m, n_phase, level).map_err(|e| {
-                    AllanError::Interval {
-                        kind,
-                        tau_s: p.tau,
-                        reason: e.to_string(),
-                    }
-                })?;
-                Ok(BoundedPoint {
-                    point: *p,
-                    alpha,
-                    edf: iv.edf,
-                    lo: iv.lo,
-                    hi: iv.hi,
-                })
+                (alpha, ci::Bounds::of(kind, alpha, m, n_phase, level))
             })
-            .collect();
-        out.extend(part?);
-        progress(pc.len());
+            .collect()
+    };
+    let bounds = |alphas: &[Option<i32>], ms: &[usize]| bounds_from(alphas, ms, alphas);
+    // (the last report, after the bounds are applied)
+    let mut tail = 0;
+    let (points, bounds) = if ms.len() <= PROGRESS_CHUNK {
+        let (points, bounds) = rayon::join(
+            || deviation_finite(kind, phase, tau0_s, ms),
+            || bounds(&carry_forward(found(ms)), ms),
+        );
+        let points = points?;
+        progress(ms.len());
+        tail = ms.len();
+        (points, bounds)
+    } else {
+        let mut points = Vec::with_capacity(ms.len());
+        let mut alphas = Vec::with_capacity(ms.len());
+        for chunk in ms.chunks(PROGRESS_CHUNK) {
+            let (p, a) = rayon::join(
+                || deviation_finite(kind, phase, tau0_s, chunk),
+                || found(chunk),
+            );
+            points.extend(p?);
+            alphas.extend(a);
+            progress(chunk.len());
+        }
+        let alphas = carry_forward(alphas);
+        // (the bounds in steps too, for the progress)
+        let mut b = Vec::with_capacity(ms.len());
+        for (ac, mc) in alphas.chunks(PROGRESS_CHUNK).zip(ms.chunks(PROGRESS_CHUNK)) {
+            b.extend(bounds_from(ac, mc, &alphas));
+            progress(ac.len());
+        }
+        (points, b)
+    };
+    let mut out = Vec::with_capacity(ms.len());
+    for (p, (alpha, b)) in points.iter().zip(bounds) {
+        if !p.dev.is_finite() {
+            return Err(AllanError::Overflow {
+                kind,
+                tau_s: p.tau,
+                dev: p.dev,
+            });
+        }
+        let iv = b
+            .and_then(|b| b.apply(p.dev))
+            .map_err(|e| AllanError::Interval {
+                kind,
+                tau_s: p.tau,
+                reason: e.to_string(),
+            })?;
+        out.push(BoundedPoint {
+            point: *p,
+            alpha,
+            edf: iv.edf,
+            lo: iv.lo,
+            hi: iv.hi,
+        });
+    }
+    if tail > 0 {
+        progress(tail);
     }
     Ok(out)
 }

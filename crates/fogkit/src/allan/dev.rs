@@ -90,14 +90,16 @@ const INT_BLOCK: usize = 4096;
 /// assert_eq!(x, vec![0.0, -0.5, 0.0, 0.0]);
 /// ```
 pub fn rate_to_phase(rate: &[f64], tau0_s: f64) -> Vec<f64> {
+    // zeroed by the allocator (fresh pages for a long record: no pass)
     let mut x = vec![0.0f64; rate.len() + 1];
-    integrate_into(rate, tau0_s, &mut x);
+    let plan = Integration::of(rate);
+    plan.write(rate, tau0_s, &mut x);
     x
 }
 
 /// [`rate_to_phase`] with a fallible allocation of the `rate.len() + 1`
-/// phase points, for records that may not fit in memory: the error, not
-/// an abort, when the allocator refuses.
+/// phase points, for records that may not fit in memory: the error
+/// ([`PhaseError::NoMemory`]), not an abort, when the allocator refuses.
 ///
 /// # Examples
 ///
@@ -106,15 +108,18 @@ pub fn rate_to_phase(rate: &[f64], tau0_s: f64) -> Vec<f64> {
 /// let y = [1.0, 3.0, 2.0];
 /// assert_eq!(try_rate_to_phase(&y, 0.5).unwrap(), rate_to_phase(&y, 0.5));
 /// ```
-pub fn try_rate_to_phase(
-    rate: &[f64],
-    tau0_s: f64,
-) -> Result<Vec<f64>, std::collections::TryReserveError> {
-    let mut x = Vec::new();
-    x.try_reserve_exact(rate.len() + 1)?;
-    x.resize(rate.len() + 1, 0.0);
-    integrate_into(rate, tau0_s, &mut x);
+pub fn try_rate_to_phase(rate: &[f64], tau0_s: f64) -> Result<Vec<f64>, PhaseError> {
+    let mut x = zeroed(rate.len() + 1)?;
+    let plan = Integration::of(rate);
+    plan.write(rate, tau0_s, &mut x);
     Ok(x)
+}
+
+/// `len` zeros, allocated fallibly: by the allocator's zeroed allocation
+/// (`calloc`), which for a long record maps fresh zero pages instead of
+/// writing them, so the integration's parallel writes are the first touch.
+fn zeroed(len: usize) -> Result<Vec<f64>, PhaseError> {
+    bytemuck::allocation::try_zeroed_vec(len).map_err(|()| PhaseError::NoMemory { len })
 }
 
 /// Why a record gives no phase ([`checked_phase`]).
@@ -142,6 +147,68 @@ pub enum PhaseError {
     },
 }
 
+/// Phase (integrated angle) points known to be finite: what
+/// [`checked_phase`] and [`phase_from_rate`] return. The functions that
+/// take it ([`deviation_finite`], `curve::allan_curve_finite`) skip the
+/// finiteness scan of the record that their slice versions make. Derefs to
+/// the points.
+///
+/// # Examples
+/// ```
+/// use fogkit::allan::dev::FinitePhase;
+/// let x = [0.0, 1.0, 3.0];
+/// let p = FinitePhase::new(&x).unwrap();
+/// assert_eq!(&p[..], &x);
+/// assert!(FinitePhase::new(&[0.0, f64::INFINITY]).is_err());
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct FinitePhase<'a>(std::borrow::Cow<'a, [f64]>);
+
+impl<'a> FinitePhase<'a> {
+    /// `x` checked (one parallel scan): [`PhaseError::NonFinite`] names the
+    /// first point that is not.
+    pub fn new(x: &'a [f64]) -> Result<Self, PhaseError> {
+        match first_non_finite(x) {
+            Some(index) => Err(PhaseError::NonFinite { index }),
+            None => Ok(FinitePhase(std::borrow::Cow::Borrowed(x))),
+        }
+    }
+
+    /// [`FinitePhase::new`] of an owned record (angle data read whole).
+    pub fn from_vec(x: Vec<f64>) -> Result<FinitePhase<'static>, PhaseError> {
+        match first_non_finite(&x) {
+            Some(index) => Err(PhaseError::NonFinite { index }),
+            None => Ok(FinitePhase(std::borrow::Cow::Owned(x))),
+        }
+    }
+
+    /// `x`, which the caller has checked.
+    pub(crate) fn checked(x: &'a [f64]) -> Self {
+        FinitePhase(std::borrow::Cow::Borrowed(x))
+    }
+
+    /// The points (borrowed angle data, or the owned phase of a rate
+    /// record).
+    pub fn into_inner(self) -> std::borrow::Cow<'a, [f64]> {
+        self.0
+    }
+}
+
+impl std::ops::Deref for FinitePhase<'_> {
+    type Target = [f64];
+    fn deref(&self) -> &[f64] {
+        &self.0
+    }
+}
+
+/// The index of the first non-finite value (parallel over blocks).
+fn first_non_finite(x: &[f64]) -> Option<usize> {
+    x.par_chunks(BLOCK)
+        .enumerate()
+        .find_first(|(_, c)| lane_sum_map(c, |v| v * 0.0).is_nan())
+        .and_then(|(k, c)| c.iter().position(|v| !v.is_finite()).map(|i| k * BLOCK + i))
+}
+
 /// The phase a deviation is computed on, checked as `fogkit allan` checks
 /// it: every input sample finite, then (rate data) the integral
 /// ([`try_rate_to_phase`]) finite. Angle data is the phase itself,
@@ -163,106 +230,217 @@ pub fn checked_phase(
     x: &[f64],
     data: DataKind,
     tau0_s: f64,
-) -> Result<std::borrow::Cow<'_, [f64]>, PhaseError> {
-    let non_finite = |x: &[f64]| x.iter().position(|v| !v.is_finite());
+) -> Result<FinitePhase<'_>, PhaseError> {
     match data {
-        DataKind::Angle => match non_finite(x) {
-            Some(index) => Err(PhaseError::NonFinite { index }),
-            None => Ok(std::borrow::Cow::Borrowed(x)),
-        },
+        DataKind::Angle => FinitePhase::new(x),
         DataKind::Rate => {
-            // one scan of the phase: a non-finite rate makes the mean, and
-            // so every phase point after the first, non-finite; only then
-            // is the input scanned, to tell it from an overflow
-            let p = try_rate_to_phase(x, tau0_s)
-                .map_err(|_| PhaseError::NoMemory { len: x.len() + 1 })?;
-            match non_finite(&p) {
-                None => Ok(std::borrow::Cow::Owned(p)),
-                Some(i) => Err(match non_finite(x) {
-                    Some(index) => PhaseError::NonFinite { index },
-                    None => PhaseError::Overflow {
-                        index: i.saturating_sub(1),
-                        value: p[i],
-                    },
-                }),
+            // the integration's block sums are finite unless a sample is
+            // not (or they overflow): only then is the input scanned
+            let plan = Integration::of(x);
+            if !plan.finite {
+                if let Some(index) = first_non_finite(x) {
+                    return Err(PhaseError::NonFinite { index });
+                }
             }
+            let mut p = zeroed(x.len() + 1)?;
+            if !plan.write(x, tau0_s, &mut p) {
+                return Err(overflow(&p));
+            }
+            Ok(FinitePhase(std::borrow::Cow::Owned(p)))
         }
     }
 }
 
-/// The body of [`rate_to_phase`]: `x` holds `rate.len() + 1` zeros.
-fn integrate_into(rate: &[f64], tau0_s: f64, x: &mut [f64]) {
+/// [`checked_phase`] of rate samples that the caller owns, converted in
+/// their own buffer: no second record-sized buffer (the vector grows by
+/// the one point x_0, which its capacity usually holds; `fogkit allan`
+/// reads binary records with that spare capacity). The same points,
+/// bit for bit, and the same errors as [`checked_phase`] with
+/// [`DataKind::Rate`].
+///
+/// # Examples
+/// ```
+/// use fogkit::allan::dev::{checked_phase, phase_from_rate};
+/// use fogkit::allan::DataKind;
+/// let y = vec![1.0, 3.0, 2.0];
+/// let p = phase_from_rate(y.clone(), 0.5).unwrap();
+/// assert_eq!(p, checked_phase(&y, DataKind::Rate, 0.5).unwrap());
+/// ```
+pub fn phase_from_rate(
+    mut rate: Vec<f64>,
+    tau0_s: f64,
+) -> Result<FinitePhase<'static>, PhaseError> {
     let n = rate.len();
-    if n == 0 {
-        return;
+    let plan = Integration::of(&rate);
+    if !plan.finite {
+        if let Some(index) = first_non_finite(&rate) {
+            return Err(PhaseError::NonFinite { index });
+        }
     }
-    // Pass 1 (one read of the input): compensated raw sum of every block.
-    let sums: Vec<(f64, f64)> = rate
-        .par_chunks(INT_BLOCK)
-        .map(|b| lane_neumaier(b, 0.0))
-        .collect();
-    let (mut s, mut c) = (0.0, 0.0);
-    for &(bs, bc) in &sums {
-        neumaier_add(&mut s, &mut c, bs);
-        neumaier_add(&mut s, &mut c, bc);
+    rate.try_reserve_exact(1)
+        .map_err(|_| PhaseError::NoMemory { len: n + 1 })?;
+    rate.push(0.0);
+    if !plan.write_in_place(tau0_s, &mut rate) {
+        return Err(overflow(&rate));
     }
-    let mean = (s + c) / n as f64;
-    // Block offsets Σ_{earlier blocks} (y − ȳ), as compensated (hi, lo)
-    // pairs; len·ȳ is split exactly into product and rounding error.
-    let mut offsets = Vec::with_capacity(sums.len());
-    let (mut s, mut c) = (0.0, 0.0);
-    for (k, &(bs, bc)) in sums.iter().enumerate() {
-        offsets.push((s, c));
-        let len = (n - k * INT_BLOCK).min(INT_BLOCK) as f64;
-        let p = len * mean;
-        let p_err = len.mul_add(mean, -p);
-        neumaier_add(&mut s, &mut c, bs);
-        neumaier_add(&mut s, &mut c, bc);
-        neumaier_add(&mut s, &mut c, -p);
-        neumaier_add(&mut s, &mut c, -p_err);
+    Ok(FinitePhase(std::borrow::Cow::Owned(rate)))
+}
+
+/// The error for a phase with a non-finite point (finite rates whose
+/// integral overflows).
+fn overflow(p: &[f64]) -> PhaseError {
+    let i = p.iter().position(|v| !v.is_finite()).unwrap_or(0);
+    PhaseError::Overflow {
+        index: i.saturating_sub(1),
+        value: p[i],
     }
-    // Pass 2: integrate every block from its offset, STREAMS blocks in
-    // lock-step per task.
-    const GROUP: usize = STREAMS * INT_BLOCK;
-    x[1..]
-        .par_chunks_mut(GROUP)
-        .zip(rate.par_chunks(GROUP))
-        .zip(offsets.par_chunks(STREAMS))
-        .for_each(|((out, y), offs)| {
-            if y.len() == GROUP {
-                let (o01, o23) = out.split_at_mut(2 * INT_BLOCK);
-                let (o0, o1) = o01.split_at_mut(INT_BLOCK);
-                let (o2, o3) = o23.split_at_mut(INT_BLOCK);
-                let (y0, y1, y2, y3) = (
-                    &y[..INT_BLOCK],
-                    &y[INT_BLOCK..2 * INT_BLOCK],
-                    &y[2 * INT_BLOCK..3 * INT_BLOCK],
-                    &y[3 * INT_BLOCK..],
-                );
-                let mut s = [offs[0].0, offs[1].0, offs[2].0, offs[3].0];
-                let mut c = [offs[0].1, offs[1].1, offs[2].1, offs[3].1];
-                for i in 0..INT_BLOCK {
-                    neumaier_add(&mut s[0], &mut c[0], y0[i] - mean);
-                    neumaier_add(&mut s[1], &mut c[1], y1[i] - mean);
-                    neumaier_add(&mut s[2], &mut c[2], y2[i] - mean);
-                    neumaier_add(&mut s[3], &mut c[3], y3[i] - mean);
-                    o0[i] = (s[0] + c[0]) * tau0_s;
-                    o1[i] = (s[1] + c[1]) * tau0_s;
-                    o2[i] = (s[2] + c[2]) * tau0_s;
-                    o3[i] = (s[3] + c[3]) * tau0_s;
-                }
-            } else {
-                for ((ob, yb), &(s0, c0)) in
-                    out.chunks_mut(INT_BLOCK).zip(y.chunks(INT_BLOCK)).zip(offs)
-                {
-                    let (mut s, mut c) = (s0, c0);
-                    for (o, &v) in ob.iter_mut().zip(yb) {
-                        neumaier_add(&mut s, &mut c, v - mean);
-                        *o = (s + c) * tau0_s;
+}
+
+/// Pass 1 of the rate integration (one read of the input): the mean and
+/// every block's starting offset.
+struct Integration {
+    /// The mean rate ȳ.
+    mean: f64,
+    /// Σ over the earlier blocks of (y − ȳ), as compensated (hi, lo) pairs.
+    offsets: Vec<(f64, f64)>,
+    /// Every block sum is finite (so is every sample).
+    finite: bool,
+}
+
+impl Integration {
+    fn of(rate: &[f64]) -> Self {
+        let n = rate.len();
+        // compensated raw sum of every block
+        let sums: Vec<(f64, f64)> = rate
+            .par_chunks(INT_BLOCK)
+            .map(|b| lane_neumaier(b, 0.0))
+            .collect();
+        let finite = sums.iter().all(|(s, c)| s.is_finite() && c.is_finite());
+        let (mut s, mut c) = (0.0, 0.0);
+        for &(bs, bc) in &sums {
+            neumaier_add(&mut s, &mut c, bs);
+            neumaier_add(&mut s, &mut c, bc);
+        }
+        let mean = if n == 0 { 0.0 } else { (s + c) / n as f64 };
+        // len·ȳ is split exactly into product and rounding error
+        let mut offsets = Vec::with_capacity(sums.len());
+        let (mut s, mut c) = (0.0, 0.0);
+        for (k, &(bs, bc)) in sums.iter().enumerate() {
+            offsets.push((s, c));
+            let len = (n - k * INT_BLOCK).min(INT_BLOCK) as f64;
+            let p = len * mean;
+            let p_err = len.mul_add(mean, -p);
+            neumaier_add(&mut s, &mut c, bs);
+            neumaier_add(&mut s, &mut c, bc);
+            neumaier_add(&mut s, &mut c, -p);
+            neumaier_add(&mut s, &mut c, -p_err);
+        }
+        Integration {
+            mean,
+            offsets,
+            finite,
+        }
+    }
+
+    /// Pass 2: x_{i+1} for every rate sample, into `x` (`rate.len() + 1`
+    /// points, x_0 = 0 already), every block from its offset, [`STREAMS`]
+    /// blocks in lock-step per task. Whether every point is finite.
+    fn write(&self, rate: &[f64], tau0_s: f64, x: &mut [f64]) -> bool {
+        let mean = self.mean;
+        x[1..]
+            .par_chunks_mut(GROUP)
+            .zip(rate.par_chunks(GROUP))
+            .zip(self.offsets.par_chunks(STREAMS))
+            .map(|((out, y), offs)| {
+                if y.len() == GROUP {
+                    let (o01, o23) = out.split_at_mut(2 * INT_BLOCK);
+                    let (o0, o1) = o01.split_at_mut(INT_BLOCK);
+                    let (o2, o3) = o23.split_at_mut(INT_BLOCK);
+                    let (y0, y1, y2, y3) = (
+                        &y[..INT_BLOCK],
+                        &y[INT_BLOCK..2 * INT_BLOCK],
+                        &y[2 * INT_BLOCK..3 * INT_BLOCK],
+                        &y[3 * INT_BLOCK..],
+                    );
+                    let mut s = [offs[0].0, offs[1].0, offs[2].0, offs[3].0];
+                    let mut c = [offs[0].1, offs[1].1, offs[2].1, offs[3].1];
+                    for i in 0..INT_BLOCK {
+                        o0[i] = int_step(&mut s[0], &mut c[0], y0[i], mean, tau0_s);
+                        o1[i] = int_step(&mut s[1], &mut c[1], y1[i], mean, tau0_s);
+                        o2[i] = int_step(&mut s[2], &mut c[2], y2[i], mean, tau0_s);
+                        o3[i] = int_step(&mut s[3], &mut c[3], y3[i], mean, tau0_s);
+                    }
+                } else {
+                    for ((ob, yb), &(s0, c0)) in
+                        out.chunks_mut(INT_BLOCK).zip(y.chunks(INT_BLOCK)).zip(offs)
+                    {
+                        let (mut s, mut c) = (s0, c0);
+                        for (o, &v) in ob.iter_mut().zip(yb) {
+                            *o = int_step(&mut s, &mut c, v, mean, tau0_s);
+                        }
                     }
                 }
-            }
-        });
+                // (the group is still in cache)
+                !lane_sum_map(out, |v| v * 0.0).is_nan()
+            })
+            .reduce(|| true, |a, b| a && b)
+    }
+
+    /// [`Integration::write`] in the rate's own buffer: `buf` holds the
+    /// n rate samples and one more slot; on return it holds the n + 1
+    /// phase points. Each block reads its first sample from a copy taken
+    /// before, and every other one before writing over it.
+    fn write_in_place(&self, tau0_s: f64, buf: &mut [f64]) -> bool {
+        let mean = self.mean;
+        let n = buf.len() - 1;
+        let firsts: Vec<f64> = (0..n).step_by(INT_BLOCK).map(|i| buf[i]).collect();
+        buf[0] = 0.0;
+        buf[1..]
+            .par_chunks_mut(GROUP)
+            .zip(firsts.par_chunks(STREAMS))
+            .zip(self.offsets.par_chunks(STREAMS))
+            .map(|((io, first), offs)| {
+                if io.len() == GROUP {
+                    let (o01, o23) = io.split_at_mut(2 * INT_BLOCK);
+                    let (o0, o1) = o01.split_at_mut(INT_BLOCK);
+                    let (o2, o3) = o23.split_at_mut(INT_BLOCK);
+                    let mut s = [offs[0].0, offs[1].0, offs[2].0, offs[3].0];
+                    let mut c = [offs[0].1, offs[1].1, offs[2].1, offs[3].1];
+                    let mut y = [first[0], first[1], first[2], first[3]];
+                    for i in 0..INT_BLOCK {
+                        let next = [o0[i], o1[i], o2[i], o3[i]];
+                        o0[i] = int_step(&mut s[0], &mut c[0], y[0], mean, tau0_s);
+                        o1[i] = int_step(&mut s[1], &mut c[1], y[1], mean, tau0_s);
+                        o2[i] = int_step(&mut s[2], &mut c[2], y[2], mean, tau0_s);
+                        o3[i] = int_step(&mut s[3], &mut c[3], y[3], mean, tau0_s);
+                        y = next;
+                    }
+                } else {
+                    for ((ob, &y0), &(s0, c0)) in io.chunks_mut(INT_BLOCK).zip(first).zip(offs) {
+                        let (mut s, mut c) = (s0, c0);
+                        let mut y = y0;
+                        for o in ob.iter_mut() {
+                            let next = *o;
+                            *o = int_step(&mut s, &mut c, y, mean, tau0_s);
+                            y = next;
+                        }
+                    }
+                }
+                !lane_sum_map(io, |v| v * 0.0).is_nan()
+            })
+            .reduce(|| true, |a, b| a && b)
+    }
+}
+
+/// Blocks of the rate integration that one task does in lock-step.
+const GROUP: usize = STREAMS * INT_BLOCK;
+
+/// One step of the compensated integration: (s, c) += v − ȳ, the phase
+/// point (s + c)·τ0.
+#[inline(always)]
+fn int_step(s: &mut f64, c: &mut f64, v: f64, mean: f64, tau0_s: f64) -> f64 {
+    neumaier_add(s, c, v - mean);
+    (*s + *c) * tau0_s
 }
 
 /// A deviation curve from rate or angle samples taken every `tau0_s`
@@ -370,6 +548,44 @@ pub fn deviation_phase(
     deviation(kind, phase, DataKind::Angle, tau0_s, ms)
 }
 
+/// [`deviation_phase`] on phase already checked finite ([`FinitePhase`]):
+/// the same points, without the scan of the record for non-finite values.
+///
+/// # Examples
+///
+/// ```
+/// use fogkit::allan::dev::{checked_phase, deviation_finite};
+/// use fogkit::allan::{deviation, DataKind, DevKind};
+/// let y = [892.0, 809.0, 823.0, 798.0, 671.0, 644.0, 883.0, 903.0, 677.0];
+/// let x = checked_phase(&y, DataKind::Rate, 1.0).unwrap();
+/// assert_eq!(
+///     deviation_finite(DevKind::Oadev, &x, 1.0, &[1, 2]).unwrap(),
+///     deviation(DevKind::Oadev, &y, DataKind::Rate, 1.0, &[1, 2]).unwrap()
+/// );
+/// ```
+pub fn deviation_finite(
+    kind: DevKind,
+    phase: &FinitePhase<'_>,
+    tau0_s: f64,
+    ms: &[usize],
+) -> Result<Vec<DevPoint>, AllanError> {
+    check_args(kind, phase.len(), tau0_s, ms)?;
+    Ok(from_phase(kind, phase, tau0_s, ms))
+}
+
+/// The checks of [`deviation_finite`] (of [`deviation`] on angle data but
+/// the scan for non-finite points), in its order.
+pub(crate) fn check_args(
+    kind: DevKind,
+    n_phase: usize,
+    tau0_s: f64,
+    ms: &[usize],
+) -> Result<(), AllanError> {
+    check_period(tau0_s)?;
+    check_record(kind, n_phase, DataKind::Angle)?;
+    check_factors(kind, n_phase, ms)
+}
+
 fn check_period(tau0_s: f64) -> Result<(), AllanError> {
     if tau0_s.is_finite() && tau0_s > 0.0 {
         Ok(())
@@ -378,7 +594,7 @@ fn check_period(tau0_s: f64) -> Result<(), AllanError> {
     }
 }
 
-fn check_finite(data: &[f64]) -> Result<(), AllanError> {
+pub(crate) fn check_finite(data: &[f64]) -> Result<(), AllanError> {
     // 0·v is NaN exactly for NaN and ±inf; the sum vectorises.
     let bad = data
         .par_chunks(BLOCK)
@@ -1252,6 +1468,87 @@ mod tests {
         assert!(matches!(
             deviation(DevKind::Oadev, &y, DataKind::Rate, -1.0, &[1]),
             Err(AllanError::InvalidSamplePeriod(_))
+        ));
+    }
+
+    #[test]
+    fn the_phase_is_the_same_in_place_and_checked() {
+        for n in [
+            0,
+            1,
+            5,
+            INT_BLOCK - 1,
+            INT_BLOCK,
+            INT_BLOCK + 1,
+            GROUP - 1,
+            GROUP,
+            GROUP + 1,
+            3 * GROUP + 777,
+        ] {
+            let y: Vec<f64> = lcg(n as u64 + 1, n).iter().map(|v| v + 1e3).collect();
+            let want = rate_to_phase(&y, 0.01);
+            assert_eq!(try_rate_to_phase(&y, 0.01).unwrap(), want, "n={n}");
+            assert_eq!(
+                &checked_phase(&y, DataKind::Rate, 0.01).unwrap()[..],
+                &want[..]
+            );
+            let mut spare = Vec::with_capacity(n + 1);
+            spare.extend_from_slice(&y);
+            for v in [y.clone(), spare] {
+                let p = phase_from_rate(v, 0.01).unwrap();
+                assert_eq!(&p[..], &want[..], "n={n}");
+            }
+        }
+    }
+
+    #[test]
+    fn phase_errors_are_those_of_the_checks() {
+        let n = 2 * GROUP + 100;
+        for bad in [0, 1, INT_BLOCK, GROUP + 3, n - 1] {
+            for v in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                let mut y = lcg(2, n);
+                y[bad] = v;
+                let e = Err(PhaseError::NonFinite { index: bad });
+                assert_eq!(checked_phase(&y, DataKind::Rate, 1.0), e);
+                assert_eq!(checked_phase(&y, DataKind::Angle, 1.0), e);
+                assert_eq!(FinitePhase::from_vec(y.clone()), e);
+                assert_eq!(phase_from_rate(y, 1.0), e);
+            }
+        }
+        // finite rates whose integral overflows, first in the middle of a block
+        let mut y = vec![0.0; n];
+        for v in &mut y[GROUP + 5..GROUP + 15] {
+            *v = 1.0e308;
+        }
+        // (the mean overflows: every point is NaN; compared as text, NaN ≠ NaN)
+        let e = checked_phase(&y, DataKind::Rate, 1.0).unwrap_err();
+        assert!(matches!(e, PhaseError::Overflow { index: 0, .. }), "{e:?}");
+        assert_eq!(
+            format!("{:?}", phase_from_rate(y, 1.0)),
+            format!("{:?}", Err::<(), _>(e))
+        );
+        // one step overflows only through τ0 > 1
+        let mut y = vec![0.0; 100];
+        (y[40], y[41]) = (1.0e308, -1.0e308);
+        let e = checked_phase(&y, DataKind::Rate, 10.0).unwrap_err();
+        assert!(matches!(e, PhaseError::Overflow { index: 40, .. }), "{e:?}");
+        assert_eq!(phase_from_rate(y, 10.0).unwrap_err(), e);
+    }
+
+    #[test]
+    fn deviation_finite_is_deviation_phase() {
+        let x = rate_to_phase(&lcg(8, 20_000), 0.5);
+        let p = FinitePhase::new(&x).unwrap();
+        for kind in DevKind::ALL {
+            let ms = [1, 2, 3, 64, 1000];
+            assert_eq!(
+                deviation_finite(kind, &p, 0.5, &ms),
+                deviation_phase(kind, &x, 0.5, &ms)
+            );
+        }
+        assert!(matches!(
+            deviation_finite(DevKind::Oadev, &p, 0.5, &[20_000]),
+            Err(AllanError::FactorOutOfRange { .. })
         ));
     }
 

@@ -95,7 +95,8 @@ pub enum DataKind {
 }
 
 pub use dev::{
-    deviation, deviation_on_grid, deviation_phase, rate_to_phase, try_rate_to_phase, DevPoint,
+    deviation, deviation_finite, deviation_on_grid, deviation_phase, rate_to_phase,
+    try_rate_to_phase, DevPoint, FinitePhase,
 };
 pub use taus::TauGrid;
 

@@ -337,6 +337,288 @@ pub fn identify(phase: &[f64], m: usize, kind: DevKind) -> Option<NoiseId> {
     identify_b1(phase, m)
 }
 
+/// Phase points per step of [`identify_all`]'s sweeps: every factor takes
+/// its decimated points in the step before the next (the step stays in
+/// cache, so the phase is read from memory once for all the factors).
+const SWEEP_STEP: usize = 1 << 15;
+
+/// [`identify`] at every factor of `ms`, in order: the same results, bit
+/// for bit, computed together.
+///
+/// The lag-1 factors are identified in two sweeps over the phase, each
+/// reading it from memory once for all of them (rather than two strided
+/// passes per factor, and a copy of its points): the first takes the
+/// running sums of the decimated points and of their first, second (and
+/// third) differences, for the means; the second the autocorrelation sums
+/// of all of them, so r₁ is at hand for whichever difference the method
+/// stops at. Every difference and every sum is formed and added in the
+/// order [`lag1_alpha_estimate`] forms and adds it. The factors of the B1
+/// fallback (few points) are identified as by [`identify`]. Parallel over
+/// groups of factors (as many as threads, of about equal points); each
+/// factor's sums are those of [`identify`], so the result does not depend
+/// on the number of threads.
+///
+/// # Examples
+/// ```
+/// use fogkit::allan::{noise_id::{identify, identify_all}, DevKind};
+/// let mut s = 7u64;
+/// let x: Vec<f64> = (0..5000)
+///     .map(|_| {
+///         s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+///         (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+///     })
+///     .collect();
+/// let ms = [1, 2, 4, 8, 100, 1000];
+/// let all = identify_all(&x, &ms, DevKind::Oadev);
+/// for (m, id) in ms.iter().zip(&all) {
+///     assert_eq!(*id, identify(&x, *m, DevKind::Oadev));
+/// }
+/// ```
+pub fn identify_all(phase: &[f64], ms: &[usize], kind: DevKind) -> Vec<Option<NoiseId>> {
+    use rayon::prelude::*;
+    let (lo, hi, dmax) = alpha_range(kind);
+    let mut out: Vec<Option<NoiseId>> = vec![None; ms.len()];
+    // the lag-1 factors, ascending, with their numbers of points
+    let mut lag1: Vec<(usize, usize, usize)> = Vec::new(); // (index, m, points)
+    let mut fallback: Vec<usize> = Vec::new();
+    for (k, &m) in ms.iter().enumerate() {
+        if m == 0 || phase.len() < 2 {
+            continue;
+        }
+        let len = phase.len().min((LAG1_MAX_POINTS - 1) * m + 1);
+        let n_dec = (len - 1) / m + 1;
+        if n_dec >= LAG1_MIN_POINTS {
+            lag1.push((k, m, n_dec));
+        } else {
+            fallback.push(k);
+        }
+    }
+    lag1.sort_unstable_by_key(|&(_, m, _)| m);
+    // groups: runs of consecutive factors of about equal points, one per
+    // thread
+    let total: usize = lag1.iter().map(|t| t.2).sum();
+    let share = total.div_ceil(rayon::current_num_threads().max(1)).max(1);
+    let mut groups: Vec<&[(usize, usize, usize)]> = Vec::new();
+    let mut rest = &lag1[..];
+    while !rest.is_empty() {
+        let (mut work, mut take) = (0usize, 0usize);
+        for &(_, _, n) in rest {
+            if take > 0 && work + n > share {
+                break;
+            }
+            work += n;
+            take += 1;
+        }
+        let (a, b) = rest.split_at(take);
+        groups.push(a);
+        rest = b;
+    }
+    let found: Vec<Vec<(usize, Option<f64>)>> = groups
+        .par_iter()
+        .map(|g| {
+            if dmax >= 3 {
+                lag1_sweeps::<3>(phase, g)
+            } else {
+                lag1_sweeps::<2>(phase, g)
+            }
+        })
+        .collect();
+    for (k, est) in found.into_iter().flatten() {
+        out[k] = est.map(|est| NoiseId {
+            alpha: (est.round() as i32).clamp(lo, hi),
+            method: NoiseIdMethod::Lag1Acf,
+            statistic: est,
+        });
+    }
+    let fb: Vec<Option<NoiseId>> = fallback
+        .par_iter()
+        .map(|&k| identify(phase, ms[k], kind))
+        .collect();
+    for (&k, id) in fallback.iter().zip(fb) {
+        out[k] = id;
+    }
+    out
+}
+
+/// The decimated points z_t = x_{tm} (t < n) of every factor (m, n) of
+/// `fs`, in [`SWEEP_STEP`] steps of the phase: `take(f, points)` for factor
+/// f and its points of one step, in order.
+fn sweep<'a>(
+    phase: &'a [f64],
+    fs: &[(usize, usize, usize)],
+    mut take: impl FnMut(usize, Points<'a>),
+) {
+    let end = fs
+        .iter()
+        .map(|&(_, m, n)| (n - 1) * m + 1)
+        .max()
+        .unwrap_or(0);
+    let mut c0 = 0;
+    while c0 < end {
+        let c1 = (c0 + SWEEP_STEP).min(end);
+        for (f, &(_, m, n)) in fs.iter().enumerate() {
+            let k0 = c0.div_ceil(m);
+            let k1 = c1.div_ceil(m).min(n);
+            if k0 < k1 {
+                take(f, phase[k0 * m..].iter().step_by(m).take(k1 - k0).copied());
+            }
+        }
+        c0 = c1;
+    }
+}
+
+/// The decimated points of one factor in one step of [`sweep`].
+type Points<'a> = std::iter::Copied<std::iter::Take<std::iter::StepBy<std::slice::Iter<'a, f64>>>>;
+
+/// The d-th differences of the decimated points, d = 0 ..= D, formed as
+/// they arrive: z_{d+1}[i] = z_d[i+1] − z_d[i], as
+/// [`lag1_alpha_estimate`]'s in-place differencing forms them.
+#[derive(Clone, Copy)]
+struct Diffs<const D: usize> {
+    /// The last difference of each order below D.
+    last: [f64; 3],
+    /// Points taken.
+    seen: usize,
+}
+
+impl<const D: usize> Diffs<D> {
+    /// Takes z_t (t = `seen`); `out(d, v)` for each difference z_d[t − d]
+    /// that it completes, d = 0 ..= min(t, D), in increasing d.
+    #[inline(always)]
+    fn take(&mut self, v: f64, mut out: impl FnMut(usize, f64)) {
+        let t = self.seen;
+        self.seen = t + 1;
+        out(0, v);
+        if t == 0 {
+            self.last[0] = v;
+            return;
+        }
+        let d1 = v - self.last[0];
+        out(1, d1);
+        self.last[0] = v;
+        if t == 1 {
+            self.last[1] = d1;
+            return;
+        }
+        let d2 = d1 - self.last[1];
+        out(2, d2);
+        self.last[1] = d1;
+        if D >= 3 {
+            if t >= 3 {
+                out(3, d2 - self.last[2]);
+            }
+            self.last[2] = d2;
+        }
+    }
+}
+
+/// The sums of the first sweep: Σ z_d for d = 0 ..= D, each in index
+/// order (as `Iterator::sum` adds, from −0.0).
+#[derive(Clone, Copy)]
+struct MeanSums<const D: usize> {
+    diffs: Diffs<D>,
+    sum: [f64; 4],
+}
+
+/// The sums of the second sweep: [`lag1_acf`]'s Σ(z_t − z̄)² and
+/// Σ(z_t − z̄)(z_{t+1} − z̄) of each difference order d = 0 ..= D, with its
+/// mean given.
+#[derive(Clone, Copy)]
+struct AcfSums<const D: usize> {
+    diffs: Diffs<D>,
+    mean: [f64; 4],
+    prev: [f64; 4],
+    den: [f64; 4],
+    num: [f64; 4],
+}
+
+/// The lag-1 estimates (unrounded α, as [`lag1_alpha_estimate`]) of the
+/// factors `fs` (index, m, points), d_max = D.
+fn lag1_sweeps<const D: usize>(
+    phase: &[f64],
+    fs: &[(usize, usize, usize)],
+) -> Vec<(usize, Option<f64>)> {
+    let diffs = Diffs::<D> {
+        last: [0.0; 3],
+        seen: 0,
+    };
+    let mut means: Vec<MeanSums<D>> = vec![
+        MeanSums {
+            diffs,
+            sum: [-0.0; 4],
+        };
+        fs.len()
+    ];
+    sweep(phase, fs, |f, z| {
+        // (in registers for the step)
+        let mut s = means[f];
+        for v in z {
+            let sum = &mut s.sum;
+            s.diffs.take(v, |d, x| sum[d] += x);
+        }
+        means[f] = s;
+    });
+    let mut acfs: Vec<AcfSums<D>> = means
+        .iter()
+        .zip(fs)
+        .map(|(s, &(_, _, n))| AcfSums {
+            diffs,
+            mean: std::array::from_fn(|d| {
+                if d <= D {
+                    s.sum[d] / (n - d) as f64
+                } else {
+                    0.0
+                }
+            }),
+            prev: [0.0; 4],
+            den: [0.0; 4],
+            num: [0.0; 4],
+        })
+        .collect();
+    sweep(phase, fs, |f, z| {
+        let mut a = acfs[f];
+        for v in z {
+            let t = a.diffs.seen;
+            let (mean, prev, den, num) = (&a.mean, &mut a.prev, &mut a.den, &mut a.num);
+            a.diffs.take(v, |d, x| {
+                let c = x - mean[d];
+                if t == d {
+                    prev[d] = c;
+                    den[d] = c * c;
+                    num[d] = 0.0;
+                } else {
+                    den[d] += c * c;
+                    num[d] += prev[d] * c;
+                    prev[d] = c;
+                }
+            });
+        }
+        acfs[f] = a;
+    });
+    fs.iter()
+        .zip(&acfs)
+        .map(|(&(index, _, _), a)| {
+            // lag1_alpha_estimate's loop: d = 0, 1, … until δ < 0.25 or D
+            let est = (|| {
+                let mut d = 0usize;
+                loop {
+                    let r1 = a.num[d] / a.den[d];
+                    if !(a.den[d] > 0.0 && r1.is_finite()) {
+                        return None;
+                    }
+                    let delta = r1 / (1.0 + r1);
+                    if delta < 0.25 || d >= D {
+                        let p = -2.0 * (delta + d as f64);
+                        return Some(p + 2.0);
+                    }
+                    d += 1;
+                }
+            })();
+            (index, est)
+        })
+        .collect()
+}
+
 /// [`identify`]'s α only.
 ///
 /// # Examples
@@ -469,6 +751,100 @@ mod tests {
             let r = rn_measured(&x, m).unwrap();
             assert!((r - mvar / avar).abs() < 1e-12 * r, "m={m}");
         }
+    }
+
+    /// Splitmix-style uniforms in [−0.5, 0.5).
+    fn noise(seed: u64, n: usize) -> Vec<f64> {
+        let mut s = seed;
+        (0..n)
+            .map(|_| {
+                s = s
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+            })
+            .collect()
+    }
+
+    fn cumsum(v: &[f64], offset: f64) -> Vec<f64> {
+        let mut acc = offset;
+        v.iter()
+            .map(|x| {
+                acc += x;
+                acc
+            })
+            .collect()
+    }
+
+    #[test]
+    fn identify_all_is_identify_at_every_factor() {
+        // white PM (stops at d = 0), white FM (d = 1), random-walk FM
+        // (d = 2), a random run for the Hadamard kinds (d = 3), a large
+        // offset, and records over many sweep steps
+        let n = 3 * SWEEP_STEP + 1234;
+        let w = noise(3, n);
+        let rw = cumsum(&w, 0.0);
+        let rrw = cumsum(&rw, 1e9);
+        let rrr = cumsum(&rrw, 0.0);
+        let mixed: Vec<f64> = w.iter().zip(&rrw).map(|(a, b)| a + 1e-4 * b).collect();
+        let ms: Vec<usize> = vec![
+            1, 2, 3, 4, 7, 8, 16, 100, 1000, 4096, 4097, 20_000, 40_000, 100_000, 1, 5,
+        ];
+        for x in [&w, &rw, &rrw, &rrr, &mixed] {
+            for kind in [DevKind::Oadev, DevKind::Mdev, DevKind::Hdev, DevKind::Ohdev] {
+                let all = identify_all(x, &ms, kind);
+                for (&m, id) in ms.iter().zip(&all) {
+                    assert_eq!(*id, identify(x, m, kind), "{kind} m={m}");
+                }
+                // the order of the factors does not matter
+                let rev: Vec<usize> = ms.iter().rev().copied().collect();
+                let back = identify_all(x, &rev, kind);
+                assert!(back.iter().rev().eq(all.iter()));
+            }
+        }
+        // every method and d occurs
+        let methods: Vec<NoiseIdMethod> = [&w, &rw, &rrw, &rrr]
+            .iter()
+            .flat_map(|x| identify_all(x, &ms, DevKind::Hdev))
+            .flatten()
+            .map(|id| id.method)
+            .collect();
+        assert!(methods.contains(&NoiseIdMethod::Lag1Acf));
+        assert!(methods.contains(&NoiseIdMethod::B1) || methods.contains(&NoiseIdMethod::B1Rn));
+        let alphas: Vec<i32> = [&w, &rw, &rrw, &rrr]
+            .iter()
+            .filter_map(|x| identify_all(x, &[1], DevKind::Hdev)[0])
+            .map(|id| id.alpha)
+            .collect();
+        assert_eq!(alphas, vec![2, 0, -2, -4]);
+    }
+
+    #[test]
+    fn identify_all_caps_the_points_as_identify() {
+        // more than LAG1_MAX_POINTS decimated points at m = 1, 2
+        let x = cumsum(&noise(9, LAG1_MAX_POINTS + 5000), 0.0);
+        let ms = [1, 2, 3];
+        for (&m, id) in ms.iter().zip(identify_all(&x, &ms, DevKind::Oadev)) {
+            assert_eq!(id, identify(&x, m, DevKind::Oadev), "m={m}");
+        }
+    }
+
+    #[test]
+    fn identify_all_on_bad_input() {
+        let mut x = cumsum(&noise(4, 5000), 0.0);
+        let ms = [0, 1, 2, 7, 64, 400, 2000, 6000];
+        x[14] = f64::NAN; // a decimated point of m = 1, 2, 7, not of 64
+        let c = vec![3.0; 5000];
+        let big: Vec<f64> = (0..5000)
+            .map(|i| if i % 2 == 0 { 1e308 } else { -1e308 })
+            .collect();
+        for x in [&x[..], &c, &big, &x[..1], &[]] {
+            for (&m, id) in ms.iter().zip(identify_all(x, &ms, DevKind::Adev)) {
+                assert_eq!(id, identify(x, m, DevKind::Adev), "m={m}");
+            }
+        }
+        assert_eq!(identify_all(&x, &[1, 64], DevKind::Adev)[0], None);
+        assert!(identify_all(&x, &[1, 64], DevKind::Adev)[1].is_some());
     }
 
     #[test]
