@@ -388,6 +388,15 @@ impl Opened {
     /// needed ([`ReadError::OutOfMemory`](fogkit::io::ReadError::OutOfMemory)),
     /// not an abort.
     pub fn read_all(&mut self) -> CliResult<(Vec<f64>, Option<Vec<f64>>)> {
+        self.read_all_with(|_| {})
+    }
+
+    /// [`Opened::read_all`], calling `each(values)` with the values read so
+    /// far after every chunk (the newest still in cache).
+    pub fn read_all_with(
+        &mut self,
+        mut each: impl FnMut(&[f64]),
+    ) -> CliResult<(Vec<f64>, Option<Vec<f64>>)> {
         let has_time = self.has_time();
         let oom = |this: &Self, samples: u64, exact: bool| {
             this.pb.finish_and_clear();
@@ -432,6 +441,7 @@ impl Opened {
             }
             values.extend_from_slice(&v);
             times.extend_from_slice(&t);
+            each(&values);
         }
         Ok((values, has_time.then_some(times)))
     }

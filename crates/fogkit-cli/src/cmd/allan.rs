@@ -8,7 +8,7 @@ use fogkit::allan::checks::RecordChecks;
 use fogkit::allan::curve::{
     allan_curve_finite, allan_curve_finite_with_progress, fit_record, BoundedPoint,
 };
-use fogkit::allan::dev::{phase_from_rate, FinitePhase, PhaseError};
+use fogkit::allan::dev::{phase_from_rate_summed, FinitePhase, PhaseError, RateSums};
 use fogkit::allan::taus::phase_len;
 use fogkit::allan::{DataKind, DevKind, TauGrid};
 use fogkit::io::write::push_f64;
@@ -188,7 +188,13 @@ pub fn run(args: Args) -> CliResult {
         }
     }
 
-    let (data, _times) = opened.read_all()?;
+    // (rate data: the integration's first pass is taken as the record is
+    // read, each chunk still in cache)
+    let mut sums = RateSums::new();
+    let (data, _times) = match args.data {
+        DataArg::Rate => opened.read_all_with(|v| sums.update(v))?,
+        DataArg::Angle => opened.read_all()?,
+    };
     let notes = opened.finish();
     let fs = opened.sample_rate().ok_or_else(|| {
         CliError::input(format!("{}: cannot tell the sample rate", opened.name()))
@@ -237,7 +243,7 @@ pub fn run(args: Args) -> CliResult {
     let not_finite =
         |index: usize| CliError::input(format!("{}: sample {index} is not finite", opened.name()));
     let phase = match data_kind {
-        DataKind::Rate => phase_from_rate(data, tau0).map_err(|e| match e {
+        DataKind::Rate => phase_from_rate_summed(data, sums, tau0).map_err(|e| match e {
             PhaseError::NonFinite { index } => not_finite(index),
             PhaseError::NoMemory { len } => no_memory(&opened.name(), "phase", len),
             PhaseError::Overflow { index, value } => {

@@ -266,12 +266,35 @@ pub fn checked_phase(
 /// let p = phase_from_rate(y.clone(), 0.5).unwrap();
 /// assert_eq!(p, checked_phase(&y, DataKind::Rate, 0.5).unwrap());
 /// ```
-pub fn phase_from_rate(
+pub fn phase_from_rate(rate: Vec<f64>, tau0_s: f64) -> Result<FinitePhase<'static>, PhaseError> {
+    let sums = RateSums::of(&rate);
+    phase_from_rate_summed(rate, sums, tau0_s)
+}
+
+/// [`phase_from_rate`] with the integration's first pass (the block sums
+/// for the mean) already taken, e.g. while the record was read
+/// ([`RateSums::update`]): the same points, bit for bit.
+///
+/// # Examples
+/// ```
+/// use fogkit::allan::dev::{phase_from_rate, phase_from_rate_summed, RateSums};
+/// let y: Vec<f64> = (0..10_000).map(|i| ((i * 7919) % 101) as f64).collect();
+/// let mut read = Vec::new();
+/// let mut sums = RateSums::new();
+/// for chunk in y.chunks(3000) {
+///     read.extend_from_slice(chunk);
+///     sums.update(&read);
+/// }
+/// let p = phase_from_rate_summed(read, sums, 0.1).unwrap();
+/// assert_eq!(p, phase_from_rate(y, 0.1).unwrap());
+/// ```
+pub fn phase_from_rate_summed(
     mut rate: Vec<f64>,
+    sums: RateSums,
     tau0_s: f64,
 ) -> Result<FinitePhase<'static>, PhaseError> {
     let n = rate.len();
-    let plan = Integration::of(&rate);
+    let plan = Integration::from_sums(sums.finish(&rate), n);
     if !plan.finite {
         if let Some(index) = first_non_finite(&rate) {
             return Err(PhaseError::NonFinite { index });
@@ -284,6 +307,54 @@ pub fn phase_from_rate(
         return Err(overflow(&rate));
     }
     Ok(FinitePhase(std::borrow::Cow::Owned(rate)))
+}
+
+/// The first pass of the rate integration, the compensated sum of every
+/// block of the record, taken block by block as the record grows (while it
+/// is read, each block still in cache) or at once ([`RateSums::of`]).
+#[derive(Debug, Clone, Default)]
+pub struct RateSums {
+    sums: Vec<(f64, f64)>,
+}
+
+impl RateSums {
+    /// No block yet.
+    pub fn new() -> Self {
+        RateSums::default()
+    }
+
+    /// The sums of a whole record (parallel over blocks; the record is not
+    /// to grow after).
+    pub fn of(rate: &[f64]) -> Self {
+        RateSums {
+            sums: rate
+                .par_chunks(INT_BLOCK)
+                .map(|b| lane_neumaier(b, 0.0))
+                .collect(),
+        }
+    }
+
+    /// Takes the blocks that `rate` (the record so far: the same samples as
+    /// at the last call, and more) has completed since the last call.
+    pub fn update(&mut self, rate: &[f64]) {
+        let full = rate.len() / INT_BLOCK;
+        for k in self.sums.len()..full {
+            self.sums.push(lane_neumaier(
+                &rate[k * INT_BLOCK..(k + 1) * INT_BLOCK],
+                0.0,
+            ));
+        }
+    }
+
+    /// Every block of the whole record `rate`, the last one short.
+    fn finish(mut self, rate: &[f64]) -> Vec<(f64, f64)> {
+        self.update(rate);
+        let k = self.sums.len();
+        if k * INT_BLOCK < rate.len() {
+            self.sums.push(lane_neumaier(&rate[k * INT_BLOCK..], 0.0));
+        }
+        self.sums
+    }
 }
 
 /// The error for a phase with a non-finite point (finite rates whose
@@ -309,12 +380,12 @@ struct Integration {
 
 impl Integration {
     fn of(rate: &[f64]) -> Self {
-        let n = rate.len();
-        // compensated raw sum of every block
-        let sums: Vec<(f64, f64)> = rate
-            .par_chunks(INT_BLOCK)
-            .map(|b| lane_neumaier(b, 0.0))
-            .collect();
+        Integration::from_sums(RateSums::of(rate).sums, rate.len())
+    }
+
+    /// From the compensated raw sum of every block of n samples.
+    fn from_sums(sums: Vec<(f64, f64)>, n: usize) -> Self {
+        debug_assert_eq!(sums.len(), n.div_ceil(INT_BLOCK));
         let finite = sums.iter().all(|(s, c)| s.is_finite() && c.is_finite());
         let (mut s, mut c) = (0.0, 0.0);
         for &(bs, bc) in &sums {
@@ -436,10 +507,16 @@ impl Integration {
 const GROUP: usize = STREAMS * INT_BLOCK;
 
 /// One step of the compensated integration: (s, c) += v − ȳ, the phase
-/// point (s + c)·τ0.
+/// point (s + c)·τ0. The correction is TwoSum's exact error
+/// ([`two_sum_err`]), the number of [`neumaier_add`]'s branch; the points
+/// are the same even where the sum overflows (from there on s + c is NaN
+/// either way).
 #[inline(always)]
 fn int_step(s: &mut f64, c: &mut f64, v: f64, mean: f64, tau0_s: f64) -> f64 {
-    neumaier_add(s, c, v - mean);
+    let y = v - mean;
+    let t = *s + y;
+    *c += two_sum_err(*s, y, t);
+    *s = t;
     (*s + *c) * tau0_s
 }
 
@@ -782,8 +859,56 @@ fn sumsq_d3(x: &[f64], m: usize, b: usize, e: usize) -> f64 {
     fold_lanes(acc) + tail
 }
 
-/// Lane-wise compensated sum of v_i − mean, as (sum, compensation).
+/// Lane-wise compensated sum of v_i − mean, as (sum, compensation): the
+/// Neumaier sums of [`lane_neumaier_branchy`], bit for bit, faster. Each
+/// lane's correction is the exact rounding error of its addition, which
+/// Knuth's branch-free TwoSum finds as Neumaier's branch does (the error
+/// is a representable number, and both compute it exactly when nothing
+/// overflows); where something does overflow (a sum that is not finite),
+/// the branchy form is taken, so even its infinities and NaNs are the same.
 fn lane_neumaier(v: &[f64], mean: f64) -> (f64, f64) {
+    let mut s = [0.0f64; LANES];
+    let mut c = [0.0f64; LANES];
+    let mut it = v.chunks_exact(LANES);
+    for ch in it.by_ref() {
+        for l in 0..LANES {
+            let y = ch[l] - mean;
+            let t = s[l] + y;
+            c[l] += two_sum_err(s[l], y, t);
+            s[l] = t;
+        }
+    }
+    if !s.iter().chain(&c).all(|v| v.is_finite()) {
+        return lane_neumaier_branchy(v, mean);
+    }
+    lane_total(s, c, it.remainder(), mean)
+}
+
+/// The lanes' total and the tail of [`lane_neumaier`] (compensated).
+#[inline(always)]
+fn lane_total(s: [f64; LANES], c: [f64; LANES], tail: &[f64], mean: f64) -> (f64, f64) {
+    let (mut ss, mut cc) = (0.0, 0.0);
+    for l in 0..LANES {
+        neumaier_add(&mut ss, &mut cc, s[l]);
+        cc += c[l];
+    }
+    for &y in tail {
+        neumaier_add(&mut ss, &mut cc, y - mean);
+    }
+    (ss, cc)
+}
+
+/// The exact rounding error (s + y) − t of t = fl(s + y), by Knuth's
+/// TwoSum: the number Neumaier's `(big − t) + small` gives, without its
+/// branch (both exact when nothing overflows).
+#[inline(always)]
+fn two_sum_err(s: f64, y: f64, t: f64) -> f64 {
+    let bp = t - s;
+    (s - (t - bp)) + (y - bp)
+}
+
+/// [`lane_neumaier`] as Neumaier wrote it (the larger magnitude first).
+fn lane_neumaier_branchy(v: &[f64], mean: f64) -> (f64, f64) {
     let mut s = [0.0f64; LANES];
     let mut c = [0.0f64; LANES];
     let mut it = v.chunks_exact(LANES);
@@ -798,15 +923,7 @@ fn lane_neumaier(v: &[f64], mean: f64) -> (f64, f64) {
             s[l] = t;
         }
     }
-    let (mut ss, mut cc) = (0.0, 0.0);
-    for l in 0..LANES {
-        neumaier_add(&mut ss, &mut cc, s[l]);
-        cc += c[l];
-    }
-    for &y in it.remainder() {
-        neumaier_add(&mut ss, &mut cc, y - mean);
-    }
-    (ss, cc)
+    lane_total(s, c, it.remainder(), mean)
 }
 
 /// Length of the parallel super-blocks of a sweep over `n` terms, at most
