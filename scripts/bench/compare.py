@@ -3,16 +3,78 @@
 
 Usage: python3 scripts/bench/compare.py [--samples 10000000] [--repeat 3]
           [--fogkit target/release/fogkit] [--workdir bench-data]
+       python3 scripts/bench/compare.py --allan [--repeat 5] [--fogkit-old OLD]
 
 Prints a table of medians (wall seconds, peak RSS in MB) and ratios. The
 kernels (SG5, Hampel) are timed separately in criterion (`cargo bench`);
 here the Python kernels are timed so the ratios come from one run.
+
+`--allan` (issue 12's allan part) times instead `fogkit allan --dev oadev`
+and `--dev mdev` (octave taus, f64le, 10^7 rate samples: the record of
+scripts/bench/python_allan.py) against allantools run the same way, as a
+whole process (python start-up, imports, reading the file, the deviation,
+writing its table), the runs of each alternating; with `--fogkit-old` a
+previous build runs alternately too, its curves compared byte for byte.
+Each figure: the median wall time, the median CPU time (user + sys) and the
+largest peak RSS of its runs.
 """
 import argparse, os, subprocess, statistics, sys, time
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(__file__))
 import peers  # noqa: E402
+
+
+def timed_runs(cmd):
+    """One run of cmd: (wall s, user + sys s, peak RSS MB)."""
+    r = subprocess.run(["/usr/bin/time", "-f", "%e %U %S %M"] + cmd, capture_output=True, text=True)
+    if r.returncode != 0:
+        sys.exit(f"command failed: {' '.join(cmd)}\n{r.stderr}")
+    wall, user, sys_, kb = r.stderr.strip().splitlines()[-1].split()
+    return float(wall), float(user) + float(sys_), int(kb) / 1024
+
+
+PEER_ALLAN = r'''
+import sys, numpy as np, allantools
+x = np.fromfile(sys.argv[1], dtype='<f8')
+t, d, e, n = getattr(allantools, sys.argv[2])(x, rate=100.0, data_type='freq', taus='octave')
+np.savetxt(sys.argv[3], np.column_stack([t, n, d]), delimiter=',', header='tau,n,dev', comments='')
+'''
+
+
+def allan(a):
+    """Issue 12's allan comparison (module docs)."""
+    os.makedirs(a.workdir, exist_ok=True)
+    path = os.path.join(a.workdir, f"allan_{a.samples}.f64")
+    if not os.path.exists(path):
+        rng = np.random.default_rng(20261215)  # python_allan.py's record
+        x = rng.normal(size=a.samples) + 1e-3 * np.cumsum(rng.normal(size=a.samples))
+        x.astype("<f8").tofile(path)
+    print(f"{a.samples} rate samples (f64le, {os.path.getsize(path) / 1e6:.0f} MB), 100 Hz, octave taus; "
+          f"{a.repeat} alternating runs; load average before: {os.getloadavg()}")
+    builds = [("now", a.fogkit)] + ([("old", a.fogkit_old)] if a.fogkit_old else [])
+    out = lambda tag: os.path.join(a.workdir, f"allan_{tag}.csv")
+    for dev in ("oadev", "mdev"):
+        runs = {name: [] for name, _ in builds}
+        runs["allantools"] = []
+        for _ in range(a.repeat):
+            for name, exe in builds:
+                runs[name].append(timed_runs([exe, "allan", path, "--format", "f64le", "--sample-rate", "100",
+                                              "--dev", dev, "--taus", "octave", "-q", "-o", out(name)]))
+            runs["allantools"].append(timed_runs([sys.executable, "-c", PEER_ALLAN, path, dev, out("peer")]))
+        if a.fogkit_old:
+            same = open(out("now"), "rb").read() == open(out("old"), "rb").read()
+            print(f"{dev}: CURVE.csv of the two builds {'identical' if same else 'DIFFERENT'}")
+        med = {k: (statistics.median(r[0] for r in v), statistics.median(r[1] for r in v), max(r[2] for r in v))
+               for k, v in runs.items()}
+        for k, v in runs.items():
+            print(f"{dev} {k:10}: wall median {med[k][0]:.3f} s (runs {[r[0] for r in v]}), "
+                  f"CPU median {med[k][1]:.2f} s, peak RSS {med[k][2]:.0f} MB "
+                  f"({med[k][2] / (a.samples * 8 / 2**20):.2f}x the input)")
+        for name, _ in builds:
+            print(f"{dev} allantools / fogkit {name}: {med['allantools'][0] / med[name][0]:.1f}x wall "
+                  f"(target >= 20x), {med['allantools'][1] / med[name][1]:.1f}x CPU")
+    print(f"load average after: {os.getloadavg()}")
 
 
 def timed(cmd, repeat):
@@ -67,7 +129,11 @@ def main():
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--fogkit", default="target/release/fogkit")
     ap.add_argument("--workdir", default="bench-data")
+    ap.add_argument("--allan", action="store_true", help="issue 12's allan comparison only")
+    ap.add_argument("--fogkit-old", help="with --allan: a previous build, run alternately")
     a = ap.parse_args()
+    if a.allan:
+        return allan(a)
     os.makedirs(a.workdir, exist_ok=True)
     here = os.path.abspath(os.path.dirname(__file__))
     n = a.samples

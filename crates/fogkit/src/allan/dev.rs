@@ -1589,6 +1589,57 @@ mod tests {
     }
 
     #[test]
+    fn twosum_corrections_are_neumaiers() {
+        // magnitudes from subnormal to near overflow, both signs, zeros of
+        // both signs, cancellations: the same (sum, correction) bit for bit
+        let u = lcg(12, 40_000);
+        let mut v: Vec<f64> = u
+            .iter()
+            .enumerate()
+            .map(|(i, &r)| {
+                let e = ((i * 7919) % 600) as i32 - 300;
+                match i % 11 {
+                    0 => 0.0,
+                    1 => -0.0,
+                    2 => f64::MIN_POSITIVE * r,
+                    3 => -u[i.saturating_sub(1)] * 2f64.powi(e),
+                    _ => r * 2f64.powi(e),
+                }
+            })
+            .collect();
+        v[777] = 1e300;
+        v[778] = -1e300;
+        for (k, chunk) in v.chunks(1000).enumerate() {
+            for mean in [0.0, 0.25, -1e-200] {
+                let (a, b) = (
+                    lane_neumaier(chunk, mean),
+                    lane_neumaier_branchy(chunk, mean),
+                );
+                assert_eq!(
+                    (a.0.to_bits(), a.1.to_bits()),
+                    (b.0.to_bits(), b.1.to_bits()),
+                    "{k}"
+                );
+            }
+        }
+        // a sum that overflows: the branchy form's infinities and NaNs
+        let big = [1.7e308; 24];
+        let (a, b) = (lane_neumaier(&big, 0.0), lane_neumaier_branchy(&big, 0.0));
+        assert_eq!(
+            (a.0.to_bits(), a.1.to_bits()),
+            (b.0.to_bits(), b.1.to_bits())
+        );
+        // the integration step against Neumaier's branch
+        let (mut s1, mut c1, mut s2, mut c2) = (0.0, 0.0, 0.0, 0.0);
+        for &x in &v {
+            let p = int_step(&mut s1, &mut c1, x, 0.5, 0.01);
+            neumaier_add(&mut s2, &mut c2, x - 0.5);
+            assert_eq!(p.to_bits(), ((s2 + c2) * 0.01).to_bits());
+            assert_eq!((s1.to_bits(), c1.to_bits()), (s2.to_bits(), c2.to_bits()));
+        }
+    }
+
+    #[test]
     fn the_phase_is_the_same_in_place_and_checked() {
         for n in [
             0,
