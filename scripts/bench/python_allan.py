@@ -103,18 +103,20 @@ def main():
     t, d, _, _ = allantools.oadev(x, rate=fs, data_type="freq", taus="octave")
     for label, ci, mode in (("default (noise id, bounds)", 0.683, "bounds"), ("ci=None (deviation only)", None, "dev-only")):
         # the same library call from Rust, then from Python, alternately
-        rust_meds, fk_meds = [], []
+        rust_meds, fk_meds, rust_cpu = [], [], []
         for _ in range(a.rounds):
             r = subprocess.run([exe, path, str(fs), str(a.repeat), mode], capture_output=True,
                                text=True, check=True)
             rust_meds.append(float(r.stdout.split("median ")[1].split()[0]))
+            rust_cpu.append(float(r.stdout.split("cpu_median ")[1].split()[0]))
             fk_meds.append(median_time(lambda: fogkit.allan(x, fs, ci=ci), a.repeat)[0])
         rust_med, fk_med = statistics.median(rust_meds), statistics.median(fk_meds)
         c = fogkit.allan(x, fs, ci=ci)
         k = min(len(d), len(c["dev"]))
         print(f"fogkit.allan {label}: median {fk_med:.4f} s (rounds {[round(v, 4) for v in fk_meds]}); "
               f"the same call from Rust: median {rust_med:.4f} s (rounds {[round(v, 4) for v in rust_meds]}; "
-              f"peak RSS {int(r.stdout.split('peak_rss_kb ')[1]) / 1024:.0f} MB)")
+              f"peak RSS {int(r.stdout.split('peak_rss_kb ')[1].split()[0]) / 1024:.0f} MB; "
+              f"CPU time of a call, all threads: median {statistics.median(rust_cpu):.4f} s)")
         print(f"  ratio allantools / fogkit.allan: {peer_med / fk_med:.1f}x (target >= 20x); "
               f"binding overhead (python - rust) / rust = {100 * (fk_med / rust_med - 1):+.1f} % "
               f"(target <= 5 %); max |dev/allantools - 1| over {k} taus "
