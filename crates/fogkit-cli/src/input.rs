@@ -388,6 +388,15 @@ impl Opened {
     /// needed ([`ReadError::OutOfMemory`](fogkit::io::ReadError::OutOfMemory)),
     /// not an abort.
     pub fn read_all(&mut self) -> CliResult<(Vec<f64>, Option<Vec<f64>>)> {
+        self.read_all_with(|_| {})
+    }
+
+    /// [`Opened::read_all`], calling `each(values)` with the values read so
+    /// far after every chunk (the newest still in cache).
+    pub fn read_all_with(
+        &mut self,
+        mut each: impl FnMut(&[f64]),
+    ) -> CliResult<(Vec<f64>, Option<Vec<f64>>)> {
         let has_time = self.has_time();
         let oom = |this: &Self, samples: u64, exact: bool| {
             this.pb.finish_and_clear();
@@ -399,12 +408,13 @@ impl Opened {
             })
         };
         // binary input: the exact count is known, so the record is held once
-        // (no doubling growth)
+        // (no doubling growth), with one spare point (`allan` integrates a
+        // rate record into its n + 1 phase points in this buffer)
         let mut values = Vec::new();
         if let (Format::Binary(b), Some(t)) = (self.format, self.total) {
             let n = t / b.size() as u64;
             values
-                .try_reserve_exact(usize::try_from(n).unwrap_or(usize::MAX))
+                .try_reserve_exact(usize::try_from(n).unwrap_or(usize::MAX).saturating_add(1))
                 .map_err(|_| oom(self, n, true))?;
         }
         let mut times = Vec::new();
@@ -431,6 +441,7 @@ impl Opened {
             }
             values.extend_from_slice(&v);
             times.extend_from_slice(&t);
+            each(&values);
         }
         Ok((values, has_time.then_some(times)))
     }
