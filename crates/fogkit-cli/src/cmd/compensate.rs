@@ -419,7 +419,13 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
             }
         }
         if !csv {
-            push_f64le(&mut buf, &cols.compensated);
+            if cfg!(target_endian = "little") {
+                // the column's bytes are its little-endian f64s: out as
+                // they are (`buf` is empty in this format)
+                out.write_all(bytemuck::cast_slice(&cols.compensated))?;
+            } else {
+                push_f64le(&mut buf, &cols.compensated);
+            }
         } else if format_rows(cols, has_time.then_some(&row_t[..]), &mut pieces, &mut buf) {
             // the pieces go out as they are (no copy into `buf`)
             out.write_all(&buf)?;
