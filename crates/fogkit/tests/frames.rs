@@ -95,6 +95,11 @@ fn damage() -> impl Strategy<Value = Damage> {
 /// that come right after bytes that are not part of an intact frame (a
 /// byte inserted before or after a frame leaves the frame intact).
 fn corrupt(encoded: &[Vec<u8>], hits: &[(usize, Damage)]) -> (Vec<u8>, Vec<usize>, u64) {
+    let inserted = |f: &[u8], p: usize, b: u8| {
+        let mut g = f.to_vec();
+        g.insert(p % (f.len() + 1), b);
+        g
+    };
     let n = encoded.len();
     let mut dmg: Vec<Option<Damage>> = vec![None; n];
     for (i, d) in hits {
@@ -118,15 +123,31 @@ fn corrupt(encoded: &[Vec<u8>], hits: &[(usize, Damage)]) -> (Vec<u8>, Vec<usize
         };
         match d {
             None => frame_ok(&mut out, &mut junk),
-            Some(Damage::Insert(p, b)) if p % (f.len() + 1) == 0 => {
+            // an inserted byte that leaves the frame's bytes whole: at
+            // either end, or next to a copy of itself there (inserting
+            // the header's FE after the first FE is inserting it before)
+            Some(Damage::Insert(p, b)) if inserted(f, *p, *b)[1..] == f[..] => {
                 out.push(*b);
                 junk = true;
                 frame_ok(&mut out, &mut junk);
             }
-            Some(Damage::Insert(p, b)) if p % (f.len() + 1) == f.len() => {
+            Some(Damage::Insert(p, b)) if inserted(f, *p, *b)[..f.len()] == f[..] => {
                 frame_ok(&mut out, &mut junk);
                 out.push(*b);
                 junk = true;
+            }
+            // a dropped byte that the next frame's first byte (FE) puts
+            // back (the frame's bytes from it on are a run of FE): the
+            // frame reads whole and the next one loses its header byte;
+            // not applied (the model keeps a damaged frame between intact
+            // ones)
+            Some(Damage::Drop(p))
+                if {
+                    let q = p % f.len();
+                    f[q..f.len() - 1] == f[q + 1..] && f[f.len() - 1] == 0xFE
+                } =>
+            {
+                frame_ok(&mut out, &mut junk)
             }
             Some(dm) => {
                 let mut f = f.clone();
