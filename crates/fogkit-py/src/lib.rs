@@ -26,8 +26,8 @@ use fogkit::detrend::DetrendMethod;
 use fogkit::io::{ColumnSel, Format, Missing, ReadFlags, RecordingReader};
 use fogkit::pipeline::{Columns, Pipeline, PipelineConfig};
 use fogkit::report::{
-    bias_figures, compensate_report, fit_file_json, fit_terms_json, non_finite_row_error,
-    stats_json, CompensateContext, CompensateTally, FitContext, WindowStat,
+    bias_figures, compensate_report, fit_file_json, fit_terms_json, non_finite_error, stats_json,
+    CompensateContext, CompensateTally, FitContext, WindowStat,
 };
 use fogkit::savgol::SavGol;
 use fogkit::sim::{Preset, SimFlags, Simulator};
@@ -399,35 +399,20 @@ fn compensate<'py>(
     let run = py.allow_threads(|| -> Result<(Columns, CompensateTally), String> {
         // the whole record's columns but `raw`, appended piece by piece
         let mut cols = Columns::default();
-        let mut piece = Columns::default();
         let mut tally = CompensateTally::default();
-        let mut chunks = xs.chunks(fogkit::io::READ_CHUNK);
-        loop {
-            piece.clear();
-            let end = match chunks.next() {
-                Some(c) => {
-                    pipeline.push_columns(c, &mut piece);
-                    false
-                }
-                None => {
-                    pipeline.finish_columns(&mut piece);
-                    true
-                }
-            };
-            if let Some(r) = piece.first_non_finite() {
-                return Err(non_finite_row_error(ARRAY_NAME, &r).expect("a non-finite row"));
+        pipeline.run_pieces(xs, fogkit::io::READ_CHUNK, |piece| {
+            if let Some(e) = non_finite_error(ARRAY_NAME, piece) {
+                return Err(e);
             }
-            tally.add_columns(&piece);
+            tally.add_columns(piece);
             // (not `raw`: the input array itself is the raw column)
             cols.despiked.extend_from_slice(&piece.despiked);
             cols.trend.extend_from_slice(&piece.trend);
             cols.detrended.extend_from_slice(&piece.detrended);
             cols.compensated.extend_from_slice(&piece.compensated);
             cols.outlier.extend_from_slice(&piece.outlier);
-            if end {
-                break;
-            }
-        }
+            Ok(())
+        })?;
         if tally.count() == 0 {
             return Err(format!("{ARRAY_NAME}: no samples"));
         }

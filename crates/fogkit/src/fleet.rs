@@ -42,7 +42,7 @@
 use crate::allan::curve::fit_record;
 use crate::allan::dev::try_rate_to_phase;
 use crate::allan::fit::{NoiseTerms, Term, TermKind};
-use crate::pipeline::{Columns, CompensateTally, Pipeline, PipelineConfig};
+use crate::pipeline::{CompensateTally, Pipeline, PipelineConfig};
 use crate::stats::{bias_stability, Summary};
 
 /// Samples pushed through the pipeline at a time.
@@ -163,20 +163,7 @@ pub fn characterise(
     let mut pipeline =
         Pipeline::new(cfg).map_err(|e| CharacteriseError::Pipeline(e.to_string()))?;
     let mut tally = CompensateTally::default();
-    let mut cols = Columns::default();
-    let mut chunks = rate.chunks(CHUNK);
-    loop {
-        cols.clear();
-        let last = match chunks.next() {
-            Some(c) => {
-                pipeline.push_columns(c, &mut cols);
-                false
-            }
-            None => {
-                pipeline.finish_columns(&mut cols);
-                true
-            }
-        };
+    pipeline.run_pieces(rate, CHUNK, |cols| {
         if let Some(r) = cols.first_non_finite() {
             let (column, value) = r.first_non_finite().expect("a non-finite column");
             return Err(CharacteriseError::NotFinite {
@@ -186,11 +173,9 @@ pub fn characterise(
                 raw: r.raw,
             });
         }
-        tally.add_columns(&cols);
-        if last {
-            break;
-        }
-    }
+        tally.add_columns(cols);
+        Ok(())
+    })?;
     let window = |s: f64| (s * sample_rate_hz).round() as usize;
     let tau0 = 1.0 / sample_rate_hz;
     let terms = match try_rate_to_phase(rate, tau0) {

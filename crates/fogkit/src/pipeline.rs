@@ -124,19 +124,16 @@ pub const TALLY_BLOCK: usize = crate::io::READ_CHUNK;
 ///
 /// # Examples
 /// ```
-/// use fogkit::pipeline::{CompensateTally, Pipeline, PipelineConfig, Columns};
+/// use fogkit::pipeline::{CompensateTally, Pipeline, PipelineConfig};
 /// use fogkit::stats::Summary;
 /// let x: Vec<f64> = (0..100_000).map(|i| (i as f64 * 0.1).sin()).collect();
 /// let mut p = Pipeline::new(&PipelineConfig::default()).unwrap();
-/// let (mut c, mut t) = (Columns::default(), CompensateTally::default());
-/// for piece in x.chunks(7_777) {
-///     c.clear();
-///     p.push_columns(piece, &mut c);
-///     t.add_columns(&c);
-/// }
-/// c.clear();
-/// p.finish_columns(&mut c);
-/// t.add_columns(&c);
+/// let mut t = CompensateTally::default();
+/// p.run_pieces(&x, 7_777, |c| {
+///     t.add_columns(c);
+///     Ok::<(), ()>(())
+/// })
+/// .unwrap();
 /// let raw = t.raw();
 /// assert_eq!(raw.count(), 100_000);
 /// assert_eq!(raw.mean(), Summary::of_chunks(&x, fogkit::pipeline::TALLY_BLOCK).mean());
@@ -406,6 +403,26 @@ impl Pipeline {
         self.step(&[], true, out);
     }
 
+    /// The whole record `x`: pushed `chunk` samples at a time, then
+    /// finished; `f` is given each push's rows (the finish's last), in
+    /// order, and its first error ends the run.
+    pub fn run_pieces<E>(
+        &mut self,
+        x: &[f64],
+        chunk: usize,
+        mut f: impl FnMut(&Columns) -> Result<(), E>,
+    ) -> Result<(), E> {
+        let mut cols = Columns::default();
+        for piece in x.chunks(chunk.max(1)) {
+            cols.clear();
+            self.push_columns(piece, &mut cols);
+            f(&cols)?;
+        }
+        cols.clear();
+        self.finish_columns(&mut cols);
+        f(&cols)
+    }
+
     /// One push (or, with `end`, the finish) through the stages, a slice
     /// at a time, column by column, in `out` itself: the samples waiting
     /// from earlier pushes and this input go to the end of `out`'s
@@ -480,21 +497,11 @@ impl Pipeline {
         let c = out.compensated.len();
         debug_assert!(c <= out.detrended.len(), "one output per input");
         // the rest waits
-        w.raw.clear();
-        w.raw.extend_from_slice(&out.raw[c..]);
-        out.raw.truncate(c);
-        w.despiked.clear();
-        w.despiked.extend_from_slice(&out.despiked[c..]);
-        out.despiked.truncate(c);
-        w.outlier.clear();
-        w.outlier.extend_from_slice(&out.outlier[c..]);
-        out.outlier.truncate(c);
-        w.trend.clear();
-        w.trend.extend_from_slice(&out.trend[c..]);
-        out.trend.truncate(c);
-        w.detrended.clear();
-        w.detrended.extend_from_slice(&out.detrended[c..]);
-        out.detrended.truncate(c);
+        keep_tail(&mut out.raw, c, &mut w.raw);
+        keep_tail(&mut out.despiked, c, &mut w.despiked);
+        keep_tail(&mut out.outlier, c, &mut w.outlier);
+        keep_tail(&mut out.trend, c, &mut w.trend);
+        keep_tail(&mut out.detrended, c, &mut w.detrended);
         w.first_index += (c - done) as u64;
         if end {
             debug_assert!(w.raw.is_empty() && w.despiked.is_empty() && w.detrended.is_empty());
@@ -503,23 +510,33 @@ impl Pipeline {
     }
 }
 
+/// Move `v[at..]` into `tail` (replacing what it held) and cut `v` there.
+fn keep_tail<T: Copy>(v: &mut Vec<T>, at: usize, tail: &mut Vec<T>) {
+    tail.clear();
+    tail.extend_from_slice(&v[at..]);
+    v.truncate(at);
+}
+
+impl Pipeline {
+    /// [`Pipeline::step`] with the rows appended to `out` as [`Row`]s.
+    fn step_rows(&mut self, input: &[f64], end: bool, out: &mut Vec<Row>) {
+        let mut c = std::mem::take(&mut self.scratch_c);
+        c.clear();
+        self.step(input, end, &mut c);
+        out.extend(c.rows());
+        self.scratch_c = c;
+    }
+}
+
 impl Stage for Pipeline {
     type Out = Row;
 
     fn push(&mut self, input: &[f64], out: &mut Vec<Row>) {
-        let mut c = std::mem::take(&mut self.scratch_c);
-        c.clear();
-        self.step(input, false, &mut c);
-        out.extend(c.rows());
-        self.scratch_c = c;
+        self.step_rows(input, false, out);
     }
 
     fn finish(&mut self, out: &mut Vec<Row>) {
-        let mut c = std::mem::take(&mut self.scratch_c);
-        c.clear();
-        self.step(&[], true, &mut c);
-        out.extend(c.rows());
-        self.scratch_c = c;
+        self.step_rows(&[], true, out);
     }
 
     fn lookahead(&self) -> usize {
@@ -632,9 +649,7 @@ mod tests {
                             }
                         }
                         let mut p = Pipeline::new(&cfg).unwrap();
-                        for piece in [&x[..50], &x[50..]] {
-                            let mut c = Columns::default();
-                            p.push_columns(piece, &mut c);
+                        let mut check = |c: &Columns| {
                             let want = c
                                 .rows()
                                 .find(|r| r.first_non_finite().is_some())
@@ -645,19 +660,15 @@ mod tests {
                                 "{cfg:?} at {at:?}"
                             );
                             found += want.is_some() as usize;
+                        };
+                        for piece in [&x[..50], &x[50..]] {
+                            let mut c = Columns::default();
+                            p.push_columns(piece, &mut c);
+                            check(&c);
                         }
                         let mut c = Columns::default();
                         p.finish_columns(&mut c);
-                        let want = c
-                            .rows()
-                            .find(|r| r.first_non_finite().is_some())
-                            .map(|r| r.index);
-                        assert_eq!(
-                            c.first_non_finite().map(|r| r.index),
-                            want,
-                            "{cfg:?} at {at:?}"
-                        );
-                        found += want.is_some() as usize;
+                        check(&c);
                     }
                 }
             }

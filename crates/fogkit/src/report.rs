@@ -13,7 +13,7 @@ use crate::allan::fit::{NoiseTerms, Term, TermKind};
 use crate::allan::DevKind;
 use crate::detrend::Segment;
 use crate::io::ReadSummary;
-use crate::pipeline::Row;
+use crate::pipeline::Columns;
 use crate::stats::Summary;
 use crate::units::RateUnit;
 use serde_json::{json, Map, Value};
@@ -89,10 +89,11 @@ pub fn read_summary_json(s: &ReadSummary, frames: Option<Value>) -> Value {
 
 pub use crate::pipeline::CompensateTally;
 
-/// The one-line error for a row with a column that is not finite (finite
-/// input near the f64 limit overflows the pipeline's sums), `input` the
-/// input's name; None when the row is finite.
-pub fn non_finite_row_error(input: &str, r: &Row) -> Option<String> {
+/// The one-line error for the first row of `c` with a column that is not
+/// finite (finite input near the f64 limit overflows the pipeline's sums),
+/// `input` the input's name; None when every row is finite.
+pub fn non_finite_error(input: &str, c: &Columns) -> Option<String> {
+    let r = c.first_non_finite()?;
     let (col, v) = r.first_non_finite()?;
     Some(format!(
         "{input}: sample {}: the pipeline's {col} is not finite ({v}) for the input value {}: \

@@ -8,7 +8,7 @@ use fogkit::despike::HampelConfig;
 use fogkit::detrend::{DetrendMethod, Segment};
 use fogkit::pipeline::{Columns, Pipeline, PipelineConfig, Row};
 use fogkit::report::{
-    compensate_report, non_finite_row_error, segment_json, CompensateContext as ReportContext,
+    compensate_report, non_finite_error, segment_json, CompensateContext as ReportContext,
     CompensateTally,
 };
 use fogkit::savgol::SavGol;
@@ -406,10 +406,8 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
         let batch = staged.next()?;
         ended = batch.end;
         let (cols, row_t) = (&batch.cols, &batch.t);
-        if let Some(r) = cols.first_non_finite() {
-            return Err(CliError::input(
-                non_finite_row_error(&name, &r).expect("a non-finite row"),
-            ));
+        if let Some(e) = non_finite_error(&name, cols) {
+            return Err(CliError::input(e));
         }
         tally.add_columns(cols);
         if let Some(p) = plots.as_mut() {

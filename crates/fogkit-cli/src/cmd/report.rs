@@ -26,8 +26,8 @@ use fogkit::allan::{DataKind, DevKind, TauGrid};
 use fogkit::despike::HampelConfig;
 use fogkit::detrend::Segment;
 use fogkit::io::write::fmt_f64;
-use fogkit::pipeline::{Columns, CompensateTally, Pipeline, PipelineConfig};
-use fogkit::report::{non_finite_row_error, summary_deg_h as stats_in, summary_json as stats_json};
+use fogkit::pipeline::{CompensateTally, Pipeline, PipelineConfig};
+use fogkit::report::{non_finite_error, summary_deg_h as stats_in, summary_json as stats_json};
 use fogkit::savgol::SavGol;
 use fogkit::stats::Summary;
 use fogkit::units::RateUnit;
@@ -307,26 +307,11 @@ fn compensate(
         ))
     })?;
     let mut tally = CompensateTally::default();
-    let mut cols = Columns::default();
-    let mut chunks = values.chunks(CHUNK);
-    loop {
-        cols.clear();
-        let last = match chunks.next() {
-            Some(chunk) => {
-                pipeline.push_columns(chunk, &mut cols);
-                false
-            }
-            None => {
-                pipeline.finish_columns(&mut cols);
-                true
-            }
-        };
-        if let Some(r) = cols.first_non_finite() {
-            return Err(CliError::input(
-                non_finite_row_error(name, &r).expect("a non-finite row"),
-            ));
+    pipeline.run_pieces(values, CHUNK, |cols| {
+        if let Some(e) = non_finite_error(name, cols) {
+            return Err(CliError::input(e));
         }
-        tally.add_columns(&cols);
+        tally.add_columns(cols);
         for r in cols.rows() {
             let t = match times {
                 Some(t) => t[r.index as usize],
@@ -338,10 +323,8 @@ fn compensate(
             c.plots.push(t, &r);
         }
         c.compensated.extend_from_slice(&cols.compensated);
-        if last {
-            break;
-        }
-    }
+        Ok(())
+    })?;
     // the figures of `compensate --report` (the same tally)
     c.raw = tally.raw();
     c.comp = tally.compensated();
