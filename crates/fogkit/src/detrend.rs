@@ -242,6 +242,21 @@ impl Detrender {
         }
     }
 
+    /// [`Stage::push`] into two columns: the trends of the samples now
+    /// final appended to `trend`, their detrended values to `value` (the
+    /// same numbers as the [`Detrended`] pairs).
+    pub fn push_columns(&mut self, input: &[f64], trend: &mut Vec<f64>, value: &mut Vec<f64>) {
+        self.buf.extend_from_slice(input);
+        self.drain(false, &mut (trend, value));
+    }
+
+    /// [`Stage::finish`] into two columns (see [`Detrender::push_columns`]).
+    pub fn finish_columns(&mut self, trend: &mut Vec<f64>, value: &mut Vec<f64>) {
+        self.drain(true, &mut (trend, value));
+        self.start = 0;
+        self.buf.clear();
+    }
+
     /// Emit the `len` buffered samples from `buf[at..]` as one segment
     /// (the caller drains the emitted samples from `buf` once, after its
     /// last segment: a drain per segment would move the rest each time).
@@ -316,23 +331,6 @@ impl Sink for (&mut Vec<f64>, &mut Vec<f64>) {
         self.0.extend((0..x.len()).map(trend));
         self.1
             .extend(x.iter().enumerate().map(|(k, &v)| v - trend(k)));
-    }
-}
-
-impl Detrender {
-    /// [`Stage::push`] into two columns: the trends of the samples now
-    /// final appended to `trend`, their detrended values to `value` (the
-    /// same numbers as the [`Detrended`] pairs).
-    pub fn push_columns(&mut self, input: &[f64], trend: &mut Vec<f64>, value: &mut Vec<f64>) {
-        self.buf.extend_from_slice(input);
-        self.drain(false, &mut (trend, value));
-    }
-
-    /// [`Stage::finish`] into two columns (see [`Detrender::push_columns`]).
-    pub fn finish_columns(&mut self, trend: &mut Vec<f64>, value: &mut Vec<f64>) {
-        self.drain(true, &mut (trend, value));
-        self.start = 0;
-        self.buf.clear();
     }
 }
 

@@ -130,7 +130,7 @@ impl Summary {
         if n == 0 {
             return Summary::default();
         }
-        let ([sum], (min, max)) = block_sums_min_max(x, |v| [v]);
+        let (sum, (min, max)) = sum_min_max(x);
         let mean = sum / n as f64;
         let [m2, dev] = block_sums(x, |v| [(v - mean) * (v - mean), v - mean]);
         // the mean of the deviations corrects the first pass's rounding
@@ -245,46 +245,53 @@ fn block_sum(x: &[f64], f: impl Fn(f64) -> f64) -> f64 {
 
 /// The sums of [`block_sum`] of each of the `K` functions `f` gives, in
 /// one pass (each summed exactly as alone).
-#[inline]
 fn block_sums<const K: usize>(x: &[f64], f: impl Fn(f64) -> [f64; K]) -> [f64; K] {
+    block_fold(x, f, |_| {})
+}
+
+/// [`block_sums`], with `each` given every block after its sums (work
+/// that rides on the same pass).
+#[inline]
+fn block_fold<const K: usize>(
+    x: &[f64],
+    f: impl Fn(f64) -> [f64; K],
+    mut each: impl FnMut(&[f64]),
+) -> [f64; K] {
     let mut total = [NeumaierSum::default(); K];
     for block in x.chunks(BLOCK) {
         let s = block_lanes(block, &f);
         for (t, s) in total.iter_mut().zip(s) {
             t.add(s);
         }
+        each(block);
     }
     total.map(|t| t.sum())
 }
 
-/// [`block_sums`], and the smallest and largest of `x` as a left-to-right
-/// `f64::min`/`f64::max` fold gives them, in the same pass.
-fn block_sums_min_max<const K: usize>(
-    x: &[f64],
-    f: impl Fn(f64) -> [f64; K],
-) -> ([f64; K], (f64, f64)) {
-    let mut total = [NeumaierSum::default(); K];
+/// The sum of [`block_sum`] and the smallest and largest of `x` as a
+/// left-to-right `f64::min`/`f64::max` fold gives them, in one pass.
+fn sum_min_max(x: &[f64]) -> (f64, (f64, f64)) {
     let (mut lo, mut hi) = ([f64::INFINITY; 4], [f64::NEG_INFINITY; 4]);
-    for block in x.chunks(BLOCK) {
-        let s = block_lanes(block, &f);
-        for (t, s) in total.iter_mut().zip(s) {
-            t.add(s);
-        }
-        // in 4 lanes (a sequential fold is one `min` latency per value);
-        // `f64::min`/`max` skip NaN in any order, so the lanes give the
-        // fold's value except, perhaps, the sign of a zero
-        let mut it = block.chunks_exact(4);
-        for c in &mut it {
-            for k in 0..4 {
-                lo[k] = lo[k].min(c[k]);
-                hi[k] = hi[k].max(c[k]);
+    let [sum] = block_fold(
+        x,
+        |v| [v],
+        |block| {
+            // in 4 lanes (a sequential fold is one `min` latency per value);
+            // `f64::min`/`max` skip NaN in any order, so the lanes give the
+            // fold's value except, perhaps, the sign of a zero
+            let mut it = block.chunks_exact(4);
+            for c in &mut it {
+                for k in 0..4 {
+                    lo[k] = lo[k].min(c[k]);
+                    hi[k] = hi[k].max(c[k]);
+                }
             }
-        }
-        for &v in it.remainder() {
-            lo[0] = lo[0].min(v);
-            hi[0] = hi[0].max(v);
-        }
-    }
+            for &v in it.remainder() {
+                lo[0] = lo[0].min(v);
+                hi[0] = hi[0].max(v);
+            }
+        },
+    );
     let (mut min, mut max) = (
         lo[0].min(lo[1]).min(lo[2].min(lo[3])),
         hi[0].max(hi[1]).max(hi[2].max(hi[3])),
@@ -297,7 +304,7 @@ fn block_sums_min_max<const K: usize>(
                 (a.min(v), b.max(v))
             });
     }
-    (total.map(|t| t.sum()), (min, max))
+    (sum, (min, max))
 }
 
 /// One block's sums of each of the `K` functions, in 4 lanes.
