@@ -125,19 +125,13 @@ fn average_point_slope_and_mean(x: &[f64]) -> (f64, f64) {
         return (0.0, mean(x));
     }
     let n1 = n.div_ceil(2);
-    let (mut a, mut b, mut all) = (
-        NeumaierSum::default(),
-        NeumaierSum::default(),
-        NeumaierSum::default(),
-    );
-    for &v in &x[..n1] {
-        a.add(v);
-        all.add(v);
-    }
-    for &v in &x[n1..] {
-        b.add(v);
-        all.add(v);
-    }
+    // the sum of all is that of the first half until the second begins
+    let mut a = [NeumaierSum::default()];
+    NeumaierSum::add_all(&mut a, &x[..n1]);
+    let [a] = a;
+    let mut b_all = [NeumaierSum::default(), a];
+    NeumaierSum::add_all(&mut b_all, &x[n1..]);
+    let [b, all] = b_all;
     let p1 = a.sum() / n1 as f64;
     let p2 = b.sum() / (n - n1) as f64;
     ((p2 - p1) / (n as f64 / 2.0), all.sum() / n as f64)
@@ -167,11 +161,9 @@ pub fn lsq_slope(x: &[f64]) -> f64 {
 }
 
 fn mean(x: &[f64]) -> f64 {
-    let mut s = NeumaierSum::default();
-    for &v in x {
-        s.add(v);
-    }
-    s.sum() / x.len() as f64
+    let mut s = [NeumaierSum::default()];
+    NeumaierSum::add_all(&mut s, x);
+    s[0].sum() / x.len() as f64
 }
 
 /// The detrending stage: classic, segmented or least-squares.

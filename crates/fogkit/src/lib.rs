@@ -9,6 +9,9 @@
 //! ([`stats`]), the Allan-deviation family ([`allan`]) and the north-finder
 //! error budget ([`budget`]).
 
+#[macro_use]
+mod simd;
+
 pub mod allan;
 pub mod budget;
 pub mod despike;

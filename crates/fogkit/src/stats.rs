@@ -1,7 +1,7 @@
 //! Summary statistics: compensated sums, streaming mean/variance/min/max.
 
 /// Neumaier's compensated summation (an improved Kahan sum).
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct NeumaierSum {
     sum: f64,
     comp: f64,
@@ -21,6 +21,51 @@ impl NeumaierSum {
         };
         self.comp += (big - t) + small;
         self.sum = t;
+    }
+
+    /// Adds every value of `xs`, in order, to each of the `sums`: the
+    /// same states, bit for bit, as [`NeumaierSum::add`] of each value to
+    /// each sum, in about half the operations. Knuth's branch-free TwoSum
+    /// finds the same exact rounding error that Neumaier's `(big − t) +
+    /// small` does whenever nothing overflows; where a state ends up not
+    /// finite, the values are added again by `add`, so even its
+    /// infinities and NaNs are the same.
+    ///
+    /// # Examples
+    /// ```
+    /// use fogkit::stats::NeumaierSum;
+    /// let xs = [1.0, 1e100, 1.0, -1e100, 0.1];
+    /// let mut one = NeumaierSum::default();
+    /// for &v in &xs { one.add(v); }
+    /// let mut both = [NeumaierSum::default(), one];
+    /// NeumaierSum::add_all(&mut both, &xs);
+    /// assert_eq!(both[0], one);
+    /// ```
+    pub fn add_all<const K: usize>(sums: &mut [NeumaierSum; K], xs: &[f64]) {
+        let mut s: [f64; K] = std::array::from_fn(|k| sums[k].sum);
+        let mut c: [f64; K] = std::array::from_fn(|k| sums[k].comp);
+        for &v in xs {
+            for k in 0..K {
+                let t = s[k] + v;
+                let bp = t - s[k];
+                c[k] += (s[k] - (t - bp)) + (v - bp);
+                s[k] = t;
+            }
+        }
+        if s.iter().chain(&c).all(|v| v.is_finite()) {
+            for k in 0..K {
+                sums[k] = NeumaierSum {
+                    sum: s[k],
+                    comp: c[k],
+                };
+            }
+        } else {
+            for sum in sums.iter_mut() {
+                for &v in xs {
+                    sum.add(v);
+                }
+            }
+        }
     }
 
     /// The compensated sum.
@@ -122,6 +167,23 @@ impl Summary {
     /// assert_eq!((s.min(), s.max()), (1.0, 4.0));
     /// ```
     pub fn of(x: &[f64]) -> Self {
+        let mut s = summary_of(x);
+        if s.min == 0.0 || s.max == 0.0 {
+            // a zero extreme: its sign is the sequential fold's (here,
+            // outside the dispatched code: `f64::min` and `max` leave the
+            // sign of a tie of zeros to the instructions they compile to)
+            (s.min, s.max) = x
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                    (a.min(v), b.max(v))
+                });
+        }
+        s
+    }
+
+    /// [`Summary::of`]'s passes.
+    #[inline(always)]
+    fn of_lanes(x: &[f64]) -> Self {
         // two passes (the mean with the extremes, then the squared
         // deviations from it with their plain sum), each sum in blocks with
         // compensated block totals: as accurate as Welford's update and
@@ -234,6 +296,12 @@ impl Summary {
     }
 }
 
+dispatched! {
+/// [`Summary::of`] on the widest vector unit (`crate::simd`: the same
+/// lanes, so the same bits on every processor).
+fn summary_of<'a>(x: &'a [f64]) -> Summary = Summary::of_lanes;
+}
+
 /// Block length of [`block_sum`].
 const BLOCK: usize = 4096;
 
@@ -245,13 +313,14 @@ fn block_sum(x: &[f64], f: impl Fn(f64) -> f64) -> f64 {
 
 /// The sums of [`block_sum`] of each of the `K` functions `f` gives, in
 /// one pass (each summed exactly as alone).
+#[inline(always)]
 fn block_sums<const K: usize>(x: &[f64], f: impl Fn(f64) -> [f64; K]) -> [f64; K] {
     block_fold(x, f, |_| {})
 }
 
 /// [`block_sums`], with `each` given every block after its sums (work
 /// that rides on the same pass).
-#[inline]
+#[inline(always)]
 fn block_fold<const K: usize>(
     x: &[f64],
     f: impl Fn(f64) -> [f64; K],
@@ -269,7 +338,10 @@ fn block_fold<const K: usize>(
 }
 
 /// The sum of [`block_sum`] and the smallest and largest of `x` as a
-/// left-to-right `f64::min`/`f64::max` fold gives them, in one pass.
+/// left-to-right `f64::min`/`f64::max` fold gives them, in one pass,
+/// except perhaps the sign of a zero extreme (which [`Summary::of`] takes
+/// from that fold).
+#[inline(always)]
 fn sum_min_max(x: &[f64]) -> (f64, (f64, f64)) {
     let (mut lo, mut hi) = ([f64::INFINITY; 4], [f64::NEG_INFINITY; 4]);
     let [sum] = block_fold(
@@ -292,18 +364,10 @@ fn sum_min_max(x: &[f64]) -> (f64, (f64, f64)) {
             }
         },
     );
-    let (mut min, mut max) = (
+    let (min, max) = (
         lo[0].min(lo[1]).min(lo[2].min(lo[3])),
         hi[0].max(hi[1]).max(hi[2].max(hi[3])),
     );
-    if min == 0.0 || max == 0.0 {
-        // a zero extreme: its sign is the sequential fold's
-        (min, max) = x
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
-                (a.min(v), b.max(v))
-            });
-    }
     (sum, (min, max))
 }
 
@@ -469,6 +533,63 @@ impl BiasStabilityStream {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// add_all (TwoSum) leaves the states `add` (Neumaier's branch) does,
+    /// bit for bit: values of every size and sign, cancellations, and
+    /// overflows (infinities, NaNs) in either order.
+    #[test]
+    fn add_all_is_add_bit_for_bit() {
+        let mut r = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            r ^= r << 13;
+            r ^= r >> 7;
+            r ^= r << 17;
+            r
+        };
+        let bits = |s: &NeumaierSum| (s.sum.to_bits(), s.comp.to_bits());
+        for case in 0..400 {
+            let n = (next() % 3000) as usize;
+            let xs: Vec<f64> = (0..n)
+                .map(|_| {
+                    let u = next();
+                    match case % 4 {
+                        // a signal with an offset
+                        0 => 236.0 + (u >> 11) as f64 / (1u64 << 53) as f64 - 0.5,
+                        // any finite bit pattern
+                        1 => f64::from_bits(u).clamp(-1e300, 1e300),
+                        // wide range, both signs
+                        2 => {
+                            ((u >> 11) as f64 - (1u64 << 52) as f64)
+                                * 2f64.powi((u % 200) as i32 - 100)
+                        }
+                        // near overflow
+                        _ => {
+                            (if u & 1 == 0 { 1.0 } else { -1.0 })
+                                * f64::MAX
+                                * (0.3 + (u % 7) as f64 / 10.0)
+                        }
+                    }
+                })
+                .map(|v| if v.is_nan() { 1.0 } else { v })
+                .collect();
+            let start = NeumaierSum {
+                sum: if case % 3 == 0 { 1e6 } else { 0.0 },
+                comp: 0.0,
+            };
+            let mut want = start;
+            for &v in &xs {
+                want.add(v);
+            }
+            let mut got = [start, NeumaierSum::default()];
+            NeumaierSum::add_all(&mut got, &xs);
+            assert_eq!(bits(&got[0]), bits(&want), "case {case}");
+            let mut alone = NeumaierSum::default();
+            for &v in &xs {
+                alone.add(v);
+            }
+            assert_eq!(bits(&got[1]), bits(&alone), "case {case}");
+        }
+    }
 
     #[test]
     fn batch_summary_equals_streaming_summary() {

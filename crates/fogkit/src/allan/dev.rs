@@ -33,7 +33,9 @@
 //! lags that are multiples of a power of two (the octave grid) are summed
 //! along cache-sized chains of the record on which every term finds its
 //! x_{i+m}, x_{i+2m}, so the phase is read from memory about twice per
-//! curve rather than once per τ. Everything runs in parallel with rayon;
+//! curve rather than once per τ. The kernels run on the processor's widest
+//! vector unit (`dispatched!`, the same bits on every processor).
+//! Everything runs in parallel with rayon;
 //! the only array besides the input is the phase of a rate record, and
 //! results do not depend on the number of threads.
 
@@ -422,38 +424,7 @@ impl Integration {
             .par_chunks_mut(GROUP)
             .zip(rate.par_chunks(GROUP))
             .zip(self.offsets.par_chunks(STREAMS))
-            .map(|((out, y), offs)| {
-                if y.len() == GROUP {
-                    let (o01, o23) = out.split_at_mut(2 * INT_BLOCK);
-                    let (o0, o1) = o01.split_at_mut(INT_BLOCK);
-                    let (o2, o3) = o23.split_at_mut(INT_BLOCK);
-                    let (y0, y1, y2, y3) = (
-                        &y[..INT_BLOCK],
-                        &y[INT_BLOCK..2 * INT_BLOCK],
-                        &y[2 * INT_BLOCK..3 * INT_BLOCK],
-                        &y[3 * INT_BLOCK..],
-                    );
-                    let mut s = [offs[0].0, offs[1].0, offs[2].0, offs[3].0];
-                    let mut c = [offs[0].1, offs[1].1, offs[2].1, offs[3].1];
-                    for i in 0..INT_BLOCK {
-                        o0[i] = int_step(&mut s[0], &mut c[0], y0[i], mean, tau0_s);
-                        o1[i] = int_step(&mut s[1], &mut c[1], y1[i], mean, tau0_s);
-                        o2[i] = int_step(&mut s[2], &mut c[2], y2[i], mean, tau0_s);
-                        o3[i] = int_step(&mut s[3], &mut c[3], y3[i], mean, tau0_s);
-                    }
-                } else {
-                    for ((ob, yb), &(s0, c0)) in
-                        out.chunks_mut(INT_BLOCK).zip(y.chunks(INT_BLOCK)).zip(offs)
-                    {
-                        let (mut s, mut c) = (s0, c0);
-                        for (o, &v) in ob.iter_mut().zip(yb) {
-                            *o = int_step(&mut s, &mut c, v, mean, tau0_s);
-                        }
-                    }
-                }
-                // (the group is still in cache)
-                !lane_sum_map(out, |v| v * 0.0).is_nan()
-            })
+            .map(|((out, y), offs)| int_group(out, y, offs, mean, tau0_s))
             .reduce(|| true, |a, b| a && b)
     }
 
@@ -470,37 +441,111 @@ impl Integration {
             .par_chunks_mut(GROUP)
             .zip(firsts.par_chunks(STREAMS))
             .zip(self.offsets.par_chunks(STREAMS))
-            .map(|((io, first), offs)| {
-                if io.len() == GROUP {
-                    let (o01, o23) = io.split_at_mut(2 * INT_BLOCK);
-                    let (o0, o1) = o01.split_at_mut(INT_BLOCK);
-                    let (o2, o3) = o23.split_at_mut(INT_BLOCK);
-                    let mut s = [offs[0].0, offs[1].0, offs[2].0, offs[3].0];
-                    let mut c = [offs[0].1, offs[1].1, offs[2].1, offs[3].1];
-                    let mut y = [first[0], first[1], first[2], first[3]];
-                    for i in 0..INT_BLOCK {
-                        let next = [o0[i], o1[i], o2[i], o3[i]];
-                        o0[i] = int_step(&mut s[0], &mut c[0], y[0], mean, tau0_s);
-                        o1[i] = int_step(&mut s[1], &mut c[1], y[1], mean, tau0_s);
-                        o2[i] = int_step(&mut s[2], &mut c[2], y[2], mean, tau0_s);
-                        o3[i] = int_step(&mut s[3], &mut c[3], y[3], mean, tau0_s);
-                        y = next;
-                    }
-                } else {
-                    for ((ob, &y0), &(s0, c0)) in io.chunks_mut(INT_BLOCK).zip(first).zip(offs) {
-                        let (mut s, mut c) = (s0, c0);
-                        let mut y = y0;
-                        for o in ob.iter_mut() {
-                            let next = *o;
-                            *o = int_step(&mut s, &mut c, y, mean, tau0_s);
-                            y = next;
-                        }
-                    }
-                }
-                !lane_sum_map(io, |v| v * 0.0).is_nan()
-            })
+            .map(|((io, first), offs)| int_group_in_place(io, first, offs, mean, tau0_s))
             .reduce(|| true, |a, b| a && b)
     }
+}
+
+dispatched! {
+/// One task of [`Integration::write`]: the phase of the blocks of `y`
+/// (up to [`STREAMS`], from their offsets `offs`) into `out`; whether
+/// every point is finite.
+fn int_group<'a>(
+    out: &'a mut [f64],
+    y: &'a [f64],
+    offs: &'a [(f64, f64)],
+    mean: f64,
+    tau0_s: f64,
+) -> bool = int_group_lanes;
+}
+
+/// [`int_group`]'s loops.
+#[inline(always)]
+fn int_group_lanes(
+    out: &mut [f64],
+    y: &[f64],
+    offs: &[(f64, f64)],
+    mean: f64,
+    tau0_s: f64,
+) -> bool {
+    if y.len() == GROUP {
+        let (o01, o23) = out.split_at_mut(2 * INT_BLOCK);
+        let (o0, o1) = o01.split_at_mut(INT_BLOCK);
+        let (o2, o3) = o23.split_at_mut(INT_BLOCK);
+        let (y0, y1, y2, y3) = (
+            &y[..INT_BLOCK],
+            &y[INT_BLOCK..2 * INT_BLOCK],
+            &y[2 * INT_BLOCK..3 * INT_BLOCK],
+            &y[3 * INT_BLOCK..],
+        );
+        let mut s = [offs[0].0, offs[1].0, offs[2].0, offs[3].0];
+        let mut c = [offs[0].1, offs[1].1, offs[2].1, offs[3].1];
+        for i in 0..INT_BLOCK {
+            o0[i] = int_step(&mut s[0], &mut c[0], y0[i], mean, tau0_s);
+            o1[i] = int_step(&mut s[1], &mut c[1], y1[i], mean, tau0_s);
+            o2[i] = int_step(&mut s[2], &mut c[2], y2[i], mean, tau0_s);
+            o3[i] = int_step(&mut s[3], &mut c[3], y3[i], mean, tau0_s);
+        }
+    } else {
+        for ((ob, yb), &(s0, c0)) in out.chunks_mut(INT_BLOCK).zip(y.chunks(INT_BLOCK)).zip(offs) {
+            let (mut s, mut c) = (s0, c0);
+            for (o, &v) in ob.iter_mut().zip(yb) {
+                *o = int_step(&mut s, &mut c, v, mean, tau0_s);
+            }
+        }
+    }
+    // (the group is still in cache)
+    !lane_sum_map(out, |v| v * 0.0).is_nan()
+}
+
+dispatched! {
+/// One task of [`Integration::write_in_place`]: `io` holds rate samples
+/// (each block's first in `first`) and gets their phase.
+fn int_group_in_place<'a>(
+    io: &'a mut [f64],
+    first: &'a [f64],
+    offs: &'a [(f64, f64)],
+    mean: f64,
+    tau0_s: f64,
+) -> bool = int_group_in_place_lanes;
+}
+
+/// [`int_group_in_place`]'s loops.
+#[inline(always)]
+fn int_group_in_place_lanes(
+    io: &mut [f64],
+    first: &[f64],
+    offs: &[(f64, f64)],
+    mean: f64,
+    tau0_s: f64,
+) -> bool {
+    if io.len() == GROUP {
+        let (o01, o23) = io.split_at_mut(2 * INT_BLOCK);
+        let (o0, o1) = o01.split_at_mut(INT_BLOCK);
+        let (o2, o3) = o23.split_at_mut(INT_BLOCK);
+        let mut s = [offs[0].0, offs[1].0, offs[2].0, offs[3].0];
+        let mut c = [offs[0].1, offs[1].1, offs[2].1, offs[3].1];
+        let mut y = [first[0], first[1], first[2], first[3]];
+        for i in 0..INT_BLOCK {
+            let next = [o0[i], o1[i], o2[i], o3[i]];
+            o0[i] = int_step(&mut s[0], &mut c[0], y[0], mean, tau0_s);
+            o1[i] = int_step(&mut s[1], &mut c[1], y[1], mean, tau0_s);
+            o2[i] = int_step(&mut s[2], &mut c[2], y[2], mean, tau0_s);
+            o3[i] = int_step(&mut s[3], &mut c[3], y[3], mean, tau0_s);
+            y = next;
+        }
+    } else {
+        for ((ob, &y0), &(s0, c0)) in io.chunks_mut(INT_BLOCK).zip(first).zip(offs) {
+            let (mut s, mut c) = (s0, c0);
+            let mut y = y0;
+            for o in ob.iter_mut() {
+                let next = *o;
+                *o = int_step(&mut s, &mut c, y, mean, tau0_s);
+                y = next;
+            }
+        }
+    }
+    !lane_sum_map(io, |v| v * 0.0).is_nan()
 }
 
 /// Blocks of the rate integration that one task does in lock-step.
@@ -785,9 +830,14 @@ fn lane_sum_map(v: &[f64], f: impl Fn(f64) -> f64) -> f64 {
     fold_lanes(acc) + tail
 }
 
+dispatched! {
 /// Σ_{i=b}^{e−1} ((x_{i+2m} − x_{i+m}) − (x_{i+m} − x_i))².
-#[inline]
-fn sumsq_d2(x: &[f64], m: usize, b: usize, e: usize) -> f64 {
+fn sumsq_d2<'a>(x: &'a [f64], m: usize, b: usize, e: usize) -> f64 = sumsq_d2_lanes;
+}
+
+/// [`sumsq_d2`]'s loop.
+#[inline(always)]
+fn sumsq_d2_lanes(x: &[f64], m: usize, b: usize, e: usize) -> f64 {
     let len = e - b;
     let x0 = &x[b..b + len];
     let x1 = &x[b + m..b + m + len];
@@ -821,9 +871,14 @@ fn d3(a: f64, p: f64, q: f64, r: f64) -> f64 {
     ((r - q) - 2.0 * (q - p)) + (p - a)
 }
 
+dispatched! {
 /// Σ_{i=b}^{e−1} (third difference at i)².
-#[inline]
-fn sumsq_d3(x: &[f64], m: usize, b: usize, e: usize) -> f64 {
+fn sumsq_d3<'a>(x: &'a [f64], m: usize, b: usize, e: usize) -> f64 = sumsq_d3_lanes;
+}
+
+/// [`sumsq_d3`]'s loop.
+#[inline(always)]
+fn sumsq_d3_lanes(x: &[f64], m: usize, b: usize, e: usize) -> f64 {
     let len = e - b;
     let x0 = &x[b..b + len];
     let x1 = &x[b + m..b + m + len];
@@ -867,6 +922,17 @@ fn sumsq_d3(x: &[f64], m: usize, b: usize, e: usize) -> f64 {
 /// overflows); where something does overflow (a sum that is not finite),
 /// the branchy form is taken, so even its infinities and NaNs are the same.
 fn lane_neumaier(v: &[f64], mean: f64) -> (f64, f64) {
+    lane_neumaier_simd(v, mean)
+}
+
+dispatched! {
+/// [`lane_neumaier`], dispatched.
+fn lane_neumaier_simd<'a>(v: &'a [f64], mean: f64) -> (f64, f64) = lane_neumaier_lanes;
+}
+
+/// [`lane_neumaier`]'s loops.
+#[inline(always)]
+fn lane_neumaier_lanes(v: &[f64], mean: f64) -> (f64, f64) {
     let mut s = [0.0f64; LANES];
     let mut c = [0.0f64; LANES];
     let mut it = v.chunks_exact(LANES);
@@ -1148,11 +1214,27 @@ fn modified_sums(x: &[f64], ms: &[usize]) -> Vec<f64> {
         .collect()
 }
 
+dispatched! {
 /// Advances up to [`STREAMS`] mdev factors `grp` over the terms j in
 /// [b, e): acc += S_j², S_{j+1} = S_j + h_j, in lock-step while all of them
 /// have terms left.
+fn scan_group<'a>(
+    x: &'a [f64],
+    ms: &'a [usize],
+    ns: &'a [usize],
+    grp: &'a [usize],
+    s: &'a mut [f64],
+    acc: &'a mut [(f64, f64)],
+    hbuf: &'a mut [f64],
+    b: usize,
+    e: usize,
+) -> () = scan_group_lanes;
+}
+
+/// [`scan_group`]'s loops.
 #[allow(clippy::too_many_arguments)]
-fn scan_group(
+#[inline(always)]
+fn scan_group_lanes(
     x: &[f64],
     ms: &[usize],
     ns: &[usize],
@@ -1239,6 +1321,7 @@ fn add_window(x: &[f64], bsums: &[(f64, f64)], j: usize, m: usize, w: f64, acc: 
 }
 
 /// S_b = Σ_{i=b}^{b+m−1} ((x_{i+2m} − x_{i+m}) − (x_{i+m} − x_i)).
+#[inline(always)]
 fn inner_sum(x: &[f64], m: usize, b: usize) -> f64 {
     let x0 = &x[b..b + m];
     let x1 = &x[b + m..b + 2 * m];
@@ -1505,6 +1588,73 @@ mod tests {
                 ((s >> 11) as f64 / (1u64 << 53) as f64) - 0.5
             })
             .collect()
+    }
+
+    /// The dispatched kernels (AVX2 where the processor has it, as on the
+    /// machines the tests run on) against the same loops called here,
+    /// where they are compiled for the baseline (SSE2): every bit.
+    #[test]
+    fn dispatched_kernels_are_the_baseline_bits() {
+        let bits = |v: &[f64]| v.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        // a large offset and trend, as a phase has
+        let x: Vec<f64> = lcg(7, 40_000)
+            .iter()
+            .enumerate()
+            .map(|(i, v)| 1e6 + 3.0 * i as f64 + v)
+            .collect();
+        for (m, b, e) in [
+            (1, 0, 2048),
+            (3, 5, 1000),
+            (64, 100, 2100),
+            (1000, 17, 30_000),
+            (7, 0, 13),
+        ] {
+            let d2 = (sumsq_d2(&x, m, b, e), sumsq_d2_lanes(&x, m, b, e));
+            assert_eq!(d2.0.to_bits(), d2.1.to_bits(), "d2 m={m}");
+            let d3 = (sumsq_d3(&x, m, b, e), sumsq_d3_lanes(&x, m, b, e));
+            assert_eq!(d3.0.to_bits(), d3.1.to_bits(), "d3 m={m}");
+        }
+        for len in [0, 7, 8, 100, 4096, 4099] {
+            let (a, b) = (
+                lane_neumaier(&x[..len], 0.5),
+                lane_neumaier_lanes(&x[..len], 0.5),
+            );
+            assert_eq!(bits(&[a.0, a.1]), bits(&[b.0, b.1]), "len {len}");
+        }
+        let plan = Integration::of(&x);
+        for y in [&x[..GROUP], &x[..GROUP / 2 + 3]] {
+            let offs = &plan.offsets[..y.len().div_ceil(INT_BLOCK)];
+            let (mut o1, mut o2) = (vec![0.0; y.len()], vec![0.0; y.len()]);
+            let f1 = int_group(&mut o1, y, offs, plan.mean, 0.01);
+            let f2 = int_group_lanes(&mut o2, y, offs, plan.mean, 0.01);
+            assert_eq!((f1, bits(&o1)), (f2, bits(&o2)));
+            let first: Vec<f64> = y.iter().step_by(INT_BLOCK).copied().collect();
+            let (mut i1, mut i2) = (y[1..].to_vec(), y[1..].to_vec());
+            i1.push(0.0);
+            i2.push(0.0);
+            let f1 = int_group_in_place(&mut i1, &first, offs, plan.mean, 0.01);
+            let f2 = int_group_in_place_lanes(&mut i2, &first, offs, plan.mean, 0.01);
+            assert_eq!((f1, bits(&i1)), (f2, bits(&i2)));
+        }
+        let ms = [1, 3, 8, 50, 700];
+        let ns: Vec<usize> = ms.iter().map(|&m| (x.len() + 1) - 3 * m).collect();
+        for grp in [&[0usize, 1, 2, 3][..], &[2, 4][..]] {
+            let run = |dispatch: bool| {
+                let mut s: Vec<f64> = grp.iter().map(|&k| inner_sum(&x, ms[k], 0)).collect();
+                let mut acc = vec![(0.0, 0.0); ms.len()];
+                let mut hbuf = vec![0.0; STREAMS * SUB];
+                for (b, e) in [(0, SUB), (SUB, 2 * SUB - 5), (2 * SUB - 5, 3 * SUB - 5)] {
+                    if dispatch {
+                        scan_group(&x, &ms, &ns, grp, &mut s, &mut acc, &mut hbuf, b, e);
+                    } else {
+                        scan_group_lanes(&x, &ms, &ns, grp, &mut s, &mut acc, &mut hbuf, b, e);
+                    }
+                }
+                let acc: Vec<f64> = acc.iter().flat_map(|&(a, c)| [a, c]).collect();
+                (bits(&s), bits(&acc))
+            };
+            assert_eq!(run(true), run(false));
+        }
     }
 
     #[test]

@@ -20,6 +20,23 @@ use super::networks::{hi, lo, med11, med13, med15, med3, med5, med7, med9, mid10
 
 /// `out[k]` = median of `x[k .. k + w]` (`w` odd, `x.len() = out.len() + w − 1`).
 pub(super) fn centred_medians(x: &[f64], w: usize, out: &mut [f64], sorted: &mut Vec<f64>) {
+    centred_medians_simd(x, w, out, sorted)
+}
+
+dispatched! {
+/// [`centred_medians`] on the widest vector unit (`crate::simd`: the
+/// networks select, so the medians are the same on every processor).
+fn centred_medians_simd<'a>(
+    x: &'a [f64],
+    w: usize,
+    out: &'a mut [f64],
+    sorted: &'a mut Vec<f64>,
+) -> () = centred_medians_lanes;
+}
+
+/// [`centred_medians`]' loops.
+#[inline(always)]
+fn centred_medians_lanes(x: &[f64], w: usize, out: &mut [f64], sorted: &mut Vec<f64>) {
     debug_assert_eq!(x.len() + 1, out.len() + w);
     match w {
         1 => out.copy_from_slice(&x[..out.len()]),
@@ -258,6 +275,32 @@ mod tests {
                     i += 1;
                 }
             }
+        }
+    }
+
+    /// The dispatched medians (AVX2 where the processor has it) are the
+    /// loops compiled here for the baseline (SSE2), bit for bit: every
+    /// path, with ties and signed zeros.
+    #[test]
+    fn dispatched_medians_are_the_baseline_bits() {
+        let x: Vec<f64> = (0..3000u64)
+            .map(|i| {
+                let h = i.wrapping_mul(0x9e37_79b9_7f4a_7c15) >> 40;
+                match h % 5 {
+                    0 => 0.0,
+                    1 => -0.0,
+                    _ => (h % 97) as f64 - 48.0,
+                }
+            })
+            .collect();
+        let mut sorted = Vec::new();
+        for w in (1..=LINEAR_MAX + 6).step_by(2) {
+            let n = x.len() + 1 - w;
+            let (mut a, mut b) = (vec![0.0; n], vec![0.0; n]);
+            centred_medians(&x, w, &mut a, &mut sorted);
+            centred_medians_lanes(&x, w, &mut b, &mut sorted);
+            let bits = |v: &[f64]| v.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&a), bits(&b), "w={w}");
         }
     }
 
