@@ -3,9 +3,16 @@
 //!
 //! The release build targets plain x86-64 (SSE2), so that one binary runs
 //! everywhere; `pulp` (a well-kept crate of safe SIMD abstractions) detects
-//! AVX2 at run time and runs a kernel compiled for it there. Only the width
-//! of the vector instructions changes: each lane does the same operations
-//! in the same order, so the results are the same bits on every processor.
+//! AVX2 at run time and runs a kernel compiled for it there (on other
+//! processors, pulp's own choice, or the plain build). Only the width of
+//! the vector instructions changes: each lane does the same operations in
+//! the same order, so the results are the same bits on every processor.
+//! What a kernel must not use inside: `f64::min`/`max` where a tie of
+//! zeros can decide the result (which zero they return is left to the
+//! instructions; `Summary::of` takes such signs outside), and any reduction
+//! whose order the compiler may choose (none: Rust does not reassociate).
+//! Each dispatched kernel has a test against its loops compiled for the
+//! baseline, bit for bit.
 
 /// `fn NAME<'a>(args) -> T = BODY;` defines NAME as BODY (an
 /// `#[inline(always)]` function of the same arguments) compiled for the
