@@ -89,6 +89,13 @@ pub fn main_entry() -> ExitCode {
         Command::Decode(_) => "decode",
         Command::Record(_) => "record",
     });
+    // the global pool's threads by their own name (else each takes the
+    // name of the thread that first used the pool, "fogkit-read" or
+    // "fogkit-stages", which muddles per-thread profiles and `top -H`);
+    // RAYON_NUM_THREADS still sets their number
+    let _ = rayon::ThreadPoolBuilder::new()
+        .thread_name(|i| format!("fogkit-pool-{i}"))
+        .build_global();
     let r = match cli.command {
         Command::Compensate(a) => cmd::compensate::run(a),
         Command::Simulate(a) => cmd::simulate::run(a),

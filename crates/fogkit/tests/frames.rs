@@ -136,15 +136,18 @@ fn corrupt(encoded: &[Vec<u8>], hits: &[(usize, Damage)]) -> (Vec<u8>, Vec<usize
                 out.push(*b);
                 junk = true;
             }
-            // a dropped byte that the next frame's first byte (FE) puts
-            // back (the frame's bytes from it on are a run of FE): the
+            // a dropped byte that the next frame's first byte puts back
+            // (the frame's bytes from it on are a run of that byte: kvh1750's
+            // FE, or a spec frame whose CRC ends in its header's A5): the
             // frame reads whole and the next one loses its header byte;
             // not applied (the model keeps a damaged frame between intact
             // ones)
             Some(Damage::Drop(p))
                 if {
                     let q = p % f.len();
-                    f[q..f.len() - 1] == f[q + 1..] && f[f.len() - 1] == 0xFE
+                    let last = f[f.len() - 1];
+                    f[q..f.len() - 1] == f[q + 1..]
+                        && encoded.get(i + 1).is_some_and(|g| g[0] == last)
                 } =>
             {
                 frame_ok(&mut out, &mut junk)
@@ -268,11 +271,19 @@ proptest! {
         let got = rows(&out, 5);
         let all: Vec<Vec<u64>> = vals.iter().map(|v| v.iter().map(|x| x.to_bits()).collect()).collect();
         let want: Vec<Vec<u64>> = intact.iter().map(|&i| all[i].clone()).collect();
-        // with a 16-bit CRC a false frame has a 2^-16 chance per candidate:
-        // what comes out is still what was sent, in order, and holds every
-        // intact frame
-        prop_assert!(subsequence(&got, &all));
-        prop_assert!(subsequence(&want, &got));
+        // with a 16-bit CRC a damaged frame passes its check by chance
+        // (2^-16 a damaged frame: about once in a hundred runs of these
+        // cases); such a false frame was not sent, and it may take the
+        // first bytes of the intact frame after it. Every other frame that
+        // comes out was sent, in order, and every intact frame comes out
+        // unless a false frame took it.
+        let (real, false_frames): (Vec<Vec<u64>>, Vec<Vec<u64>>) =
+            got.iter().cloned().partition(|g| all.contains(g));
+        let damaged = (0..vals.len()).filter(|i| !intact.contains(i)).count();
+        prop_assert!(false_frames.len() <= damaged);
+        prop_assert!(subsequence(&real, &all));
+        let missing = want.iter().filter(|w| !real.contains(w)).count();
+        prop_assert!(missing <= false_frames.len(), "{} intact frames lost", missing);
         prop_assert_eq!(d.stats().frames, got.len() as u64);
         prop_assert_eq!(d.stats().bytes_skipped, (data.len() - 20 * got.len()) as u64);
     }

@@ -209,6 +209,7 @@ pub fn run(args: Args) -> CliResult {
     let jobs = args.jobs.unwrap_or_else(rayon::current_num_threads);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs)
+        .thread_name(|i| format!("fogkit-batch-{i}"))
         .build()
         .map_err(|e| CliError::input(format!("--jobs: cannot start {jobs} threads: {e}")))?;
     let defaults = Defaults::of(&args);
