@@ -238,13 +238,23 @@ impl Detrender {
     /// final appended to `trend`, their detrended values to `value` (the
     /// same numbers as the [`Detrended`] pairs).
     pub fn push_columns(&mut self, input: &[f64], trend: &mut Vec<f64>, value: &mut Vec<f64>) {
-        self.buf.extend_from_slice(input);
-        self.drain(false, &mut (trend, value));
+        self.push_into(input, &mut (trend, value));
     }
 
     /// [`Stage::finish`] into two columns (see [`Detrender::push_columns`]).
     pub fn finish_columns(&mut self, trend: &mut Vec<f64>, value: &mut Vec<f64>) {
-        self.drain(true, &mut (trend, value));
+        self.finish_into(&mut (trend, value));
+    }
+
+    /// [`Stage::push`] into either sink.
+    fn push_into(&mut self, input: &[f64], out: &mut impl Sink) {
+        self.buf.extend_from_slice(input);
+        self.drain(false, out);
+    }
+
+    /// [`Stage::finish`] into either sink.
+    fn finish_into(&mut self, out: &mut impl Sink) {
+        self.drain(true, out);
         self.start = 0;
         self.buf.clear();
     }
@@ -330,14 +340,11 @@ impl Stage for Detrender {
     type Out = Detrended;
 
     fn push(&mut self, input: &[f64], out: &mut Vec<Detrended>) {
-        self.buf.extend_from_slice(input);
-        self.drain(false, out);
+        self.push_into(input, out);
     }
 
     fn finish(&mut self, out: &mut Vec<Detrended>) {
-        self.drain(true, out);
-        self.start = 0;
-        self.buf.clear();
+        self.finish_into(out);
     }
 
     fn lookahead(&self) -> usize {

@@ -47,8 +47,7 @@ impl NeumaierSum {
         for &v in xs {
             for k in 0..K {
                 let t = s[k] + v;
-                let bp = t - s[k];
-                c[k] += (s[k] - (t - bp)) + (v - bp);
+                c[k] += two_sum_err(s[k], v, t);
                 s[k] = t;
             }
         }
@@ -95,6 +94,15 @@ impl NeumaierSum {
         }
         s.sum()
     }
+}
+
+/// The exact rounding error (s + y) − t of t = fl(s + y), by Knuth's
+/// TwoSum: the number Neumaier's `(big − t) + small` gives, without its
+/// branch (both exact when nothing overflows).
+#[inline(always)]
+pub(crate) fn two_sum_err(s: f64, y: f64, t: f64) -> f64 {
+    let bp = t - s;
+    (s - (t - bp)) + (y - bp)
 }
 
 /// The median of `v` (reordered in place): the middle value, or halfway

@@ -59,17 +59,23 @@ pub struct Interval {
 /// assert!((hi / 5.5744e-2 - 1.0).abs() < 1e-3);
 /// ```
 pub fn confidence_interval(dev: f64, edf: f64, ci: f64) -> Result<(f64, f64), CiError> {
+    check_level(edf, ci)?;
+    if !(dev.is_finite() && dev >= 0.0) {
+        return Err(CiError::InvalidDeviation(dev));
+    }
+    let iv = Bounds::for_edf(edf, ci)?.apply(dev)?;
+    Ok((iv.lo, iv.hi))
+}
+
+/// A confidence level in (0, 1) and a finite positive EDF, in that order.
+fn check_level(edf: f64, ci: f64) -> Result<(), CiError> {
     if !(ci > 0.0 && ci < 1.0) {
         return Err(CiError::InvalidConfidence(ci));
     }
     if !(edf.is_finite() && edf > 0.0) {
         return Err(CiError::InvalidEdf(edf));
     }
-    if !(dev.is_finite() && dev >= 0.0) {
-        return Err(CiError::InvalidDeviation(dev));
-    }
-    let iv = Bounds::for_edf(edf, ci)?.apply(dev)?;
-    Ok((iv.lo, iv.hi))
+    Ok(())
 }
 
 /// What the bounds of a deviation at one τ need besides the deviation:
@@ -103,12 +109,7 @@ impl Bounds {
         ci: f64,
     ) -> Result<Bounds, CiError> {
         let e = edf(kind, alpha, m, n_phase)?;
-        if !(ci > 0.0 && ci < 1.0) {
-            return Err(CiError::InvalidConfidence(ci));
-        }
-        if !(e.is_finite() && e > 0.0) {
-            return Err(CiError::InvalidEdf(e));
-        }
+        check_level(e, ci)?;
         Bounds::for_edf(e, ci)
     }
 

@@ -41,6 +41,8 @@
 
 use rayon::prelude::*;
 
+use crate::stats::two_sum_err;
+
 use super::taus::{check_record, max_factor, n_terms, TauGrid};
 use super::{AllanError, DataKind, DevKind};
 
@@ -459,7 +461,9 @@ fn int_group<'a>(
 ) -> bool = int_group_lanes;
 }
 
-/// [`int_group`]'s loops.
+/// [`int_group`]: the samples of `y` moved into `out` as the in-place
+/// form holds them (each block's first aside, every other one a slot
+/// early; the group is then in cache), and converted there.
 #[inline(always)]
 fn int_group_lanes(
     out: &mut [f64],
@@ -468,34 +472,13 @@ fn int_group_lanes(
     mean: f64,
     tau0_s: f64,
 ) -> bool {
-    if y.len() == GROUP {
-        let (o01, o23) = out.split_at_mut(2 * INT_BLOCK);
-        let (o0, o1) = o01.split_at_mut(INT_BLOCK);
-        let (o2, o3) = o23.split_at_mut(INT_BLOCK);
-        let (y0, y1, y2, y3) = (
-            &y[..INT_BLOCK],
-            &y[INT_BLOCK..2 * INT_BLOCK],
-            &y[2 * INT_BLOCK..3 * INT_BLOCK],
-            &y[3 * INT_BLOCK..],
-        );
-        let mut s = [offs[0].0, offs[1].0, offs[2].0, offs[3].0];
-        let mut c = [offs[0].1, offs[1].1, offs[2].1, offs[3].1];
-        for i in 0..INT_BLOCK {
-            o0[i] = int_step(&mut s[0], &mut c[0], y0[i], mean, tau0_s);
-            o1[i] = int_step(&mut s[1], &mut c[1], y1[i], mean, tau0_s);
-            o2[i] = int_step(&mut s[2], &mut c[2], y2[i], mean, tau0_s);
-            o3[i] = int_step(&mut s[3], &mut c[3], y3[i], mean, tau0_s);
-        }
-    } else {
-        for ((ob, yb), &(s0, c0)) in out.chunks_mut(INT_BLOCK).zip(y.chunks(INT_BLOCK)).zip(offs) {
-            let (mut s, mut c) = (s0, c0);
-            for (o, &v) in ob.iter_mut().zip(yb) {
-                *o = int_step(&mut s, &mut c, v, mean, tau0_s);
-            }
-        }
+    let mut first = [0.0f64; STREAMS];
+    for (f, b) in first.iter_mut().zip(y.chunks(INT_BLOCK)) {
+        *f = b[0];
     }
-    // (the group is still in cache)
-    !lane_sum_map(out, |v| v * 0.0).is_nan()
+    let n = y.len();
+    out[..n - 1].copy_from_slice(&y[1..]);
+    int_group_in_place_lanes(out, &first[..offs.len()], offs, mean, tau0_s)
 }
 
 dispatched! {
@@ -962,15 +945,6 @@ fn lane_total(s: [f64; LANES], c: [f64; LANES], tail: &[f64], mean: f64) -> (f64
         neumaier_add(&mut ss, &mut cc, y - mean);
     }
     (ss, cc)
-}
-
-/// The exact rounding error (s + y) − t of t = fl(s + y), by Knuth's
-/// TwoSum: the number Neumaier's `(big − t) + small` gives, without its
-/// branch (both exact when nothing overflows).
-#[inline(always)]
-fn two_sum_err(s: f64, y: f64, t: f64) -> f64 {
-    let bp = t - s;
-    (s - (t - bp)) + (y - bp)
 }
 
 /// [`lane_neumaier`] as Neumaier wrote it (the larger magnitude first).
@@ -1578,17 +1552,7 @@ mod tests {
         }
     }
 
-    fn lcg(seed: u64, n: usize) -> Vec<f64> {
-        let mut s = seed;
-        (0..n)
-            .map(|_| {
-                s = s
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
-                ((s >> 11) as f64 / (1u64 << 53) as f64) - 0.5
-            })
-            .collect()
-    }
+    use crate::allan::test_uniforms as lcg;
 
     /// The dispatched kernels (AVX2 where the processor has it, as on the
     /// machines the tests run on) against the same loops called here,

@@ -195,3 +195,18 @@ pub enum AllanError {
         reason: String,
     },
 }
+
+/// Uniforms in [−0.5, 0.5) from a 64-bit LCG (Knuth's MMIX constants),
+/// for the unit tests of this module's parts.
+#[cfg(test)]
+pub(crate) fn test_uniforms(seed: u64, n: usize) -> Vec<f64> {
+    let mut s = seed;
+    (0..n)
+        .map(|_| {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((s >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        })
+        .collect()
+}
