@@ -13,6 +13,7 @@
 mod simd;
 
 pub mod allan;
+pub mod bigbuf;
 pub mod budget;
 pub mod despike;
 pub mod detrend;

@@ -42,6 +42,7 @@
 use rayon::prelude::*;
 
 use crate::stats::two_sum_err;
+use crate::bigbuf::ZeroedF64;
 
 use super::taus::{check_record, max_factor, n_terms, TauGrid};
 use super::{AllanError, DataKind, DevKind};
@@ -165,8 +166,27 @@ pub enum PhaseError {
 /// assert_eq!(&p[..], &x);
 /// assert!(FinitePhase::new(&[0.0, f64::INFINITY]).is_err());
 /// ```
-#[derive(Debug, Clone, PartialEq)]
-pub struct FinitePhase<'a>(std::borrow::Cow<'a, [f64]>);
+#[derive(Debug, Clone)]
+pub struct FinitePhase<'a>(Points<'a>);
+
+/// Where a [`FinitePhase`]'s points are.
+#[derive(Debug, Clone)]
+enum Points<'a> {
+    /// The caller's angle data.
+    Borrowed(&'a [f64]),
+    /// A record read whole, or converted in its own buffer.
+    Owned(Vec<f64>),
+    /// The phase of a borrowed rate record ([`checked_phase`]): a buffer on
+    /// huge pages where the record is long ([`ZeroedF64`]).
+    Zeroed(ZeroedF64),
+}
+
+/// Equal points (wherever they are).
+impl PartialEq for FinitePhase<'_> {
+    fn eq(&self, other: &Self) -> bool {
+        **self == **other
+    }
+}
 
 impl<'a> FinitePhase<'a> {
     /// `x` checked (one parallel scan): [`PhaseError::NonFinite`] names the
@@ -174,7 +194,7 @@ impl<'a> FinitePhase<'a> {
     pub fn new(x: &'a [f64]) -> Result<Self, PhaseError> {
         match first_non_finite(x) {
             Some(index) => Err(PhaseError::NonFinite { index }),
-            None => Ok(FinitePhase(std::borrow::Cow::Borrowed(x))),
+            None => Ok(FinitePhase(Points::Borrowed(x))),
         }
     }
 
@@ -182,26 +202,34 @@ impl<'a> FinitePhase<'a> {
     pub fn from_vec(x: Vec<f64>) -> Result<FinitePhase<'static>, PhaseError> {
         match first_non_finite(&x) {
             Some(index) => Err(PhaseError::NonFinite { index }),
-            None => Ok(FinitePhase(std::borrow::Cow::Owned(x))),
+            None => Ok(FinitePhase(Points::Owned(x))),
         }
     }
 
     /// `x`, which the caller has checked.
     pub(crate) fn checked(x: &'a [f64]) -> Self {
-        FinitePhase(std::borrow::Cow::Borrowed(x))
+        FinitePhase(Points::Borrowed(x))
     }
 
     /// The points (borrowed angle data, or the owned phase of a rate
-    /// record).
+    /// record: a copy where it is on huge pages).
     pub fn into_inner(self) -> std::borrow::Cow<'a, [f64]> {
-        self.0
+        match self.0 {
+            Points::Borrowed(x) => std::borrow::Cow::Borrowed(x),
+            Points::Owned(x) => std::borrow::Cow::Owned(x),
+            Points::Zeroed(x) => std::borrow::Cow::Owned(x.into_vec()),
+        }
     }
 }
 
 impl std::ops::Deref for FinitePhase<'_> {
     type Target = [f64];
     fn deref(&self) -> &[f64] {
-        &self.0
+        match &self.0 {
+            Points::Borrowed(x) => x,
+            Points::Owned(x) => x,
+            Points::Zeroed(x) => x,
+        }
     }
 }
 
@@ -246,11 +274,13 @@ pub fn checked_phase(
                     return Err(PhaseError::NonFinite { index });
                 }
             }
-            let mut p = zeroed(x.len() + 1)?;
+            // (on huge pages: a quarter of the faults' time, see bigbuf)
+            let len = x.len() + 1;
+            let mut p = ZeroedF64::new(len).ok_or(PhaseError::NoMemory { len })?;
             if !plan.write(x, tau0_s, &mut p) {
                 return Err(overflow(&p));
             }
-            Ok(FinitePhase(std::borrow::Cow::Owned(p)))
+            Ok(FinitePhase(Points::Zeroed(p)))
         }
     }
 }
@@ -310,7 +340,7 @@ pub fn phase_from_rate_summed(
     if !plan.write_in_place(tau0_s, &mut rate) {
         return Err(overflow(&rate));
     }
-    Ok(FinitePhase(std::borrow::Cow::Owned(rate)))
+    Ok(FinitePhase(Points::Owned(rate)))
 }
 
 /// The first pass of the rate integration, the compensated sum of every
