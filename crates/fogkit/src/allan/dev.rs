@@ -41,8 +41,8 @@
 
 use rayon::prelude::*;
 
-use crate::stats::two_sum_err;
 use crate::bigbuf::ZeroedF64;
+use crate::stats::two_sum_err;
 
 use super::taus::{check_record, max_factor, n_terms, TauGrid};
 use super::{AllanError, DataKind, DevKind};
@@ -821,8 +821,15 @@ fn compensated(vals: impl IntoIterator<Item = f64>) -> f64 {
 }
 
 /// Pairwise total of the lanes.
+///
+/// The lanes pass through `black_box` first. Without it LLVM plans the
+/// loop that fills them for this pairing: it kept them in 2-lane
+/// registers and shuffled every product into place, 6 shuffles per 8
+/// terms (`sumsq_d2` on AVX2, seen in perf annotate). The same operations
+/// on each lane, so the same bits; only the registers change.
 #[inline(always)]
 fn fold_lanes(acc: [f64; LANES]) -> f64 {
+    let acc = std::hint::black_box(acc);
     ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]))
 }
 

@@ -180,6 +180,7 @@ pub fn totdev_edf(alpha: i32, m: usize, n_phase: usize) -> Result<f64, EdfError>
 }
 
 /// sw(t, α) of Greenhall & Riley (even in t; 0·ln 0 = 0).
+#[inline]
 fn sw(t: f64, alpha: i32) -> f64 {
     let t = t.abs();
     let ln = || if t > 0.0 { t.ln() } else { 0.0 };
@@ -209,6 +210,7 @@ const FPM_SERIES: [f64; 10] = [
 ];
 
 /// sx(t, F, α); `f = None` means F = ∞ (sx = sw(t, α+2)).
+#[inline]
 fn sx(t: f64, f: Option<f64>, alpha: i32) -> f64 {
     let Some(f) = f else {
         return sw(t, alpha + 2);
@@ -255,16 +257,127 @@ fn tabulate_sx(n_grid: usize, s: usize, m: usize, f: Option<f64>, alpha: i32) ->
     };
     match (step, f) {
         (Some(step), Some(fv)) => {
-            let sw_grid: Vec<f64> = (0..n_grid + step)
-                .map(|i| sw(i as f64 / sf, alpha))
-                .collect();
+            let sw_grid = sw_grid(n_grid + step, sf, alpha);
             let f2 = fv * fv;
             (0..n_grid)
                 .map(|i| f2 * (2.0 * sw_grid[i] - sw_grid[i.abs_diff(step)] - sw_grid[i + step]))
                 .collect()
         }
+        // (F = ∞: sx = sw(·, α + 2), as `sx` returns it)
+        (_, None) => sw_grid(n_grid, sf, alpha + 2),
         _ => (0..n_grid).map(|i| sx(i as f64 / sf, f, alpha)).collect(),
     }
+}
+
+/// sw(i/S, α) for i = 0 .. n: the same values as `sw` gives, each α's loop
+/// compiled for its constant α (vectorised where sw is a polynomial; the
+/// long-lag EDFs of `fogkit allan` spend most of their time here).
+fn sw_grid(n: usize, sf: f64, alpha: i32) -> Vec<f64> {
+    fn tab(n: usize, sf: f64, g: impl Fn(f64) -> f64) -> Vec<f64> {
+        (0..n).map(|i| g(i as f64 / sf)).collect()
+    }
+    match alpha {
+        2 => tab(n, sf, |t| sw(t, 2)),
+        1 => tab(n, sf, |t| sw(t, 1)),
+        0 => tab(n, sf, |t| sw(t, 0)),
+        -1 => tab(n, sf, |t| sw(t, -1)),
+        -2 => tab(n, sf, |t| sw(t, -2)),
+        -3 => tab(n, sf, |t| sw(t, -3)),
+        _ => tab(n, sf, |t| sw(t, alpha)),
+    }
+}
+
+/// sz(jj) = Σ_k coef_k sx(|jj − k·S|), k = −d ..= d, added in this order
+/// from −0.0 (as `Iterator::sum` adds); `d` constant where it is inlined,
+/// so the loop unrolls.
+#[inline(always)]
+fn sz_of(coef: &[f64], d: usize, s: usize, jj: usize, sx_at: impl Fn(usize) -> f64) -> f64 {
+    let mut z = -0.0;
+    for (idx, c) in coef.iter().enumerate().take(2 * d + 1) {
+        z += c * sx_at((jj as i64 - (idx as i64 - d as i64) * s as i64).unsigned_abs() as usize);
+    }
+    z
+}
+
+/// The basic sum on the tabulated sx (module docs):
+/// (sz(0), sz(0)² + 2 Σ_{jj=1}^{J−1} (1 − jj/M) sz(jj)² + (1 − J/M) sz(J)²),
+/// added in this order. `D` = d.
+fn basic_sum<const D: usize>(
+    sx_grid: &[f64],
+    coef: &[f64],
+    s: usize,
+    j: usize,
+    mf: f64,
+) -> (f64, f64) {
+    let sz = |jj: usize| sz_of(coef, D, s, jj, |i| sx_grid[i]);
+    let sz0 = sz(0);
+    let mut sum = sz0 * sz0;
+    for jj in 1..j {
+        let z = sz(jj);
+        sum += 2.0 * (1.0 - jj as f64 / mf) * z * z;
+    }
+    let zj = sz(j);
+    sum += (1.0 - j as f64 / mf) * zj * zj;
+    (sz0, sum)
+}
+
+/// The basic sum (as [`basic_sum`]) of a long lag grid, α = `A` ≤ 0,
+/// without a table (it would be several times the record's size). sz is
+/// smooth in jj at this scale, so the sum over jj = 1 .. J−1 is taken every
+/// `r` lags with weight r (r ≪ S), sx evaluated where needed. Relative
+/// change of the EDF: < 1e-5 (tested).
+fn sampled_sum<const A: i32>(
+    f: Option<f64>,
+    s: usize,
+    m: usize,
+    coef: &[f64],
+    d: usize,
+    j: usize,
+    mf: f64,
+) -> (f64, f64) {
+    let sf = s as f64;
+    // (sx formed from sw at grid points where the ±1/F offsets fall on the
+    // grid, as `tabulate_sx` forms it)
+    let on_grid = match f {
+        Some(fv) if s == m && !(A == 1 && fv > 1.0) => Some((fv, if fv == 1.0 { m } else { 1 })),
+        _ => None,
+    };
+    let sx_at = |i: usize| -> f64 {
+        match on_grid {
+            Some((fv, step)) => {
+                fv * fv
+                    * (2.0 * sw(i as f64 / sf, A)
+                        - sw(i.abs_diff(step) as f64 / sf, A)
+                        - sw((i + step) as f64 / sf, A))
+            }
+            None => sx(i as f64 / sf, f, A),
+        }
+    };
+    let sz = |jj: usize| sz_of(coef, d, s, jj, sx_at);
+    // Σ_{jj=1}^{J−1} g(jj), g(jj) = 2(1 − jj/M)·sz(jj)²: Euler–Maclaurin,
+    // the sum is the integral from 1 to J−1 (trapezoid rule with step r
+    // on the sampled points) plus half the end values
+    let g = |jj: usize| {
+        let z = sz(jj);
+        2.0 * (1.0 - jj as f64 / mf) * z * z
+    };
+    let sz0 = sz(0);
+    let mut sum = sz0 * sz0;
+    if j >= 2 {
+        let (a, b) = (1usize, j - 1);
+        let steps = ((b - a) / (j / SAMPLED_LAGS).max(1)).max(1);
+        let h = (b - a) as f64 / steps as f64;
+        let (ga, gb) = (g(a), g(b));
+        let mut integral = 0.5 * (ga + gb);
+        for k in 1..steps {
+            integral += g(a + ((k as f64 * h).round() as usize));
+        }
+        integral *= h;
+        sum += integral + 0.5 * (ga + gb);
+    }
+    let zj = sz(j);
+    sum += (1.0 - j as f64 / mf) * zj * zj;
+    (sz0, sum)
 }
 
 /// sz(0, F, α, d): proportional to the expected variance of the estimator
@@ -375,75 +488,22 @@ fn greenhall_edf_with(
     // are multiples of S: their sums are not smooth and keep the table)
     if n_grid > table_max && alpha <= 0 {
         // Long lags: no table (it would be several times the record's
-        // size). sz is smooth in jj at this scale, so the sum over
-        // jj = 1 .. J−1 is taken every `r` lags with weight r (r ≪ S), sx
-        // evaluated where needed. Relative change of the EDF: < 1e-5 (tested).
-        let sf = s as f64;
-        let sx_at = |i: usize| -> f64 {
-            match (f, s == m) {
-                (Some(fv), true) if !(alpha == 1 && fv > 1.0) => {
-                    let step = if fv == 1.0 { m } else { 1 };
-                    fv * fv
-                        * (2.0 * sw(i as f64 / sf, alpha)
-                            - sw(i.abs_diff(step) as f64 / sf, alpha)
-                            - sw((i + step) as f64 / sf, alpha))
-                }
-                _ => sx(i as f64 / sf, f, alpha),
-            }
+        // size); see `sampled_sum`. (each α compiled for its constant)
+        let (sz0, sum) = match alpha {
+            0 => sampled_sum::<0>(f, s, m, &coef, d as usize, j, mf),
+            -1 => sampled_sum::<-1>(f, s, m, &coef, d as usize, j, mf),
+            -2 => sampled_sum::<-2>(f, s, m, &coef, d as usize, j, mf),
+            -3 => sampled_sum::<-3>(f, s, m, &coef, d as usize, j, mf),
+            _ => sampled_sum::<-4>(f, s, m, &coef, d as usize, j, mf),
         };
-        let sz = |jj: usize| -> f64 {
-            coef.iter()
-                .enumerate()
-                .map(|(idx, c)| {
-                    let k = idx as i64 - d as i64;
-                    c * sx_at((jj as i64 - k * s as i64).unsigned_abs() as usize)
-                })
-                .sum()
-        };
-        // Σ_{jj=1}^{J−1} g(jj), g(jj) = 2(1 − jj/M)·sz(jj)²: Euler–Maclaurin,
-        // the sum is the integral from 1 to J−1 (trapezoid rule with step r
-        // on the sampled points) plus half the end values
-        let g = |jj: usize| {
-            let z = sz(jj);
-            2.0 * (1.0 - jj as f64 / mf) * z * z
-        };
-        let sz0 = sz(0);
-        let mut sum = sz0 * sz0;
-        if j >= 2 {
-            let (a, b) = (1usize, j - 1);
-            let steps = ((b - a) / (j / SAMPLED_LAGS).max(1)).max(1);
-            let h = (b - a) as f64 / steps as f64;
-            let (ga, gb) = (g(a), g(b));
-            let mut integral = 0.5 * (ga + gb);
-            for k in 1..steps {
-                integral += g(a + ((k as f64 * h).round() as usize));
-            }
-            integral *= h;
-            sum += integral + 0.5 * (ga + gb);
-        }
-        let zj = sz(j);
-        sum += (1.0 - j as f64 / mf) * zj * zj;
         return Ok(mf * sz0 * sz0 / sum);
     }
     let sx_grid = tabulate_sx(n_grid, s, m, f, alpha);
-    let sz = |jj: usize| -> f64 {
-        coef.iter()
-            .enumerate()
-            .map(|(idx, c)| {
-                let k = idx as i64 - d as i64;
-                let i = (jj as i64 - k * s as i64).unsigned_abs() as usize;
-                c * sx_grid[i]
-            })
-            .sum()
+    let (sz0, sum) = match d {
+        1 => basic_sum::<1>(&sx_grid, &coef, s, j, mf),
+        2 => basic_sum::<2>(&sx_grid, &coef, s, j, mf),
+        _ => basic_sum::<3>(&sx_grid, &coef, s, j, mf),
     };
-    let sz0 = sz(0);
-    let mut sum = sz0 * sz0;
-    for jj in 1..j {
-        let z = sz(jj);
-        sum += 2.0 * (1.0 - jj as f64 / mf) * z * z;
-    }
-    let zj = sz(j);
-    sum += (1.0 - j as f64 / mf) * zj * zj;
     Ok(mf * sz0 * sz0 / sum)
 }
 
