@@ -440,6 +440,18 @@ pub fn identify_all(phase: &[f64], ms: &[usize], kind: DevKind) -> Vec<Option<No
     out
 }
 
+/// Factors at least this far apart (and a common divisor of them) have their
+/// points copied in [`lag1_sweeps`]' first sweep, read from the copy after.
+const COPY_STRIDE_MIN: usize = 8;
+
+fn gcd(a: usize, b: usize) -> usize {
+    if b == 0 {
+        a
+    } else {
+        gcd(b, a % b)
+    }
+}
+
 /// The decimated points z_t = x_{tm} (t < n) of every factor (m, n) of
 /// `fs`, in [`SWEEP_STEP`] steps of the phase: `take(f, points)` for factor
 /// f and its points of one step, in order.
@@ -534,6 +546,11 @@ struct AcfSums<const D: usize> {
 
 /// The lag-1 estimates (unrounded α, as [`lag1_alpha_estimate`]) of the
 /// factors `fs` (index, m, points), d_max = D.
+///
+/// The autocorrelation sums of orders 0 and 1 are taken for every factor;
+/// those of orders 2 ..= D only for the factors whose estimate reaches
+/// them (δ ≥ 0.25 at d = 1: flicker and random-walk FM), in a third sweep
+/// of those factors alone. Each order's sums are the same either way.
 fn lag1_sweeps<const D: usize>(
     phase: &[f64],
     fs: &[(usize, usize, usize)],
@@ -549,16 +566,71 @@ fn lag1_sweeps<const D: usize>(
         };
         fs.len()
     ];
-    sweep(phase, fs, |f, z| {
+    // The factors of at least COPY_STRIDE_MIN with a common divisor g of at
+    // least that: the later sweeps read their points from a copy of every
+    // g-th phase point, taken in this one (x_{tm} = copy[t·m/g]), so the
+    // record is read from memory once instead of twice or three times.
+    let g = fs
+        .iter()
+        .filter(|f| f.1 >= COPY_STRIDE_MIN)
+        .fold(0, |g, f| gcd(g, f.1));
+    let copied = |m: usize| g >= COPY_STRIDE_MIN && m % g == 0;
+    let copy_len = fs
+        .iter()
+        .filter(|f| copied(f.1))
+        .map(|&(_, m, n)| (n - 1) * m / g + 1)
+        .max()
+        .unwrap_or(0);
+    let mut copy: Vec<f64> = Vec::with_capacity(copy_len);
+    let mut with_copy = fs.to_vec();
+    if copy_len > 0 {
+        with_copy.push((usize::MAX, g, copy_len));
+    }
+    sweep(phase, &with_copy, |f, mut z| {
+        if f == fs.len() {
+            copy.extend(z);
+            return;
+        }
         // (in registers for the step)
         let mut s = means[f];
-        for v in z {
+        // the first D points complete their orders one by one
+        while s.diffs.seen < D {
+            let Some(v) = z.next() else { break };
             let sum = &mut s.sum;
             s.diffs.take(v, |d, x| sum[d] += x);
         }
+        s.steady(z);
         means[f] = s;
     });
-    let mut acfs: Vec<AcfSums<D>> = means
+    // the second and third sweeps: of the phase (the factors not copied),
+    // then of the copy (those copied, m/g apart there)
+    let acf_sweeps = |lo_orders: bool, which: &[usize], acfs: &mut [AcfSums<D>]| {
+        for in_copy in [false, true] {
+            let (ks, sub): (Vec<usize>, Vec<(usize, usize, usize)>) = which
+                .iter()
+                .enumerate()
+                .filter(|(_, &f)| copied(fs[f].1) == in_copy)
+                .map(|(k, &f)| {
+                    let (i, m, n) = fs[f];
+                    (k, (i, if in_copy { m / g } else { m }, n))
+                })
+                .unzip();
+            if sub.is_empty() {
+                continue;
+            }
+            let x = if in_copy { &copy[..] } else { phase };
+            let mut part: Vec<AcfSums<D>> = ks.iter().map(|&k| acfs[k]).collect();
+            if lo_orders {
+                acf_sweep::<D, 0, 1>(x, &sub, &mut part);
+            } else {
+                acf_sweep::<D, 2, D>(x, &sub, &mut part);
+            }
+            for (&k, a) in ks.iter().zip(part) {
+                acfs[k] = a;
+            }
+        }
+    };
+    let fresh: Vec<AcfSums<D>> = means
         .iter()
         .zip(fs)
         .map(|(s, &(_, _, n))| AcfSums {
@@ -575,9 +647,63 @@ fn lag1_sweeps<const D: usize>(
             num: [0.0; 4],
         })
         .collect();
-    sweep(phase, fs, |f, z| {
+    let mut acfs = fresh.clone();
+    let all: Vec<usize> = (0..fs.len()).collect();
+    acf_sweeps(true, &all, &mut acfs);
+    // the factors whose estimate goes on to d = 2: their orders 2 ..= D
+    let needy: Vec<usize> = (0..fs.len())
+        .filter(|&f| matches!(lag1_estimate::<D>(&acfs[f], 1), Err(2)))
+        .collect();
+    if !needy.is_empty() {
+        let mut more: Vec<AcfSums<D>> = needy.iter().map(|&f| fresh[f]).collect();
+        acf_sweeps(false, &needy, &mut more);
+        for (&f, a) in needy.iter().zip(&more) {
+            for d in 2..=D {
+                acfs[f].den[d] = a.den[d];
+                acfs[f].num[d] = a.num[d];
+            }
+        }
+    }
+    fs.iter()
+        .zip(&acfs)
+        .map(|(&(index, _, _), a)| (index, lag1_estimate::<D>(a, D).unwrap_or(None)))
+        .collect()
+}
+
+/// [`lag1_alpha_estimate`]'s loop on the sums `a`: d = 0, 1, … until
+/// δ < 0.25 or D; `Err(d)` where it would go on to an order d above
+/// `known` (whose sums are not taken yet).
+fn lag1_estimate<const D: usize>(a: &AcfSums<D>, known: usize) -> Result<Option<f64>, usize> {
+    let mut d = 0usize;
+    loop {
+        if d > known {
+            return Err(d);
+        }
+        let r1 = a.num[d] / a.den[d];
+        if !(a.den[d] > 0.0 && r1.is_finite()) {
+            return Ok(None);
+        }
+        let delta = r1 / (1.0 + r1);
+        if delta < 0.25 || d >= D {
+            let p = -2.0 * (delta + d as f64);
+            return Ok(Some(p + 2.0));
+        }
+        d += 1;
+    }
+}
+
+/// The second sweep: [`AcfSums`] of the orders LO ..= HI of each factor
+/// of `fs` (the other orders' sums are left as they come).
+fn acf_sweep<const D: usize, const LO: usize, const HI: usize>(
+    phase: &[f64],
+    fs: &[(usize, usize, usize)],
+    acfs: &mut [AcfSums<D>],
+) {
+    sweep(phase, fs, |f, mut z| {
         let mut a = acfs[f];
-        for v in z {
+        // the first D + 1 points start their orders one by one
+        while a.diffs.seen <= D {
+            let Some(v) = z.next() else { break };
             let t = a.diffs.seen;
             let (mean, prev, den, num) = (&a.mean, &mut a.prev, &mut a.den, &mut a.num);
             a.diffs.take(v, |d, x| {
@@ -593,30 +719,70 @@ fn lag1_sweeps<const D: usize>(
                 }
             });
         }
+        a.steady::<LO, HI>(z);
         acfs[f] = a;
     });
-    fs.iter()
-        .zip(&acfs)
-        .map(|(&(index, _, _), a)| {
-            // lag1_alpha_estimate's loop: d = 0, 1, … until δ < 0.25 or D
-            let est = (|| {
-                let mut d = 0usize;
-                loop {
-                    let r1 = a.num[d] / a.den[d];
-                    if !(a.den[d] > 0.0 && r1.is_finite()) {
-                        return None;
-                    }
-                    let delta = r1 / (1.0 + r1);
-                    if delta < 0.25 || d >= D {
-                        let p = -2.0 * (delta + d as f64);
-                        return Some(p + 2.0);
-                    }
-                    d += 1;
-                }
-            })();
-            (index, est)
-        })
-        .collect()
+}
+
+impl<const D: usize> MeanSums<D> {
+    /// [`Diffs::take`] and the sums of every point of `z`, once every order
+    /// is complete at each point (D points taken): the same operations,
+    /// without the start's branches.
+    #[inline(always)]
+    fn steady(&mut self, z: impl Iterator<Item = f64>) {
+        let [mut l0, mut l1, mut l2] = self.diffs.last;
+        let mut sum = self.sum;
+        let mut n = 0;
+        for v in z {
+            let d1 = v - l0;
+            let d2 = d1 - l1;
+            sum[0] += v;
+            sum[1] += d1;
+            sum[2] += d2;
+            if D >= 3 {
+                sum[3] += d2 - l2;
+                l2 = d2;
+            }
+            l0 = v;
+            l1 = d1;
+            n += 1;
+        }
+        self.diffs.last = [l0, l1, l2];
+        self.diffs.seen += n;
+        self.sum = sum;
+    }
+}
+
+impl<const D: usize> AcfSums<D> {
+    /// The sums of orders LO ..= HI over every point of `z`, once every
+    /// order has started (D + 1 points taken): the operations of the
+    /// second sweep's start, without its branches.
+    #[inline(always)]
+    fn steady<const LO: usize, const HI: usize>(&mut self, z: impl Iterator<Item = f64>) {
+        let [mut l0, mut l1, mut l2] = self.diffs.last;
+        let (mean, mut prev, mut den, mut num) = (self.mean, self.prev, self.den, self.num);
+        let mut n = 0;
+        for v in z {
+            let d1 = v - l0;
+            let d2 = d1 - l1;
+            let x = [v, d1, d2, if D >= 3 { d2 - l2 } else { 0.0 }];
+            for d in LO..=HI {
+                let c = x[d] - mean[d];
+                den[d] += c * c;
+                num[d] += prev[d] * c;
+                prev[d] = c;
+            }
+            if D >= 3 {
+                l2 = d2;
+            }
+            l0 = v;
+            l1 = d1;
+            n += 1;
+        }
+        self.diffs.last = [l0, l1, l2];
+        self.diffs.seen += n;
+        (self.prev, self.den, self.num) = (prev, den, num);
+    }
 }
 
 /// [`identify`]'s α only.
