@@ -2,6 +2,7 @@
 //! reads one, and an opened recording with its progress bar.
 
 use crate::error::{CliError, CliResult};
+use fogkit::bigbuf::F64Vec;
 use fogkit::frames::FrameStats;
 use fogkit::io::{
     ColumnSel, Format, Missing, ReadFlags, ReadOptions, ReadSummary, RecordingReader,
@@ -161,6 +162,51 @@ pub const CHUNK: usize = fogkit::io::READ_CHUNK;
 
 /// Chunks the reading thread may hold ready.
 const AHEAD_CHUNKS: usize = 2;
+
+/// What [`Opened::read_all_with`] reads a record into: `Vec<f64>`, or
+/// [`F64Vec`] (the same operations; a long record on huge pages, a
+/// quarter of the page faults' time).
+pub trait Values: Default + std::ops::Deref<Target = [f64]> {
+    /// Room for `n` more values exactly; false where there is no memory.
+    fn reserve_exact(&mut self, n: usize) -> bool;
+    /// Room for `n` more values (amortised growth); false where there is
+    /// no memory.
+    fn reserve(&mut self, n: usize) -> bool;
+    /// Appends `v` (room reserved).
+    fn extend_from_slice(&mut self, v: &[f64]);
+    /// Values held without growing.
+    fn capacity(&self) -> usize;
+}
+
+impl Values for Vec<f64> {
+    fn reserve_exact(&mut self, n: usize) -> bool {
+        self.try_reserve_exact(n).is_ok()
+    }
+    fn reserve(&mut self, n: usize) -> bool {
+        self.try_reserve(n).is_ok()
+    }
+    fn extend_from_slice(&mut self, v: &[f64]) {
+        Vec::extend_from_slice(self, v)
+    }
+    fn capacity(&self) -> usize {
+        Vec::capacity(self)
+    }
+}
+
+impl Values for F64Vec {
+    fn reserve_exact(&mut self, n: usize) -> bool {
+        self.try_reserve_exact(n).is_ok()
+    }
+    fn reserve(&mut self, n: usize) -> bool {
+        self.try_reserve(n).is_ok()
+    }
+    fn extend_from_slice(&mut self, v: &[f64]) {
+        F64Vec::extend_from_slice(self, v)
+    }
+    fn capacity(&self) -> usize {
+        F64Vec::capacity(self)
+    }
+}
 
 impl Opened {
     /// Open the recording the flags name.
@@ -391,12 +437,13 @@ impl Opened {
         self.read_all_with(|_| {})
     }
 
-    /// [`Opened::read_all`], calling `each(values)` with the values read so
-    /// far after every chunk (the newest still in cache).
-    pub fn read_all_with(
+    /// [`Opened::read_all`] into `V` (a vector, or an [`F64Vec`] on huge
+    /// pages, as `allan` reads), calling `each(values)` with the values read
+    /// so far after every chunk (the newest still in cache).
+    pub fn read_all_with<V: Values>(
         &mut self,
         mut each: impl FnMut(&[f64]),
-    ) -> CliResult<(Vec<f64>, Option<Vec<f64>>)> {
+    ) -> CliResult<(V, Option<Vec<f64>>)> {
         let has_time = self.has_time();
         let oom = |this: &Self, samples: u64, exact: bool| {
             this.pb.finish_and_clear();
@@ -410,12 +457,12 @@ impl Opened {
         // binary input: the exact count is known, so the record is held once
         // (no doubling growth), with one spare point (`allan` integrates a
         // rate record into its n + 1 phase points in this buffer)
-        let mut values = Vec::new();
+        let mut values = V::default();
         if let (Format::Binary(b), Some(t)) = (self.format, self.total) {
             let n = t / b.size() as u64;
-            values
-                .try_reserve_exact(usize::try_from(n).unwrap_or(usize::MAX).saturating_add(1))
-                .map_err(|_| oom(self, n, true))?;
+            if !values.reserve_exact(usize::try_from(n).unwrap_or(usize::MAX).saturating_add(1)) {
+                return Err(oom(self, n, true));
+            }
         }
         let mut times = Vec::new();
         let mut v = Vec::with_capacity(CHUNK);
@@ -429,14 +476,14 @@ impl Opened {
                 first = false;
                 if let (Some(est), 0) = (self.estimated, values.capacity()) {
                     let est = (est as f64 * 1.02) as usize;
-                    let _ = values.try_reserve_exact(est);
+                    let _ = values.reserve_exact(est);
                     if has_time {
                         let _ = times.try_reserve_exact(est);
                     }
                 }
             }
             let need = (values.len() + v.len()) as u64;
-            if values.try_reserve(v.len()).is_err() || times.try_reserve(t.len()).is_err() {
+            if !values.reserve(v.len()) || times.try_reserve(t.len()).is_err() {
                 return Err(oom(self, need, false));
             }
             values.extend_from_slice(&v);

@@ -11,6 +11,7 @@ use fogkit::allan::curve::{
 use fogkit::allan::dev::{phase_from_rate_summed, FinitePhase, PhaseError, RateSums};
 use fogkit::allan::taus::phase_len;
 use fogkit::allan::{DataKind, DevKind, TauGrid};
+use fogkit::bigbuf::F64Vec;
 use fogkit::io::write::push_f64;
 use fogkit::report::{bias_figures, fit_file_json, FitContext};
 use std::path::PathBuf;
@@ -191,9 +192,10 @@ pub fn run(args: Args) -> CliResult {
     // (rate data: the integration's first pass is taken as the record is
     // read, each chunk still in cache)
     let mut sums = RateSums::new();
-    let (data, _times) = match args.data {
+    // (into huge pages: the record becomes its own phase)
+    let (data, _times): (F64Vec, _) = match args.data {
         DataArg::Rate => opened.read_all_with(|v| sums.update(v))?,
-        DataArg::Angle => opened.read_all()?,
+        DataArg::Angle => opened.read_all_with(|_| {})?,
     };
     let notes = opened.finish();
     let fs = opened.sample_rate().ok_or_else(|| {

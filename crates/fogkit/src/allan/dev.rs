@@ -41,7 +41,7 @@
 
 use rayon::prelude::*;
 
-use crate::bigbuf::ZeroedF64;
+use crate::bigbuf::F64Vec;
 use crate::stats::two_sum_err;
 
 use super::taus::{check_record, max_factor, n_terms, TauGrid};
@@ -174,11 +174,10 @@ pub struct FinitePhase<'a>(Points<'a>);
 enum Points<'a> {
     /// The caller's angle data.
     Borrowed(&'a [f64]),
-    /// A record read whole, or converted in its own buffer.
-    Owned(Vec<f64>),
-    /// The phase of a borrowed rate record ([`checked_phase`]): a buffer on
-    /// huge pages where the record is long ([`ZeroedF64`]).
-    Zeroed(ZeroedF64),
+    /// A record read whole or converted in its own buffer, or the phase of
+    /// a borrowed rate record ([`checked_phase`]): on huge pages where it is
+    /// long ([`F64Vec`]).
+    Owned(F64Vec),
 }
 
 /// Equal points (wherever they are).
@@ -198,8 +197,10 @@ impl<'a> FinitePhase<'a> {
         }
     }
 
-    /// [`FinitePhase::new`] of an owned record (angle data read whole).
-    pub fn from_vec(x: Vec<f64>) -> Result<FinitePhase<'static>, PhaseError> {
+    /// [`FinitePhase::new`] of an owned record (angle data read whole: a
+    /// vector or an [`F64Vec`]).
+    pub fn from_vec(x: impl Into<F64Vec>) -> Result<FinitePhase<'static>, PhaseError> {
+        let x = x.into();
         match first_non_finite(&x) {
             Some(index) => Err(PhaseError::NonFinite { index }),
             None => Ok(FinitePhase(Points::Owned(x))),
@@ -216,8 +217,7 @@ impl<'a> FinitePhase<'a> {
     pub fn into_inner(self) -> std::borrow::Cow<'a, [f64]> {
         match self.0 {
             Points::Borrowed(x) => std::borrow::Cow::Borrowed(x),
-            Points::Owned(x) => std::borrow::Cow::Owned(x),
-            Points::Zeroed(x) => std::borrow::Cow::Owned(x.into_vec()),
+            Points::Owned(x) => std::borrow::Cow::Owned(x.into_vec()),
         }
     }
 }
@@ -228,7 +228,6 @@ impl std::ops::Deref for FinitePhase<'_> {
         match &self.0 {
             Points::Borrowed(x) => x,
             Points::Owned(x) => x,
-            Points::Zeroed(x) => x,
         }
     }
 }
@@ -276,11 +275,11 @@ pub fn checked_phase(
             }
             // (on huge pages: a quarter of the faults' time, see bigbuf)
             let len = x.len() + 1;
-            let mut p = ZeroedF64::new(len).ok_or(PhaseError::NoMemory { len })?;
+            let mut p = F64Vec::zeroed(len).map_err(|_| PhaseError::NoMemory { len })?;
             if !plan.write(x, tau0_s, &mut p) {
                 return Err(overflow(&p));
             }
-            Ok(FinitePhase(Points::Zeroed(p)))
+            Ok(FinitePhase(Points::Owned(p)))
         }
     }
 }
@@ -307,7 +306,8 @@ pub fn phase_from_rate(rate: Vec<f64>, tau0_s: f64) -> Result<FinitePhase<'stati
 
 /// [`phase_from_rate`] with the integration's first pass (the block sums
 /// for the mean) already taken, e.g. while the record was read
-/// ([`RateSums::update`]): the same points, bit for bit.
+/// ([`RateSums::update`]): the same points, bit for bit. The record may be
+/// a vector or an [`F64Vec`] (`fogkit allan` reads into one, on huge pages).
 ///
 /// # Examples
 /// ```
@@ -323,10 +323,11 @@ pub fn phase_from_rate(rate: Vec<f64>, tau0_s: f64) -> Result<FinitePhase<'stati
 /// assert_eq!(p, phase_from_rate(y, 0.1).unwrap());
 /// ```
 pub fn phase_from_rate_summed(
-    mut rate: Vec<f64>,
+    rate: impl Into<F64Vec>,
     sums: RateSums,
     tau0_s: f64,
 ) -> Result<FinitePhase<'static>, PhaseError> {
+    let mut rate = rate.into();
     let n = rate.len();
     let plan = Integration::from_sums(sums.finish(&rate), n);
     if !plan.finite {
