@@ -67,9 +67,14 @@ const LANES: usize = 8;
 /// Terms per inner block of the sweeps: all taus are advanced over one
 /// block before the next, so the phase of the small lags stays in cache.
 const SUB: usize = 2048;
-/// Taus (mdev) or blocks (integration) scanned in lock-step, which hides
+/// Blocks of the rate integration integrated in lock-step, which hides
 /// the latency of their running sums.
 const STREAMS: usize = 4;
+/// mdev factors scanned in lock-step ([`scan_group`]): two AVX2 registers
+/// of running sums, so that each addition waits for one of its own 4
+/// cycles ago rather than the previous one (the scan is bound by that
+/// latency; BENCHMARKS.md, "session 4").
+const SCAN_STREAMS: usize = 8;
 /// Block of the rate integration.
 const INT_BLOCK: usize = 4096;
 
@@ -1209,11 +1214,11 @@ fn modified_sums(x: &[f64], ms: &[usize]) -> Vec<f64> {
             let active: Vec<usize> = (0..ms.len()).filter(|&k| ns[k] > b0).collect();
             let mut s: Vec<f64> = active.iter().map(|&k| start(k, b0)).collect();
             let mut acc = vec![(0.0, 0.0); ms.len()];
-            let mut hbuf = vec![0.0f64; STREAMS * SUB];
+            let mut hbuf = vec![0.0f64; SCAN_STREAMS * SUB];
             let mut b = b0;
             while b < b1 {
                 let e = (b + SUB).min(b1);
-                for (grp, sg) in active.chunks(STREAMS).zip(s.chunks_mut(STREAMS)) {
+                for (grp, sg) in active.chunks(SCAN_STREAMS).zip(s.chunks_mut(SCAN_STREAMS)) {
                     scan_group(x, ms, &ns, grp, sg, &mut acc, &mut hbuf, b, e);
                 }
                 b = e;
@@ -1227,7 +1232,7 @@ fn modified_sums(x: &[f64], ms: &[usize]) -> Vec<f64> {
 }
 
 dispatched! {
-/// Advances up to [`STREAMS`] mdev factors `grp` over the terms j in
+/// Advances up to [`SCAN_STREAMS`] mdev factors `grp` over the terms j in
 /// [b, e): acc += S_j², S_{j+1} = S_j + h_j, in lock-step while all of them
 /// have terms left.
 fn scan_group<'a>(
@@ -1264,30 +1269,28 @@ fn scan_group_lanes(
         .min()
         .unwrap_or(b)
         .saturating_sub(b);
-    let mut a = [0.0f64; STREAMS];
+    let mut a = [0.0f64; SCAN_STREAMS];
     let mut start = b;
     if common > 0 {
-        for q in 0..STREAMS {
+        for q in 0..SCAN_STREAMS {
             let h = &mut hbuf[q * SUB..q * SUB + common];
             match grp.get(q) {
                 Some(&k) => fill_d3(x, ms[k], b, h),
                 None => h.fill(0.0),
             }
         }
-        let (h0, rest) = hbuf.split_at(SUB);
-        let (h1, rest) = rest.split_at(SUB);
-        let (h2, h3) = rest.split_at(SUB);
-        let mut sv = [0.0f64; STREAMS];
+        let hs: [&[f64]; SCAN_STREAMS] = std::array::from_fn(|q| &hbuf[q * SUB..q * SUB + common]);
+        let mut sv = [0.0f64; SCAN_STREAMS];
         sv[..grp.len()].copy_from_slice(&s[..grp.len()]);
+        // (i indexes every stream's h at once: lanes, not an iterator)
+        #[allow(clippy::needless_range_loop)]
         for i in 0..common {
-            a[0] += sv[0] * sv[0];
-            a[1] += sv[1] * sv[1];
-            a[2] += sv[2] * sv[2];
-            a[3] += sv[3] * sv[3];
-            sv[0] += h0[i];
-            sv[1] += h1[i];
-            sv[2] += h2[i];
-            sv[3] += h3[i];
+            for q in 0..SCAN_STREAMS {
+                a[q] += sv[q] * sv[q];
+            }
+            for q in 0..SCAN_STREAMS {
+                sv[q] += hs[q][i];
+            }
         }
         s[..grp.len()].copy_from_slice(&sv[..grp.len()]);
         start = b + common;
@@ -1640,11 +1643,11 @@ mod tests {
         }
         let ms = [1, 3, 8, 50, 700];
         let ns: Vec<usize> = ms.iter().map(|&m| (x.len() + 1) - 3 * m).collect();
-        for grp in [&[0usize, 1, 2, 3][..], &[2, 4][..]] {
+        for grp in [&[0usize, 1, 2, 3, 4, 0, 1, 2][..], &[2, 4][..]] {
             let run = |dispatch: bool| {
                 let mut s: Vec<f64> = grp.iter().map(|&k| inner_sum(&x, ms[k], 0)).collect();
                 let mut acc = vec![(0.0, 0.0); ms.len()];
-                let mut hbuf = vec![0.0; STREAMS * SUB];
+                let mut hbuf = vec![0.0; SCAN_STREAMS * SUB];
                 for (b, e) in [(0, SUB), (SUB, 2 * SUB - 5), (2 * SUB - 5, 3 * SUB - 5)] {
                     if dispatch {
                         scan_group(&x, &ms, &ns, grp, &mut s, &mut acc, &mut hbuf, b, e);
@@ -1674,7 +1677,7 @@ mod tests {
             .filter(|&m| m <= max_m)
             .collect();
             let mut got = deviation_phase(kind, &x, 0.5, &ms).unwrap();
-            // Groups of mdev factors that do not fill STREAMS, repeated and
+            // Groups of mdev factors that do not fill SCAN_STREAMS, repeated and
             // unsorted factors.
             got.extend(deviation_phase(kind, &x, 0.5, &[6000, 5, 300, 5, 1]).unwrap());
             for p in &got {
