@@ -945,16 +945,22 @@ mod tests {
         let ms: Vec<usize> = vec![
             1, 2, 3, 4, 7, 8, 16, 100, 1000, 4096, 4097, 20_000, 40_000, 100_000, 1, 5,
         ];
-        for x in [&w, &rw, &rrw, &rrr, &mixed] {
-            for kind in [DevKind::Oadev, DevKind::Mdev, DevKind::Hdev, DevKind::Ohdev] {
-                let all = identify_all(x, &ms, kind);
-                for (&m, id) in ms.iter().zip(&all) {
-                    assert_eq!(*id, identify(x, m, kind), "{kind} m={m}");
+        // grids whose factors from COPY_STRIDE_MIN on have a common divisor
+        // (8, 10): their later sweeps read the copy
+        let octave: Vec<usize> = (0..17).map(|k| 1usize << k).chain([24, 40]).collect();
+        let decade = vec![1, 2, 5, 10, 20, 50, 100, 200, 500, 1000, 10_000, 50_000];
+        for grid in [&ms, &octave, &decade] {
+            for x in [&w, &rw, &rrw, &rrr, &mixed] {
+                for kind in [DevKind::Oadev, DevKind::Mdev, DevKind::Hdev, DevKind::Ohdev] {
+                    let all = identify_all(x, grid, kind);
+                    for (&m, id) in grid.iter().zip(&all) {
+                        assert_eq!(*id, identify(x, m, kind), "{kind} m={m}");
+                    }
+                    // the order of the factors does not matter
+                    let rev: Vec<usize> = grid.iter().rev().copied().collect();
+                    let back = identify_all(x, &rev, kind);
+                    assert!(back.iter().rev().eq(all.iter()));
                 }
-                // the order of the factors does not matter
-                let rev: Vec<usize> = ms.iter().rev().copied().collect();
-                let back = identify_all(x, &rev, kind);
-                assert!(back.iter().rev().eq(all.iter()));
             }
         }
         // every method and d occurs
