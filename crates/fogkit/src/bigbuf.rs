@@ -2,7 +2,7 @@
 //!
 //! A fresh 80 MB buffer (10⁷ samples) costs about 20 000 page faults of
 //! 4 KiB on its first write, each zeroing its page: 80 ms on the machine of
-//! BENCHMARKS.md ("session 4"), a quarter of an Allan curve's time. Where
+//! BENCHMARKS.md ("session 4"). Where
 //! the kernel gives transparent huge pages on request (Linux in `madvise`
 //! mode, the usual default), a buffer of 2 MiB pages takes 40 faults and
 //! about 22 ms for the same 80 MB. So [`F64Vec`] keeps a capacity of at
@@ -40,11 +40,10 @@ pub struct F64Vec(Store);
 #[derive(Debug)]
 enum Store {
     Heap(Vec<f64>),
-    /// `len` values at the start of a page-aligned anonymous mapping of
-    /// `cap` values.
+    /// `len` values at the start of a page-aligned anonymous mapping (its
+    /// capacity: as many values as it has bytes for).
     Mapped {
         map: memmap2::MmapMut,
-        cap: usize,
         len: usize,
     },
 }
@@ -70,7 +69,7 @@ impl F64Vec {
     /// `len` zeros.
     pub fn zeroed(len: usize) -> Result<Self, NoMemory> {
         if let Some(map) = mapped(len) {
-            return Ok(F64Vec(Store::Mapped { map, cap: len, len }));
+            return Ok(F64Vec(Store::Mapped { map, len }));
         }
         bytemuck::allocation::try_zeroed_vec(len)
             .map(|v| F64Vec(Store::Heap(v)))
@@ -81,7 +80,7 @@ impl F64Vec {
     pub fn capacity(&self) -> usize {
         match &self.0 {
             Store::Heap(v) => v.capacity(),
-            Store::Mapped { cap, .. } => *cap,
+            Store::Mapped { map, .. } => map.len() / 8,
         }
     }
 
@@ -94,12 +93,8 @@ impl F64Vec {
         }
         if let Some(mut map) = mapped(want) {
             let len = self.len();
-            bytemuck::cast_slice_mut::<u8, f64>(&mut map[..])[..len].copy_from_slice(self);
-            self.0 = Store::Mapped {
-                map,
-                cap: want,
-                len,
-            };
+            values_mut(&mut map)[..len].copy_from_slice(self);
+            self.0 = Store::Mapped { map, len };
             return Ok(());
         }
         match &mut self.0 {
@@ -126,9 +121,8 @@ impl F64Vec {
         self.try_reserve(v.len()).expect("memory for the values");
         match &mut self.0 {
             Store::Heap(h) => h.extend_from_slice(v),
-            Store::Mapped { map, len, .. } => {
-                bytemuck::cast_slice_mut::<u8, f64>(&mut map[..])[*len..*len + v.len()]
-                    .copy_from_slice(v);
+            Store::Mapped { map, len } => {
+                values_mut(map)[*len..*len + v.len()].copy_from_slice(v);
                 *len += v.len();
             }
         }
@@ -165,12 +159,17 @@ fn mapped(len: usize) -> Option<memmap2::MmapMut> {
     Some(m)
 }
 
+/// A mapping from [`mapped`] as the values it has room for.
+fn values_mut(map: &mut memmap2::MmapMut) -> &mut [f64] {
+    bytemuck::cast_slice_mut(&mut map[..])
+}
+
 impl Deref for F64Vec {
     type Target = [f64];
     fn deref(&self) -> &[f64] {
         match &self.0 {
             Store::Heap(v) => v,
-            Store::Mapped { map, len, .. } => &bytemuck::cast_slice(&map[..])[..*len],
+            Store::Mapped { map, len } => &bytemuck::cast_slice(&map[..])[..*len],
         }
     }
 }
@@ -179,7 +178,7 @@ impl DerefMut for F64Vec {
     fn deref_mut(&mut self) -> &mut [f64] {
         match &mut self.0 {
             Store::Heap(v) => v,
-            Store::Mapped { map, len, .. } => &mut bytemuck::cast_slice_mut(&mut map[..])[..*len],
+            Store::Mapped { map, len } => &mut values_mut(map)[..*len],
         }
     }
 }

@@ -14,7 +14,7 @@
 //! Each dispatched kernel has a test against its loops compiled for the
 //! baseline, bit for bit.
 
-/// `fn NAME<'a>(args) -> T = BODY;` defines NAME as BODY (an
+/// `[VIS] fn NAME<'a>(args) -> T = BODY;` defines NAME as BODY (an
 /// `#[inline(always)]` function of the same arguments) compiled for the
 /// widest vector unit the processor has: AVX2 where there is one, by
 /// `pulp`'s safe runtime dispatch, SSE2 otherwise. The loops are the same
@@ -22,10 +22,10 @@
 /// processor (Rust never contracts a·b + c into an FMA); only the width
 /// of the vector instructions that carry them differs.
 macro_rules! dispatched {
-    ($(#[$attr:meta])* fn $name:ident<'a>($($arg:ident: $ty:ty),* $(,)?) -> $ret:ty = $body:path;) => {
+    ($(#[$attr:meta])* $vis:vis fn $name:ident<'a>($($arg:ident: $ty:ty),* $(,)?) -> $ret:ty = $body:path;) => {
         $(#[$attr])*
         #[allow(clippy::too_many_arguments)]
-        fn $name<'a>($($arg: $ty),*) -> $ret {
+        $vis fn $name<'a>($($arg: $ty),*) -> $ret {
             struct Op<'a> {
                 $($arg: $ty,)*
                 _life: std::marker::PhantomData<&'a ()>,

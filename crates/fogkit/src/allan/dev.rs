@@ -71,9 +71,8 @@ const SUB: usize = 2048;
 /// the latency of their running sums.
 const STREAMS: usize = 4;
 /// mdev factors scanned in lock-step ([`scan_group`]): two AVX2 registers
-/// of running sums, so that each addition waits for one of its own 4
-/// cycles ago rather than the previous one (the scan is bound by that
-/// latency; BENCHMARKS.md, "session 4").
+/// of running sums, for a loop bound by the latency of its additions
+/// (perf annotate; BENCHMARKS.md, "session 4").
 const SCAN_STREAMS: usize = 8;
 /// Block of the rate integration.
 const INT_BLOCK: usize = 4096;
@@ -940,6 +939,7 @@ fn sumsq_d3_lanes(x: &[f64], m: usize, b: usize, e: usize) -> f64 {
     fold_lanes(acc) + tail
 }
 
+dispatched! {
 /// Lane-wise compensated sum of v_i − mean, as (sum, compensation): the
 /// Neumaier sums of [`lane_neumaier_branchy`], bit for bit, faster. Each
 /// lane's correction is the exact rounding error of its addition, which
@@ -947,13 +947,7 @@ fn sumsq_d3_lanes(x: &[f64], m: usize, b: usize, e: usize) -> f64 {
 /// is a representable number, and both compute it exactly when nothing
 /// overflows); where something does overflow (a sum that is not finite),
 /// the branchy form is taken, so even its infinities and NaNs are the same.
-fn lane_neumaier(v: &[f64], mean: f64) -> (f64, f64) {
-    lane_neumaier_simd(v, mean)
-}
-
-dispatched! {
-/// [`lane_neumaier`], dispatched.
-fn lane_neumaier_simd<'a>(v: &'a [f64], mean: f64) -> (f64, f64) = lane_neumaier_lanes;
+fn lane_neumaier<'a>(v: &'a [f64], mean: f64) -> (f64, f64) = lane_neumaier_lanes;
 }
 
 /// [`lane_neumaier`]'s loops.

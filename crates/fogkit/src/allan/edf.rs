@@ -245,17 +245,11 @@ fn binomial(n: u32, k: u32) -> f64 {
     (0..k).fold(1.0, |acc, i| acc * (n - i) as f64 / (i + 1) as f64)
 }
 
-/// sx(i/S, F, α) for i = 0 .. n_grid. When the ±1/F offsets fall on the
-/// grid (S = m with F = m or F = 1) sx is formed from one tabulated sw per
-/// grid point instead of three evaluations; flicker PM with F = m keeps the
-/// cancellation-free direct form.
+/// sx(i/S, F, α) for i = 0 .. n_grid: where [`grid_step`] gives a step,
+/// from one tabulated sw per grid point instead of three evaluations.
 fn tabulate_sx(n_grid: usize, s: usize, m: usize, f: Option<f64>, alpha: i32) -> Vec<f64> {
     let sf = s as f64;
-    let step = match f {
-        Some(fv) if s == m && !(alpha == 1 && fv > 1.0) => Some(if fv == 1.0 { m } else { 1 }),
-        _ => None,
-    };
-    match (step, f) {
+    match (grid_step(s, m, f, alpha), f) {
         (Some(step), Some(fv)) => {
             let sw_grid = sw_grid(n_grid + step, sf, alpha);
             let f2 = fv * fv;
@@ -266,6 +260,17 @@ fn tabulate_sx(n_grid: usize, s: usize, m: usize, f: Option<f64>, alpha: i32) ->
         // (F = ∞: sx = sw(·, α + 2), as `sx` returns it)
         (_, None) => sw_grid(n_grid, sf, alpha + 2),
         _ => (0..n_grid).map(|i| sx(i as f64 / sf, f, alpha)).collect(),
+    }
+}
+
+/// Where the ±1/F offsets of sx fall on the lag grid i/S (S = m with F = m
+/// or F = 1), the step in grid points (1 or m) by which sx is formed from sw
+/// at grid points; `None` elsewhere, and for flicker PM with F = m, which
+/// keeps the cancellation-free direct form.
+fn grid_step(s: usize, m: usize, f: Option<f64>, alpha: i32) -> Option<usize> {
+    match f {
+        Some(fv) if s == m && !(alpha == 1 && fv > 1.0) => Some(if fv == 1.0 { m } else { 1 }),
+        _ => None,
     }
 }
 
@@ -336,21 +341,17 @@ fn sampled_sum<const A: i32>(
     mf: f64,
 ) -> (f64, f64) {
     let sf = s as f64;
-    // (sx formed from sw at grid points where the ±1/F offsets fall on the
-    // grid, as `tabulate_sx` forms it)
-    let on_grid = match f {
-        Some(fv) if s == m && !(A == 1 && fv > 1.0) => Some((fv, if fv == 1.0 { m } else { 1 })),
-        _ => None,
-    };
+    // (sx formed as `tabulate_sx` forms it)
+    let step = grid_step(s, m, f, A);
     let sx_at = |i: usize| -> f64 {
-        match on_grid {
-            Some((fv, step)) => {
+        match (step, f) {
+            (Some(step), Some(fv)) => {
                 fv * fv
                     * (2.0 * sw(i as f64 / sf, A)
                         - sw(i.abs_diff(step) as f64 / sf, A)
                         - sw((i + step) as f64 / sf, A))
             }
-            None => sx(i as f64 / sf, f, A),
+            _ => sx(i as f64 / sf, f, A),
         }
     };
     let sz = |jj: usize| sz_of(coef, d, s, jj, sx_at);

@@ -724,63 +724,60 @@ fn acf_sweep<const D: usize, const LO: usize, const HI: usize>(
     });
 }
 
-impl<const D: usize> MeanSums<D> {
-    /// [`Diffs::take`] and the sums of every point of `z`, once every order
-    /// is complete at each point (D points taken): the same operations,
-    /// without the start's branches.
+impl<const D: usize> Diffs<D> {
+    /// [`Diffs::take`] of every point of `z` once every order is complete
+    /// at each point (D points taken), without the start's branches:
+    /// `out(x)` with x = [z_0, z_1, z_2, z_3] of each point (z_3 for D ≥ 3,
+    /// else 0).
     #[inline(always)]
-    fn steady(&mut self, z: impl Iterator<Item = f64>) {
-        let [mut l0, mut l1, mut l2] = self.diffs.last;
-        let mut sum = self.sum;
+    fn steady(&mut self, z: impl Iterator<Item = f64>, mut out: impl FnMut(&[f64; 4])) {
+        let [mut l0, mut l1, mut l2] = self.last;
         let mut n = 0;
         for v in z {
             let d1 = v - l0;
             let d2 = d1 - l1;
-            sum[0] += v;
-            sum[1] += d1;
-            sum[2] += d2;
+            out(&[v, d1, d2, if D >= 3 { d2 - l2 } else { 0.0 }]);
             if D >= 3 {
-                sum[3] += d2 - l2;
                 l2 = d2;
             }
             l0 = v;
             l1 = d1;
             n += 1;
         }
-        self.diffs.last = [l0, l1, l2];
-        self.diffs.seen += n;
+        self.last = [l0, l1, l2];
+        self.seen += n;
+    }
+}
+
+impl<const D: usize> MeanSums<D> {
+    /// The sums of every point of `z` ([`Diffs::steady`]).
+    #[inline(always)]
+    fn steady(&mut self, z: impl Iterator<Item = f64>) {
+        let mut sum = self.sum;
+        self.diffs.steady(z, |x| {
+            for d in 0..=D {
+                sum[d] += x[d];
+            }
+        });
         self.sum = sum;
     }
 }
 
 impl<const D: usize> AcfSums<D> {
     /// The sums of orders LO ..= HI over every point of `z`, once every
-    /// order has started (D + 1 points taken): the operations of the
-    /// second sweep's start, without its branches.
+    /// order has started (D + 1 points taken; [`Diffs::steady`]): the
+    /// operations of the second sweep's start, without its branches.
     #[inline(always)]
     fn steady<const LO: usize, const HI: usize>(&mut self, z: impl Iterator<Item = f64>) {
-        let [mut l0, mut l1, mut l2] = self.diffs.last;
         let (mean, mut prev, mut den, mut num) = (self.mean, self.prev, self.den, self.num);
-        let mut n = 0;
-        for v in z {
-            let d1 = v - l0;
-            let d2 = d1 - l1;
-            let x = [v, d1, d2, if D >= 3 { d2 - l2 } else { 0.0 }];
+        self.diffs.steady(z, |x| {
             for d in LO..=HI {
                 let c = x[d] - mean[d];
                 den[d] += c * c;
                 num[d] += prev[d] * c;
                 prev[d] = c;
             }
-            if D >= 3 {
-                l2 = d2;
-            }
-            l0 = v;
-            l1 = d1;
-            n += 1;
-        }
-        self.diffs.last = [l0, l1, l2];
-        self.diffs.seen += n;
+        });
         (self.prev, self.den, self.num) = (prev, den, num);
     }
 }

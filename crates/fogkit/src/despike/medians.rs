@@ -18,15 +18,11 @@
 
 use super::networks::{hi, lo, med11, med13, med15, med3, med5, med7, med9, mid10, mid12, mid14};
 
-/// `out[k]` = median of `x[k .. k + w]` (`w` odd, `x.len() = out.len() + w − 1`).
-pub(super) fn centred_medians(x: &[f64], w: usize, out: &mut [f64], sorted: &mut Vec<f64>) {
-    centred_medians_simd(x, w, out, sorted)
-}
-
 dispatched! {
-/// [`centred_medians`] on the widest vector unit (`crate::simd`: the
-/// networks select, so the medians are the same on every processor).
-fn centred_medians_simd<'a>(
+/// `out[k]` = median of `x[k .. k + w]` (`w` odd, `x.len() = out.len() + w − 1`),
+/// on the widest vector unit (`crate::simd`: the networks select, so the
+/// medians are the same on every processor).
+pub(super) fn centred_medians<'a>(
     x: &'a [f64],
     w: usize,
     out: &'a mut [f64],
