@@ -90,8 +90,20 @@ enum Style {
     Tab,
 }
 
-/// A record with columns t, rate, pos in `style`.
+/// A record with columns t, rate, pos in `style` (only the rate with
+/// `one`: the kinds about t or pos are then normal rows, a ragged row has
+/// a second field and an open quote is the rate's).
 fn record(kinds: &[Kind], header: bool, style: Style, trailing_newline: bool) -> Vec<u8> {
+    record_of(kinds, header, style, trailing_newline, false)
+}
+
+fn record_of(
+    kinds: &[Kind],
+    header: bool,
+    style: Style,
+    trailing_newline: bool,
+    one: bool,
+) -> Vec<u8> {
     let csv = style != Style::Blanks;
     let sep = match style {
         Style::Csv => ",",
@@ -108,7 +120,11 @@ fn record(kinds: &[Kind], header: bool, style: Style, trailing_newline: bool) ->
     };
     let mut s = String::new();
     if header {
-        s.push_str(&["t", "rate", "pos"].join(sep));
+        s.push_str(&if one {
+            "rate".to_string()
+        } else {
+            ["t", "rate", "pos"].join(sep)
+        });
         s.push('\n');
     }
     let mut t = 0.0f64;
@@ -134,6 +150,7 @@ fn record(kinds: &[Kind], header: bool, style: Style, trailing_newline: bool) ->
                 s.push_str("# a comment, 1, 2\n");
                 continue;
             }
+            Kind::Ragged if one => r.push_str(&format!("{sep}7")),
             Kind::Ragged => p.push_str(&format!("{sep}7")),
             Kind::RepeatTime => tt = num(format!("{}", t - 0.01)),
             Kind::Gap => {
@@ -154,10 +171,15 @@ fn record(kinds: &[Kind], header: bool, style: Style, trailing_newline: bool) ->
                 end = "\r\n".into();
             }
             Kind::PaddedCrlf => {}
+            Kind::OpenQuote if csv && one => r = format!("\"{r}"),
             Kind::OpenQuote if csv => tt = format!("\"{tt}"),
             Kind::OpenQuote => {}
         }
-        s.push_str(&[tt, r, p].join(sep));
+        if one {
+            s.push_str(&r);
+        } else {
+            s.push_str(&[tt, r, p].join(sep));
+        }
         s.push_str(&end);
         t += 0.01;
     }
@@ -264,6 +286,67 @@ proptest! {
         let b = read(&data, &sizes, &opts, pos, false, chunk);
         prop_assert_eq!(a, b);
     }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+
+    /// One-column records (the rate alone), which the bulk path reads a
+    /// plain line at a time: the same as the row path.
+    #[test]
+    fn one_column_blocks_equal_rows(
+        mut kinds in proptest::collection::vec(kind(), 1..12000),
+        quiet in 0.0f64..1.0,
+        header in any::<bool>(),
+        style in prop_oneof![Just(Style::Csv), Just(Style::Blanks), Just(Style::Euro), Just(Style::Tab)],
+        trailing in any::<bool>(),
+        sizes in prop_oneof![
+            proptest::collection::vec(1usize..400_000, 1..6),
+            proptest::collection::vec(1usize..5_000, 1..6),
+        ],
+        missing in prop_oneof![Just(Missing::Error), Just(Missing::Skip), Just(Missing::Interpolate)],
+        chunk in prop_oneof![Just(1usize << 16), 1usize..5000],
+    ) {
+        let q = (quiet * kinds.len() as f64) as usize;
+        for k in &mut kinds[..q] {
+            *k = Kind::Normal;
+        }
+        let data = record_of(&kinds, header, style, trailing, true);
+        let opts = ReadOptions {
+            missing,
+            delimiter: match style {
+                Style::Euro => Some(b';'),
+                Style::Tab => Some(b'\t'),
+                _ => None,
+            },
+            decimal_comma: style == Style::Euro,
+            ..ReadOptions::default()
+        };
+        let a = read(&data, &sizes, &opts, false, true, chunk);
+        let b = read(&data, &sizes, &opts, false, false, chunk);
+        prop_assert_eq!(a, b);
+    }
+}
+
+/// A large clean one-column record (the fast loop's case) with a few
+/// irregular lines: the same both ways.
+#[test]
+fn large_one_column_record_same_both_ways() {
+    let kinds: Vec<Kind> = (0..300_000)
+        .map(|i| match i % 50_000 {
+            7 => Kind::Comment,
+            8 => Kind::Crlf,
+            9 => Kind::Padded,
+            10 => Kind::Blank,
+            _ => Kind::Normal,
+        })
+        .collect();
+    let data = record_of(&kinds, true, Style::Csv, true, true);
+    let opts = ReadOptions::default();
+    let a = read(&data, &[1 << 20], &opts, false, true, 1 << 16).unwrap();
+    let b = read(&data, &[1 << 20], &opts, false, false, 1 << 16).unwrap();
+    assert_eq!(a.0.len(), 300_000 - 12);
+    assert_eq!(a, b);
 }
 
 /// The plain case the targets are about, large enough for several

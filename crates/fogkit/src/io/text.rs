@@ -431,10 +431,34 @@ fn parse_piece(buf: &[u8], s: usize, e: usize, first_line: u64, lay: Layout, p: 
     let mut spans = Vec::with_capacity(lay.ncols);
     let mut line = first_line - 1;
     let mut i = s;
+    // One column and no order to check: a line that the fast number parser
+    // takes whole (no separator, space, quote, comment or decimal comma can
+    // be in it) is the row's one cell, just as the loop below would split
+    // and parse it, and always a finite number. The first other line ends
+    // this loop and the one below goes on from it.
+    if lay.ncols == 1 && lay.want.len() == 1 && lay.inc.is_none() {
+        let col = &mut p.cols[0];
+        while i < e {
+            let nl = find_byte(&buf[i..e], b'\n').map_or(e, |k| i + k);
+            let le = if nl > i && buf[nl - 1] == b'\r' {
+                nl - 1
+            } else {
+                nl
+            };
+            let Some(v) = parse_fast(&buf[i..le]) else {
+                break;
+            };
+            debug_assert!(v.is_finite());
+            col.push(v);
+            line += 1;
+            p.lines.push(line);
+            i = nl + 1;
+        }
+    }
     // one pass over the bytes for lines and fields where the separator
     // allows it (see `Structural`); else a line at a time
     let mut one_pass = match lay.dialect.sep {
-        Sep::Byte(d) if Structural::fits(d) => Some(Structural::new(buf, s, e, d)),
+        Sep::Byte(d) if Structural::fits(d) && i < e => Some(Structural::new(buf, i, e, d)),
         _ => None,
     };
     while i < e {

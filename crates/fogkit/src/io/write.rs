@@ -59,12 +59,11 @@ pub const F64_TEXT_MAX: usize = 24;
 /// 2²⁴ that is not a power of two takes a dedicated conversion (module
 /// `f32text`: exact in 128-bit integers, the text written in place),
 /// integers among them a small-integer path; other integral values below
-/// 10¹⁵ are written by the integer path; other f32 values widened with
-/// |x| < 10¹⁶ take the `zmij` conversion. The text of all of them is the
-/// one Ryū gives (tested over all 2³² f32 bit patterns:
-/// `put_f64_is_push_f64_for_every_f32`, run by hand); everything else
-/// (other f64, NaN, infinities, |x| ≥ 10¹⁶ where `zmij` writes `e+`)
-/// takes Ryū itself.
+/// 10¹⁵ are written by the integer path; other values with |x| < 10¹⁶
+/// take the `zmij` conversion. The text of all of them is the one Ryū
+/// gives (the tests of `zmij_exact` say how that is checked); everything
+/// else (NaN, infinities, |x| ≥ 10¹⁶, where `zmij` writes `e+`) takes Ryū
+/// itself.
 ///
 /// # Panics
 /// If `dst` is shorter than [`F64_TEXT_MAX`].
@@ -94,6 +93,7 @@ pub fn put_f64(dst: &mut [u8], x: f64) -> usize {
         let mut b = zmij::Buffer::new();
         copy_short(dst, b.format_finite(x).as_bytes())
     } else {
+        // (NaN, infinities, |x| ≥ 10¹⁶)
         let mut b = ryu::Buffer::new();
         copy_short(dst, b.format(x).as_bytes())
     };
@@ -109,11 +109,21 @@ fn small_integer(x: f64) -> Option<i64> {
     (x.abs() < 1e15 && x == i as f64 && !(x == 0.0 && x.is_sign_negative())).then_some(i)
 }
 
-/// Whether `zmij` writes Ryū's text for `x`: an f32 widened, |x| < 10¹⁶
-/// (so neither NaN nor infinite, and never with a positive exponent).
+/// Whether `zmij` writes Ryū's text for `x`: |x| < 10¹⁶, so neither NaN
+/// nor infinite, and never with a positive exponent (`zmij` writes
+/// `1e+16` where Ryū writes `1e16`).
+///
+/// Both give the shortest decimal that reads back to x, and of several
+/// such the nearest to x (ties: the even one), and both write it in fixed
+/// notation for decimal exponents −5 ..= 15 (exponent notation, `1.5e-7`,
+/// below): so the same text. Tested: every f32 widened
+/// (`put_f64_is_push_f64_for_every_f32`, by hand), a sample of every
+/// binary exponent's mantissas with the neighbours of every power of ten
+/// and of two (`put_f64_is_push_f64_on_every_exponent`, by hand; a smaller
+/// sample in CI), and typical readings.
 #[inline(always)]
 fn zmij_exact(x: f64) -> bool {
-    x.abs() < 1e16 && (x as f32) as f64 == x
+    x.abs() < 1e16
 }
 
 /// Drop a trailing `.0` from the `n` bytes at the start of `dst`.
@@ -595,6 +605,103 @@ mod tests {
             check(f32::from_bits(b) as f64);
             check(f32::from_bits(b | 0x8000_0000) as f64);
         }
+    }
+
+    /// The f64 values of one binary exponent (biased `be`) that
+    /// [`put_f64_is_push_f64_on_every_exponent`] checks, each to `f`: `k`
+    /// pseudo-random mantissas, the mantissas with at most 9 significant
+    /// bits (where ties between two shortest decimals can arise), and the
+    /// ends of the range (the neighbours of the power of two).
+    fn exponent_sample(be: u64, k: u64, seed: u64, mut f: impl FnMut(f64)) {
+        let mut x = seed ^ be.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+        let of = |mant: u64| f64::from_bits(be << 52 | (mant & ((1 << 52) - 1)));
+        for _ in 0..k {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            f(of(x));
+        }
+        for top in 0..1u64 << 8 {
+            f(of(top << 44));
+        }
+        for i in 0..64 {
+            f(of(i));
+            f(of((1 << 52) - 1 - i));
+        }
+    }
+
+    /// The neighbours (±`k` ulps) of every power of ten from 10⁻³²⁴ to
+    /// 10¹⁶ (where the notation changes and the digits are shortest), each
+    /// to `f`.
+    fn powers_of_ten(k: i64, mut f: impl FnMut(f64)) {
+        for e in -324..=16 {
+            let p: f64 = format!("1e{e}").parse().unwrap();
+            for d in -k..=k {
+                let b = p.to_bits() as i64 + d;
+                if b > 0 {
+                    f(f64::from_bits(b as u64));
+                }
+            }
+        }
+    }
+
+    /// General f64 below 10¹⁶ (where `put_f64` takes `zmij`): a sample of
+    /// every binary exponent, the neighbours of the powers of ten, and
+    /// decimal readings such as a CSV log holds.
+    #[test]
+    fn put_f64_is_push_f64_on_every_exponent() {
+        // (2¹⁰³⁷ ≈ 1.4e16: the exponents beyond take Ryū itself)
+        for be in 0..=1077u64 {
+            exponent_sample(be, 300, 1, |x| {
+                check(x);
+                check(-x);
+            });
+        }
+        powers_of_ten(40, check);
+        let mut x: u64 = 0x5DEE_CE66_D1CE_4E5B;
+        for i in 0..200_000u64 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            // readings with 1 to 9 decimals, and their sums and ratios
+            let v = (x % 100_000_000) as f64 / 10f64.powi((i % 9 + 1) as i32);
+            check(v);
+            check(v * 0.01 + 236.4);
+            check(v / 7.0 - 1e-3);
+        }
+    }
+
+    /// [`put_f64_is_push_f64_on_every_exponent`] with 2²² mantissas of
+    /// every exponent and ±5000 ulps of every power of ten: about 4.5·10⁹
+    /// values. Minutes in release mode:
+    ///
+    ///     cargo test --release -p fogkit --lib -- --ignored put_f64_is_push_f64_on_many_f64
+    #[test]
+    #[ignore = "4.5e9 f64 values: run by hand in release mode"]
+    fn put_f64_is_push_f64_on_many_f64() {
+        use rayon::prelude::*;
+        let same = |x: f64, b: &mut [u8; F64_TEXT_MAX], r: &mut Vec<u8>| {
+            let n = put_f64(b, x);
+            r.clear();
+            push_f64(r, x);
+            b[..n] == r[..]
+        };
+        let bad: u64 = (0..=1077u64)
+            .into_par_iter()
+            .map(|be| {
+                let (mut b, mut r, mut bad) = ([0u8; F64_TEXT_MAX], Vec::new(), 0u64);
+                exponent_sample(be, 1 << 22, 2, |x| {
+                    if !same(x, &mut b, &mut r) {
+                        eprintln!("{x:e} ({:#018x})", x.to_bits());
+                        bad += 1;
+                    }
+                });
+                bad
+            })
+            .sum();
+        let (mut b, mut r, mut near10) = ([0u8; F64_TEXT_MAX], Vec::new(), 0u64);
+        powers_of_ten(5000, |x| near10 += u64::from(!same(x, &mut b, &mut r)));
+        assert_eq!((bad, near10), (0, 0));
     }
 
     /// Every f32 bit pattern, widened: `put_f64` writes what `push_f64`
