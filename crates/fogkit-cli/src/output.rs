@@ -34,7 +34,7 @@ pub struct Output {
 
 enum Target {
     Stream {
-        w: BufWriter<Box<dyn Write>>,
+        w: BufWriter<Box<dyn Write + Send>>,
         closed: bool,
         keep_going: bool,
     },
@@ -110,7 +110,7 @@ fn fd_target(path: &Path) -> Option<u32> {
 /// standard output and error themselves; another descriptor reopened
 /// through `/proc/self/fd/N` in append mode when it is open for appending,
 /// else at its current offset.
-fn open_fd(n: u32) -> io::Result<Box<dyn Write>> {
+fn open_fd(n: u32) -> io::Result<Box<dyn Write + Send>> {
     match n {
         1 => return Ok(Box::new(io::stdout())),
         2 => return Ok(Box::new(io::stderr())),
@@ -167,7 +167,7 @@ impl Output {
         let fail = |e: &io::Error| {
             CliError::input(format!("{shown}: cannot write {what}: {}", io_message(e)))
         };
-        let stream = |w: Box<dyn Write>, shown: String| Output {
+        let stream = |w: Box<dyn Write + Send>, shown: String| Output {
             target: Target::Stream {
                 w: BufWriter::with_capacity(1 << 16, w),
                 closed: false,

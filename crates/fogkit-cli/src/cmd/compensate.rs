@@ -379,6 +379,13 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
             b"index,raw,despiked,trend,detrended,compensated,outlier\n"
         });
     }
+    // (a CSV file's text is written on its own thread; a live output is
+    // flushed after each batch, here)
+    let mut out = if csv && !args.follow {
+        Written::Thread(TextWriter::spawn(out)?)
+    } else {
+        Written::Here(out)
+    };
     let mut tally = CompensateTally::default();
     let mut plots = args.plot.as_ref().map(|_| {
         let x_is_time = has_time || args.input.sample_rate.is_some();
@@ -420,26 +427,23 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
             if cfg!(target_endian = "little") {
                 // the column's bytes are its little-endian f64s: out as
                 // they are (`buf` is empty in this format)
-                out.write_all(bytemuck::cast_slice(&cols.compensated))?;
+                out.here()
+                    .write_all(bytemuck::cast_slice(&cols.compensated))?;
             } else {
                 push_f64le(&mut buf, &cols.compensated);
             }
         } else if format_rows(cols, has_time.then_some(&row_t[..]), &mut pieces, &mut buf) {
             // the pieces go out as they are (no copy into `buf`)
-            out.write_all(&buf)?;
-            buf.clear();
-            for p in &pieces {
-                out.write_all(p)?;
-            }
+            out.text(&mut buf)?;
+            out.pieces(&mut pieces)?;
         }
         if buf.len() >= 1 << 20 || (args.follow && !cols.is_empty()) {
-            out.write_all(&buf)?;
-            buf.clear();
+            out.text(&mut buf)?;
         }
         if args.follow {
             // every row final so far is out (`tail -f` shows it)
             if !cols.is_empty() {
-                out.flush()?;
+                out.here().flush()?;
             }
             let done = &batch.segments;
             if let Some(sp) = spool.as_mut() {
@@ -452,7 +456,8 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
         staged.recycle(batch);
     }
     let (opened, pipeline) = staged.join();
-    out.write_all(&buf)?;
+    out.text(&mut buf)?;
+    let out = out.finish()?;
     let summary = opened.finish();
     let dropped = opened.dropped_at_stop();
     if dropped > 0 && !args.quiet {
@@ -531,6 +536,146 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
         });
     }
     Ok(Outcome { report, pending })
+}
+
+/// Where `compensate`'s output text goes: written here, or on a
+/// [`TextWriter`].
+enum Written {
+    Here(Output),
+    Thread(TextWriter),
+}
+
+impl Written {
+    /// The output itself (binary and live outputs, which are written here).
+    fn here(&mut self) -> &mut Output {
+        match self {
+            Written::Here(o) => o,
+            Written::Thread(_) => unreachable!("binary and live outputs are written here"),
+        }
+    }
+
+    /// Write `buf` after what came before and empty it.
+    fn text(&mut self, buf: &mut Vec<u8>) -> CliResult {
+        if buf.is_empty() {
+            return Ok(());
+        }
+        match self {
+            Written::Here(o) => {
+                o.write_all(buf)?;
+                buf.clear();
+                Ok(())
+            }
+            Written::Thread(w) => w.send(vec![std::mem::take(buf)]),
+        }
+    }
+
+    /// Write `pieces` in order after what came before; `pieces` is then
+    /// the emptied buffers of an earlier write (or none), for reuse.
+    fn pieces(&mut self, pieces: &mut Vec<Vec<u8>>) -> CliResult {
+        match self {
+            Written::Here(o) => pieces.iter().try_for_each(|p| o.write_all(p)),
+            Written::Thread(w) => {
+                let spare = w.spare();
+                w.send(std::mem::replace(pieces, spare))
+            }
+        }
+    }
+
+    /// Everything written: the output, to finish.
+    fn finish(self) -> CliResult<Output> {
+        match self {
+            Written::Here(o) => Ok(o),
+            Written::Thread(w) => w.finish(),
+        }
+    }
+}
+
+/// An output's text written on its own thread ("fogkit-write"), in the
+/// order handed over: much of a large CSV output's time is the kernel's
+/// copy of the text into the file, which then overlaps the formatting of
+/// the next rows. At most two hand-overs wait; the buffers come back
+/// emptied, for reuse. The first write error stops the writing and is the
+/// error of the next hand-over, or of [`TextWriter::finish`]; dropped
+/// unfinished (the command failed), it waits for the thread, which drops
+/// the output (an unfinished file is not kept).
+struct TextWriter {
+    tx: Option<std::sync::mpsc::SyncSender<Vec<Vec<u8>>>>,
+    back: std::sync::mpsc::Receiver<Vec<Vec<u8>>>,
+    thread: Option<std::thread::JoinHandle<(Output, CliResult)>>,
+}
+
+impl TextWriter {
+    fn spawn(mut out: Output) -> CliResult<Self> {
+        let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<Vec<u8>>>(2);
+        let (back_tx, back) = std::sync::mpsc::channel();
+        let thread = std::thread::Builder::new()
+            .name("fogkit-write".into())
+            .spawn(move || {
+                for mut texts in rx {
+                    for t in &mut texts {
+                        if let Err(e) = out.write_all(t) {
+                            return (out, Err(e));
+                        }
+                        t.clear();
+                    }
+                    // (none wanted back once the command is done)
+                    let _ = back_tx.send(texts);
+                }
+                (out, Ok(()))
+            })
+            .map_err(|e| CliError::input(format!("cannot start the writing thread: {e}")))?;
+        Ok(TextWriter {
+            tx: Some(tx),
+            back,
+            thread: Some(thread),
+        })
+    }
+
+    /// Emptied buffers from an earlier hand-over, if one has come back.
+    fn spare(&self) -> Vec<Vec<u8>> {
+        self.back.try_recv().unwrap_or_default()
+    }
+
+    /// Hand `texts` over, to be written after those before.
+    fn send(&mut self, texts: Vec<Vec<u8>>) -> CliResult {
+        let sent = self.tx.as_ref().is_some_and(|tx| tx.send(texts).is_ok());
+        if sent {
+            return Ok(());
+        }
+        // the thread has stopped, on an error
+        match self.join() {
+            Some((_, Err(e))) => Err(e),
+            _ => Err(CliError::input("the writing thread stopped")),
+        }
+    }
+
+    /// Wait for every text to be written; the output.
+    fn finish(mut self) -> CliResult<Output> {
+        match self.join() {
+            Some((out, Ok(()))) => Ok(out),
+            Some((_, Err(e))) => Err(e),
+            None => Err(CliError::input("the writing thread stopped")),
+        }
+    }
+
+    /// Close the hand-over and wait for the thread (its panic goes on here).
+    fn join(&mut self) -> Option<(Output, CliResult)> {
+        self.tx = None;
+        let thread = self.thread.take()?;
+        Some(
+            thread
+                .join()
+                .unwrap_or_else(|p| std::panic::resume_unwind(p)),
+        )
+    }
+}
+
+impl Drop for TextWriter {
+    fn drop(&mut self) {
+        if !std::thread::panicking() {
+            self.join();
+        }
+    }
 }
 
 /// The segments of a followed stream, as they complete, in an unnamed
