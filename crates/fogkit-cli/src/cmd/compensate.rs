@@ -565,18 +565,25 @@ impl Written {
                 buf.clear();
                 Ok(())
             }
-            Written::Thread(w) => w.send(vec![std::mem::take(buf)]),
+            Written::Thread(w) => {
+                // (a copy: the buffer keeps its room here)
+                w.send(Text::Bytes(buf.clone()))?;
+                buf.clear();
+                Ok(())
+            }
         }
     }
 
     /// Write `pieces` in order after what came before; `pieces` is then
-    /// the emptied buffers of an earlier write (or none), for reuse.
+    /// the emptied buffers of the write before (or none), for reuse: two
+    /// sets of buffers in all, one written while the other is filled.
     fn pieces(&mut self, pieces: &mut Vec<Vec<u8>>) -> CliResult {
         match self {
             Written::Here(o) => pieces.iter().try_for_each(|p| o.write_all(p)),
             Written::Thread(w) => {
-                let spare = w.spare();
-                w.send(std::mem::replace(pieces, spare))
+                w.send(Text::Pieces(std::mem::take(pieces)))?;
+                *pieces = w.spare();
+                Ok(())
             }
         }
     }
@@ -593,33 +600,52 @@ impl Written {
 /// An output's text written on its own thread ("fogkit-write"), in the
 /// order handed over: much of a large CSV output's time is the kernel's
 /// copy of the text into the file, which then overlaps the formatting of
-/// the next rows. At most two hand-overs wait; the buffers come back
-/// emptied, for reuse. The first write error stops the writing and is the
-/// error of the next hand-over, or of [`TextWriter::finish`]; dropped
-/// unfinished (the command failed), it waits for the thread, which drops
-/// the output (an unfinished file is not kept).
+/// the next rows. A hand-over waits for the text before it to be written;
+/// pieces come back emptied, for reuse. The first write error stops the
+/// writing and is the error of the next hand-over, or of
+/// [`TextWriter::finish`]; dropped unfinished (the command failed), it
+/// waits for the thread, which drops the output (an unfinished file is
+/// not kept).
 struct TextWriter {
-    tx: Option<std::sync::mpsc::SyncSender<Vec<Vec<u8>>>>,
+    tx: Option<std::sync::mpsc::SyncSender<Text>>,
     back: std::sync::mpsc::Receiver<Vec<Vec<u8>>>,
     thread: Option<std::thread::JoinHandle<(Output, CliResult)>>,
 }
 
+/// What a [`TextWriter`] is handed.
+enum Text {
+    Bytes(Vec<u8>),
+    /// Rows formatted in pieces (they come back emptied).
+    Pieces(Vec<Vec<u8>>),
+}
+
 impl TextWriter {
     fn spawn(mut out: Output) -> CliResult<Self> {
-        let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<Vec<u8>>>(2);
+        // (a rendezvous: a hand-over waits until the thread takes it, when
+        // the text before is written and its pieces are back)
+        let (tx, rx) = std::sync::mpsc::sync_channel::<Text>(0);
         let (back_tx, back) = std::sync::mpsc::channel();
         let thread = std::thread::Builder::new()
             .name("fogkit-write".into())
             .spawn(move || {
-                for mut texts in rx {
-                    for t in &mut texts {
-                        if let Err(e) = out.write_all(t) {
-                            return (out, Err(e));
+                for text in rx {
+                    match text {
+                        Text::Bytes(b) => {
+                            if let Err(e) = out.write_all(&b) {
+                                return (out, Err(e));
+                            }
                         }
-                        t.clear();
+                        Text::Pieces(mut pieces) => {
+                            for p in &mut pieces {
+                                if let Err(e) = out.write_all(p) {
+                                    return (out, Err(e));
+                                }
+                                p.clear();
+                            }
+                            // (none wanted back once the command is done)
+                            let _ = back_tx.send(pieces);
+                        }
                     }
-                    // (none wanted back once the command is done)
-                    let _ = back_tx.send(texts);
                 }
                 (out, Ok(()))
             })
@@ -631,14 +657,14 @@ impl TextWriter {
         })
     }
 
-    /// Emptied buffers from an earlier hand-over, if one has come back.
+    /// The emptied pieces of an earlier hand-over, if they have come back.
     fn spare(&self) -> Vec<Vec<u8>> {
         self.back.try_recv().unwrap_or_default()
     }
 
-    /// Hand `texts` over, to be written after those before.
-    fn send(&mut self, texts: Vec<Vec<u8>>) -> CliResult {
-        let sent = self.tx.as_ref().is_some_and(|tx| tx.send(texts).is_ok());
+    /// Hand `text` over, to be written after what came before.
+    fn send(&mut self, text: Text) -> CliResult {
+        let sent = self.tx.as_ref().is_some_and(|tx| tx.send(text).is_ok());
         if sent {
             return Ok(());
         }
