@@ -2,7 +2,7 @@
 
 use crate::error::{CliError, CliResult};
 use crate::output::{Output, Pending};
-use fogkit::io::write::push_f64;
+use fogkit::io::write::append_f64;
 use fogkit::sim::{SimConfig, SimFlags, SimSample, Simulator};
 use std::path::{Path, PathBuf};
 
@@ -286,19 +286,19 @@ pub fn simulate(
         for s in &chunk {
             match fmt {
                 SimFormat::Csv => {
-                    push_f64(&mut buf, s.t);
+                    append_f64(&mut buf, s.t);
                     buf.push(b',');
-                    push_f64(&mut buf, s.rate);
+                    append_f64(&mut buf, s.rate);
                     if has_temp {
                         buf.push(b',');
                         if let Some(v) = s.temp {
-                            push_f64(&mut buf, v);
+                            append_f64(&mut buf, v);
                         }
                     }
                     if has_pos {
                         buf.push(b',');
                         if let Some(v) = s.pos {
-                            push_f64(&mut buf, v);
+                            append_f64(&mut buf, v);
                         }
                     }
                     buf.push(b'\n');
@@ -313,7 +313,7 @@ pub fn simulate(
                     if k > 0 {
                         tbuf.push(b',');
                     }
-                    push_f64(&mut tbuf, v);
+                    append_f64(&mut tbuf, v);
                 }
                 tbuf.push(b'\n');
             }

@@ -35,6 +35,24 @@ pub fn push_f64(out: &mut Vec<u8>, x: f64) {
     out.extend_from_slice(s.as_bytes());
 }
 
+/// Append `x` as [`push_f64`] does (the same text), through [`put_f64`]:
+/// the faster path, for writers of many numbers.
+///
+/// # Examples
+/// ```
+/// let mut b = Vec::new();
+/// fogkit::io::write::append_f64(&mut b, 0.01);
+/// b.push(b',');
+/// fogkit::io::write::append_f64(&mut b, 223.0);
+/// assert_eq!(b, b"0.01,223");
+/// ```
+#[inline]
+pub fn append_f64(out: &mut Vec<u8>, x: f64) {
+    let mut b = [0u8; F64_TEXT_MAX];
+    let n = put_f64(&mut b, x);
+    out.extend_from_slice(&b[..n]);
+}
+
 /// `x` in the form of [`push_f64`], as a `String`.
 ///
 /// # Examples
@@ -342,7 +360,7 @@ impl<W: Write> CsvWriter<W> {
     #[inline]
     pub fn field_f64(&mut self, x: f64) {
         self.sep();
-        push_f64(&mut self.buf, x);
+        append_f64(&mut self.buf, x);
     }
 
     /// Add an unsigned integer field.
