@@ -135,10 +135,11 @@ fn small_integer(x: f64) -> Option<i64> {
 /// such the nearest to x (ties: the even one), and both write it in fixed
 /// notation for decimal exponents −5 ..= 15 (exponent notation, `1.5e-7`,
 /// below): so the same text. Tested: every f32 widened
-/// (`put_f64_is_push_f64_for_every_f32`, by hand), a sample of every
-/// binary exponent's mantissas with the neighbours of every power of ten
-/// and of two (`put_f64_is_push_f64_on_every_exponent`, by hand; a smaller
-/// sample in CI), and typical readings.
+/// (`put_f64_is_push_f64_for_every_f32`, by hand), 2²² mantissas of every
+/// binary exponent with the neighbours of every power of ten and of two
+/// (`put_f64_is_push_f64_on_many_f64`, by hand), and in CI a smaller
+/// sample of the same with decimal readings
+/// (`put_f64_is_push_f64_on_every_exponent`).
 #[inline(always)]
 fn zmij_exact(x: f64) -> bool {
     x.abs() < 1e16
