@@ -93,11 +93,7 @@ enum Style {
 /// A record with columns t, rate, pos in `style` (only the rate with
 /// `one`: the kinds about t or pos are then normal rows, a ragged row has
 /// a second field and an open quote is the rate's).
-fn record(kinds: &[Kind], header: bool, style: Style, trailing_newline: bool) -> Vec<u8> {
-    record_of(kinds, header, style, trailing_newline, false)
-}
-
-fn record_of(
+fn record(
     kinds: &[Kind],
     header: bool,
     style: Style,
@@ -189,6 +185,30 @@ fn record_of(
     s.into_bytes()
 }
 
+/// The first `quiet` share of `kinds` made normal rows: a clean start of
+/// random length, so that the first irregular row (the first gap, the
+/// first error) may come after many blocks.
+fn quiet_start(kinds: &mut [Kind], quiet: f64) {
+    let q = (quiet * kinds.len() as f64) as usize;
+    for k in &mut kinds[..q] {
+        *k = Kind::Normal;
+    }
+}
+
+/// The reading options of a record in `style`.
+fn style_options(style: Style, missing: Missing) -> ReadOptions {
+    ReadOptions {
+        missing,
+        delimiter: match style {
+            Style::Euro => Some(b';'),
+            Style::Tab => Some(b'\t'),
+            _ => None,
+        },
+        decimal_comma: style == Style::Euro,
+        ..ReadOptions::default()
+    }
+}
+
 /// Samples, times and the extra column as bits, and the summary after
 /// each chunk.
 type Outcome = (Vec<u64>, Vec<u64>, Vec<u64>, String);
@@ -262,34 +282,18 @@ proptest! {
         pos in any::<bool>(),
         chunk in prop_oneof![Just(1usize << 16), 1usize..5000],
     ) {
-        // a clean start of random length, so that the first irregular row
-        // (the first gap, the first error) may come after many blocks
-        let q = (quiet * kinds.len() as f64) as usize;
-        for k in &mut kinds[..q] {
-            *k = Kind::Normal;
-        }
-        let data = record(&kinds, header, style, trailing);
+        quiet_start(&mut kinds, quiet);
+        let data = record(&kinds, header, style, trailing, false);
         let opts = ReadOptions {
-            missing,
-            delimiter: match style {
-                Style::Euro => Some(b';'),
-                Style::Tab => Some(b'\t'),
-                _ => None,
-            },
-            decimal_comma: style == Style::Euro,
             time_unit: if ms { TimeUnit::Ms } else { TimeUnit::S },
             time_column: if time_off || !header { TimeColumn::Off } else { TimeColumn::Auto },
-            ..ReadOptions::default()
+            ..style_options(style, missing)
         };
         let pos = pos && header;
         let a = read(&data, &sizes, &opts, pos, true, chunk);
         let b = read(&data, &sizes, &opts, pos, false, chunk);
         prop_assert_eq!(a, b);
     }
-}
-
-proptest! {
-    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
 
     /// One-column records (the rate alone), which the bulk path reads a
     /// plain line at a time: the same as the row path.
@@ -307,21 +311,9 @@ proptest! {
         missing in prop_oneof![Just(Missing::Error), Just(Missing::Skip), Just(Missing::Interpolate)],
         chunk in prop_oneof![Just(1usize << 16), 1usize..5000],
     ) {
-        let q = (quiet * kinds.len() as f64) as usize;
-        for k in &mut kinds[..q] {
-            *k = Kind::Normal;
-        }
-        let data = record_of(&kinds, header, style, trailing, true);
-        let opts = ReadOptions {
-            missing,
-            delimiter: match style {
-                Style::Euro => Some(b';'),
-                Style::Tab => Some(b'\t'),
-                _ => None,
-            },
-            decimal_comma: style == Style::Euro,
-            ..ReadOptions::default()
-        };
+        quiet_start(&mut kinds, quiet);
+        let data = record(&kinds, header, style, trailing, true);
+        let opts = style_options(style, missing);
         let a = read(&data, &sizes, &opts, false, true, chunk);
         let b = read(&data, &sizes, &opts, false, false, chunk);
         prop_assert_eq!(a, b);
@@ -341,7 +333,7 @@ fn large_one_column_record_same_both_ways() {
             _ => Kind::Normal,
         })
         .collect();
-    let data = record_of(&kinds, true, Style::Csv, true, true);
+    let data = record(&kinds, true, Style::Csv, true, true);
     let opts = ReadOptions::default();
     let a = read(&data, &[1 << 20], &opts, false, true, 1 << 16).unwrap();
     let b = read(&data, &[1 << 20], &opts, false, false, 1 << 16).unwrap();
@@ -362,7 +354,7 @@ fn large_clean_record_same_both_ways() {
             }
         })
         .collect();
-    let data = record(&kinds, true, Style::Csv, true);
+    let data = record(&kinds, true, Style::Csv, true, false);
     let opts = ReadOptions::default();
     let a = read(&data, &[1 << 20], &opts, true, true, 1 << 16).unwrap();
     let b = read(&data, &[1 << 20], &opts, true, false, 1 << 16).unwrap();

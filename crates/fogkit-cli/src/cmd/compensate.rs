@@ -560,18 +560,12 @@ impl Written {
             return Ok(());
         }
         match self {
-            Written::Here(o) => {
-                o.write_all(buf)?;
-                buf.clear();
-                Ok(())
-            }
-            Written::Thread(w) => {
-                // (a copy: the buffer keeps its room here)
-                w.send(Text::Bytes(buf.clone()))?;
-                buf.clear();
-                Ok(())
-            }
+            Written::Here(o) => o.write_all(buf)?,
+            // (a copy: the buffer keeps its room here)
+            Written::Thread(w) => w.send(Text::Bytes(buf.clone()))?,
         }
+        buf.clear();
+        Ok(())
     }
 
     /// Write `pieces` in order after what came before; `pieces` is then
@@ -628,26 +622,23 @@ impl TextWriter {
         let thread = std::thread::Builder::new()
             .name("fogkit-write".into())
             .spawn(move || {
-                for text in rx {
-                    match text {
-                        Text::Bytes(b) => {
-                            if let Err(e) = out.write_all(&b) {
-                                return (out, Err(e));
-                            }
-                        }
-                        Text::Pieces(mut pieces) => {
-                            for p in &mut pieces {
-                                if let Err(e) = out.write_all(p) {
-                                    return (out, Err(e));
+                let written = (|| {
+                    for text in rx {
+                        match text {
+                            Text::Bytes(b) => out.write_all(&b)?,
+                            Text::Pieces(mut pieces) => {
+                                for p in &mut pieces {
+                                    out.write_all(p)?;
+                                    p.clear();
                                 }
-                                p.clear();
+                                // (none wanted back once the command is done)
+                                let _ = back_tx.send(pieces);
                             }
-                            // (none wanted back once the command is done)
-                            let _ = back_tx.send(pieces);
                         }
                     }
-                }
-                (out, Ok(()))
+                    Ok(())
+                })();
+                (out, written)
             })
             .map_err(|e| CliError::input(format!("cannot start the writing thread: {e}")))?;
         Ok(TextWriter {
@@ -669,19 +660,19 @@ impl TextWriter {
             return Ok(());
         }
         // the thread has stopped, on an error
-        match self.join() {
-            Some((_, Err(e))) => Err(e),
-            _ => Err(CliError::input("the writing thread stopped")),
-        }
+        Err(self.end().err().unwrap_or_else(stopped))
     }
 
     /// Wait for every text to be written; the output.
     fn finish(mut self) -> CliResult<Output> {
-        match self.join() {
-            Some((out, Ok(()))) => Ok(out),
-            Some((_, Err(e))) => Err(e),
-            None => Err(CliError::input("the writing thread stopped")),
-        }
+        self.end()
+    }
+
+    /// [`TextWriter::join`]: the output, or the error that stopped the
+    /// writing.
+    fn end(&mut self) -> CliResult<Output> {
+        let (out, written) = self.join().ok_or_else(stopped)?;
+        written.map(|()| out)
     }
 
     /// Close the hand-over and wait for the thread (its panic goes on here).
@@ -694,6 +685,11 @@ impl TextWriter {
                 .unwrap_or_else(|p| std::panic::resume_unwind(p)),
         )
     }
+}
+
+/// A [`TextWriter`] already ended (not expected: each ends once).
+fn stopped() -> CliError {
+    CliError::input("the writing thread stopped")
 }
 
 impl Drop for TextWriter {

@@ -456,7 +456,8 @@ fn parse_piece(buf: &[u8], s: usize, e: usize, first_line: u64, lay: Layout, p: 
         }
     }
     // one pass over the bytes for lines and fields where the separator
-    // allows it (see `Structural`); else a line at a time
+    // allows it (see `Structural`; not from past `e`, where a last line
+    // without `\n` leaves `i`); else a line at a time
     let mut one_pass = match lay.dialect.sep {
         Sep::Byte(d) if Structural::fits(d) && i < e => Some(Structural::new(buf, i, e, d)),
         _ => None,
