@@ -317,22 +317,53 @@ trait Sink {
 
 impl Sink for Vec<Detrended> {
     fn put(&mut self, x: &[f64], slope: f64, c: f64) {
-        self.extend(x.iter().enumerate().map(|(k, &v)| {
-            let trend = slope * (k as f64 - c);
-            Detrended {
-                trend,
-                value: v - trend,
-            }
-        }));
+        for_index_runs(x, |xs, k| {
+            self.extend(xs.iter().zip(k).map(|(&v, &k)| {
+                let trend = slope * (k - c);
+                Detrended {
+                    trend,
+                    value: v - trend,
+                }
+            }));
+        });
     }
 }
 
 impl Sink for (&mut Vec<f64>, &mut Vec<f64>) {
     fn put(&mut self, x: &[f64], slope: f64, c: f64) {
-        let trend = |k: usize| slope * (k as f64 - c);
-        self.0.extend((0..x.len()).map(trend));
-        self.1
-            .extend(x.iter().enumerate().map(|(k, &v)| v - trend(k)));
+        for_index_runs(x, |xs, k| {
+            let trend = |k: f64| slope * (k - c);
+            self.0.extend(k.iter().map(|&k| trend(k)));
+            self.1.extend(xs.iter().zip(k).map(|(&v, &k)| v - trend(k)));
+        });
+    }
+}
+
+/// Sample offsets 0, 1, 2, … as f64, for [`for_index_runs`].
+const INDEX_RUN: usize = 512;
+
+/// `f(run, k)` for each run of up to [`INDEX_RUN`] samples of `x`, with
+/// `k` the runs' offsets in `x` as f64 (`k.len() == run.len()`): exactly
+/// `index as f64` (integers below 2⁵³ add exactly), without a u64 → f64
+/// conversion per sample, which x86-64 has no vector instruction for (so
+/// [`Sink::put`]'s loops vectorise).
+#[inline(always)]
+fn for_index_runs(x: &[f64], mut f: impl FnMut(&[f64], &[f64])) {
+    const OFFSETS: [f64; INDEX_RUN] = {
+        let mut o = [0.0; INDEX_RUN];
+        let mut i = 0;
+        while i < INDEX_RUN {
+            o[i] = i as f64;
+            i += 1;
+        }
+        o
+    };
+    let mut k = OFFSETS;
+    for run in x.chunks(INDEX_RUN) {
+        f(run, &k[..run.len()]);
+        for v in &mut k {
+            *v += INDEX_RUN as f64;
+        }
     }
 }
 
@@ -477,6 +508,42 @@ mod tests {
                 value: 7.0
             }]
         );
+    }
+
+    /// Both sinks write trend `slope·(k − c)` with `k` the sample's index
+    /// converted directly (`k as f64`), bit for bit, across index runs.
+    #[test]
+    fn sinks_are_the_index_formula() {
+        for n in [
+            0usize,
+            1,
+            5,
+            INDEX_RUN - 1,
+            INDEX_RUN,
+            INDEX_RUN + 1,
+            3 * INDEX_RUN + 17,
+        ] {
+            let x: Vec<f64> = (0..n)
+                .map(|i| ((i * 7919) % 113) as f64 * 0.37 - 9.0)
+                .collect();
+            for (slope, c) in [(0.013, (n as f64 - 1.0) / 2.0), (-1e-7, 749.5), (3.0, 0.0)] {
+                let (mut t, mut v) = (vec![1.0], vec![2.0]);
+                (&mut t, &mut v).put(&x, slope, c);
+                let mut pairs = Vec::new();
+                pairs.put(&x, slope, c);
+                assert_eq!((t.len(), v.len(), pairs.len()), (n + 1, n + 1, n));
+                for (k, &xk) in x.iter().enumerate() {
+                    let trend = slope * (k as f64 - c);
+                    let want = [trend.to_bits(), (xk - trend).to_bits()];
+                    assert_eq!(
+                        [t[k + 1].to_bits(), v[k + 1].to_bits()],
+                        want,
+                        "n {n} k {k}"
+                    );
+                    assert_eq!([pairs[k].trend.to_bits(), pairs[k].value.to_bits()], want);
+                }
+            }
+        }
     }
 
     #[test]

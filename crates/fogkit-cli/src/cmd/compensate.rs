@@ -214,7 +214,8 @@ impl Args {
 
 /// What a compensate run produced, for the demo's summary.
 pub struct Outcome {
-    /// The report JSON.
+    /// The report JSON (its `segments` empty unless `--report` is given:
+    /// only the report file shows them).
     pub report: serde_json::Value,
     /// The finished outputs, not yet in place.
     pub pending: Pending,
@@ -483,8 +484,14 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
             input: &opened.name(),
             unit: opened.unit(),
             sample_rate_hz: fs,
-            // --follow: written from the spool with the report (see `write_report`)
-            segments: if args.follow { &[] } else { &segments },
+            // --follow: written from the spool with the report (see
+            // `write_report`); without a report file, not wanted (on a long
+            // record their JSON is a serial step of tens of ms)
+            segments: if args.follow || report_out.is_none() {
+                &[]
+            } else {
+                &segments
+            },
             stages: pipeline.labels(),
             input_report: summary,
         },
