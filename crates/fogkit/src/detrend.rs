@@ -331,12 +331,29 @@ impl Sink for Vec<Detrended> {
 
 impl Sink for (&mut Vec<f64>, &mut Vec<f64>) {
     fn put(&mut self, x: &[f64], slope: f64, c: f64) {
-        for_index_runs(x, |xs, k| {
-            let trend = |k: f64| slope * (k - c);
-            self.0.extend(k.iter().map(|&k| trend(k)));
-            self.1.extend(xs.iter().zip(k).map(|(&v, &k)| v - trend(k)));
-        });
+        put_columns(x, slope, c, self.0, self.1);
     }
+}
+
+dispatched! {
+/// The columns' [`Sink::put`] on the widest vector unit (`crate::simd`:
+/// the same bits on every processor).
+fn put_columns<'a>(
+    x: &'a [f64],
+    slope: f64,
+    c: f64,
+    trend: &'a mut Vec<f64>,
+    value: &'a mut Vec<f64>,
+) -> () = put_columns_lanes;
+}
+
+#[inline(always)]
+fn put_columns_lanes(x: &[f64], slope: f64, c: f64, trend: &mut Vec<f64>, value: &mut Vec<f64>) {
+    for_index_runs(x, |xs, k| {
+        let tr = |k: f64| slope * (k - c);
+        trend.extend(k.iter().map(|&k| tr(k)));
+        value.extend(xs.iter().zip(k).map(|(&v, &k)| v - tr(k)));
+    });
 }
 
 /// Sample offsets 0, 1, 2, … as f64, for [`for_index_runs`].

@@ -376,7 +376,7 @@ impl SavGol {
     #[inline]
     fn interior_extend(&self, x: &[f64], out: &mut Vec<f64>) {
         if self.paper {
-            out.extend(sg5_interior(x));
+            sg5_extend(x, out);
         } else {
             let c = self.interior();
             let m = x.len() + 1 - c.len();
@@ -497,6 +497,17 @@ fn sg5_interior(x: &[f64]) -> impl Iterator<Item = f64> + '_ {
         .map(|((((&a, &b), &c), &d), &e)| {
             (-3.0 * a + 12.0 * b + 17.0 * c + 12.0 * d - 3.0 * e) / 35.0
         })
+}
+
+dispatched! {
+/// [`sg5_interior`] of `x` appended to `out`, on the widest vector unit
+/// (`crate::simd`: the same bits on every processor).
+fn sg5_extend<'a>(x: &'a [f64], out: &'a mut Vec<f64>) -> () = sg5_extend_lanes;
+}
+
+#[inline(always)]
+fn sg5_extend_lanes(x: &[f64], out: &mut Vec<f64>) {
+    out.extend(sg5_interior(x));
 }
 
 /// One row of the paper's formulas (eqs. 7–11) on a five-sample window:
@@ -830,6 +841,22 @@ impl Stage for Smoother {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The dispatched interior rows are the baseline loops' bits.
+    #[test]
+    fn sg5_extend_is_the_baseline_loop() {
+        let x: Vec<f64> = (0..10_007)
+            .map(|i| ((i * 7919) % 113) as f64 * 0.37 + (i as f64).sin())
+            .collect();
+        for len in [5, 6, 9, 1000, 10_007] {
+            let (mut fast, mut base) = (vec![7.0], vec![7.0]);
+            sg5_extend(&x[..len], &mut fast);
+            sg5_extend_lanes(&x[..len], &mut base);
+            let bits = |v: &[f64]| v.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&fast), bits(&base), "len {len}");
+            assert_eq!(fast.len(), len - 3);
+        }
+    }
 
     #[test]
     fn pass_count_is_bounded_before_anything_is_allocated() {
