@@ -390,7 +390,7 @@ impl Hampel {
         n: Option<usize>,
         input: &[f64],
         in_base: usize,
-        out: &mut Vec<Despiked>,
+        out: &mut impl Emit,
     ) {
         let h = self.cfg.window / 2;
         // The x range this block needs: [lo, hi).
@@ -414,14 +414,13 @@ impl Hampel {
         block_medians(xw, lo, s, n, self.cfg.window, &mut sc.med, &mut sc.sorted);
         let xb = &xw[s - lo..e - lo];
         let limit = block_limit(&self.cfg, xb, &sc.med, &mut sc.abs);
-        emit(xb, &sc.med, limit, out);
+        out.put(xb, &sc.med, limit);
     }
 }
 
-impl Stage for Hampel {
-    type Out = Despiked;
-
-    fn push(&mut self, input: &[f64], out: &mut Vec<Despiked>) {
+impl Hampel {
+    /// [`Stage::push`] into either kind of output ([`Emit`]).
+    fn push_into(&mut self, input: &[f64], out: &mut impl Emit) {
         let len = self.cfg.block_len;
         let h = self.cfg.window / 2;
         let in_base = self.seen;
@@ -439,7 +438,7 @@ impl Stage for Hampel {
                 // Block j is final once seen ≥ start_j + len + ⌈len/2⌉.
                 let nb = (self.seen - self.next - len - len.div_ceil(2)) / len + 1;
                 if nb * len >= PAR_MIN_SAMPLES {
-                    par::bulk(&self.cfg, input, in_base, self.next, nb, out);
+                    out.bulk(&self.cfg, input, in_base, self.next, nb);
                     self.next += nb * len;
                     continue;
                 }
@@ -462,7 +461,8 @@ impl Stage for Hampel {
         }
     }
 
-    fn finish(&mut self, out: &mut Vec<Despiked>) {
+    /// [`Stage::finish`] into either kind of output ([`Emit`]).
+    fn finish_into(&mut self, out: &mut impl Emit) {
         let n = self.seen;
         let len = self.cfg.block_len;
         while let Some(end) = block_end(self.next, n, len, true) {
@@ -470,6 +470,18 @@ impl Stage for Hampel {
             self.next = end;
         }
         self.reset();
+    }
+}
+
+impl Stage for Hampel {
+    type Out = Despiked;
+
+    fn push(&mut self, input: &[f64], out: &mut Vec<Despiked>) {
+        self.push_into(input, out);
+    }
+
+    fn finish(&mut self, out: &mut Vec<Despiked>) {
+        self.finish_into(out);
     }
 
     /// `block_len + ⌈block_len/2⌉ − 1`: sample `i` is emitted once sample
@@ -570,9 +582,83 @@ fn start_median(xs: &[f64], base: usize, w: usize, sorted: &mut Vec<f64>) -> f64
     one[0]
 }
 
-/// Append the outputs of one block: outlier iff `|x − m| > limit`.
-fn emit(x: &[f64], m: &[f64], limit: f64, out: &mut Vec<Despiked>) {
-    out.extend(x.iter().zip(m).map(|(&xi, &mi)| despiked(xi, mi, limit)));
+/// Where a block's outputs go: [`Despiked`] pairs (the [`Stage`]'s), or
+/// two columns ([`DespikedColumns`], for the pipeline's columns).
+pub(crate) trait Emit {
+    /// The outputs of one block `x` with running medians `m`: outlier iff
+    /// `|x − m| > limit`.
+    fn put(&mut self, x: &[f64], m: &[f64], limit: f64);
+    /// The outputs of `nb` whole final blocks of `xs` (global indices
+    /// from `base`) from global index `first` (see [`par::bulk`]).
+    fn bulk(&mut self, cfg: &HampelConfig, xs: &[f64], base: usize, first: usize, nb: usize);
+}
+
+impl Emit for Vec<Despiked> {
+    fn put(&mut self, x: &[f64], m: &[f64], limit: f64) {
+        self.extend(x.iter().zip(m).map(|(&xi, &mi)| despiked(xi, mi, limit)));
+    }
+    fn bulk(&mut self, cfg: &HampelConfig, xs: &[f64], base: usize, first: usize, nb: usize) {
+        par::bulk(cfg, xs, base, first, nb, self);
+    }
+}
+
+/// Despiked values and outlier flags appended to two columns; `pairs` is
+/// room for the parallel path's [`Despiked`] pairs.
+pub(crate) struct DespikedColumns<'a> {
+    pub values: &'a mut Vec<f64>,
+    pub outliers: &'a mut Vec<bool>,
+    pub pairs: &'a mut Vec<Despiked>,
+}
+
+impl Emit for DespikedColumns<'_> {
+    fn put(&mut self, x: &[f64], m: &[f64], limit: f64) {
+        put_columns(x, m, limit, self.values, self.outliers);
+    }
+    fn bulk(&mut self, cfg: &HampelConfig, xs: &[f64], base: usize, first: usize, nb: usize) {
+        if par::splits(cfg, nb) {
+            // on rayon's pool, as pairs, then into the columns
+            self.pairs.clear();
+            par::bulk(cfg, xs, base, first, nb, self.pairs);
+            self.values.extend(self.pairs.iter().map(|d| d.value));
+            self.outliers.extend(self.pairs.iter().map(|d| d.outlier));
+        } else {
+            // one piece: block by block on this thread, straight in
+            par::serial(cfg, xs, base, first, nb, self);
+        }
+    }
+}
+
+dispatched! {
+/// [`Emit::put`] into two columns on the widest vector unit
+/// (`crate::simd`: the same bits on every processor).
+fn put_columns<'a>(
+    x: &'a [f64],
+    m: &'a [f64],
+    limit: f64,
+    values: &'a mut Vec<f64>,
+    outliers: &'a mut Vec<bool>,
+) -> () = put_columns_lanes;
+}
+
+#[inline(always)]
+fn put_columns_lanes(
+    x: &[f64],
+    m: &[f64],
+    limit: f64,
+    values: &mut Vec<f64>,
+    outliers: &mut Vec<bool>,
+) {
+    let m = &m[..x.len()];
+    values.extend(
+        x.iter()
+            .zip(m)
+            .map(|(&xi, &mi)| despiked(xi, mi, limit).value),
+    );
+    outliers.extend(
+        x.iter()
+            .zip(m)
+            .map(|(&xi, &mi)| despiked(xi, mi, limit).outlier),
+    );
 }
 
 #[inline(always)]
@@ -639,6 +725,60 @@ fn max_of_bits(v: &[u64]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The columns' path (blocks straight into two columns: on this thread
+    /// where a push's whole blocks make one rayon piece, else as pairs on
+    /// the pool) gives the [`Stage`]'s outputs, for one pass and two, for
+    /// pushes of every kind.
+    #[test]
+    fn columns_are_the_stage_outputs() {
+        let n = 300_000;
+        let x: Vec<f64> = (0..n)
+            .map(|i| {
+                let spike = if i % 997 == 0 {
+                    300.0
+                } else if i % 1499 == 0 {
+                    -250.0
+                } else {
+                    0.0
+                };
+                (((i * 7919) % 101) as f64 - 50.0) * 0.3 + spike
+            })
+            .collect();
+        for (cfg, passes) in [
+            (HampelConfig::default(), 1),
+            (HampelConfig::default(), 2),
+            (
+                HampelConfig {
+                    window: 7,
+                    block_len: 50,
+                    ..Default::default()
+                },
+                1,
+            ),
+        ] {
+            let want = HampelPasses::new(cfg, passes).unwrap().run(&x);
+            for chunks in [&[32_768usize][..], &[150_000], &[n], &[1, 7, 1000, 20_000]] {
+                let mut h = HampelPasses::new(cfg, passes).unwrap();
+                let (mut values, mut outliers) = (Vec::new(), Vec::new());
+                let (mut pos, mut k) = (0, 0);
+                while pos < n {
+                    let end = (pos + chunks[k % chunks.len()]).min(n);
+                    h.step_columns(&x[pos..end], false, &mut values, &mut outliers);
+                    (pos, k) = (end, k + 1);
+                }
+                h.step_columns(&[], true, &mut values, &mut outliers);
+                let got: Vec<Despiked> = values
+                    .iter()
+                    .zip(&outliers)
+                    .map(|(&value, &outlier)| Despiked { value, outlier })
+                    .collect();
+                assert_eq!(got.len(), n);
+                assert!(got == want, "{cfg:?} passes {passes} chunks {chunks:?}");
+                assert!(outliers.iter().filter(|&&o| o).count() > 300);
+            }
+        }
+    }
 
     #[test]
     fn pass_count_is_bounded_before_anything_is_allocated() {
@@ -827,6 +967,8 @@ pub struct HampelPasses {
     flags: Vec<std::collections::VecDeque<bool>>,
     scratch: Vec<Despiked>,
     values: Vec<f64>,
+    /// The last pass's pairs, for [`HampelPasses::step_columns`].
+    pairs: Vec<Despiked>,
 }
 
 impl HampelPasses {
@@ -852,7 +994,38 @@ impl HampelPasses {
             flags: vec![std::collections::VecDeque::new(); passes],
             scratch: Vec::new(),
             values: Vec::new(),
+            pairs: Vec::new(),
         })
+    }
+
+    /// [`Stage::push`] (with `end`, then [`Stage::finish`]) with the
+    /// outputs appended to two columns, despiked values and outlier flags:
+    /// the same outputs. One pass writes them there directly.
+    pub(crate) fn step_columns(
+        &mut self,
+        input: &[f64],
+        end: bool,
+        values: &mut Vec<f64>,
+        outliers: &mut Vec<bool>,
+    ) {
+        if let [h] = &mut self.passes[..] {
+            let mut out = DespikedColumns {
+                values,
+                outliers,
+                pairs: &mut self.scratch,
+            };
+            h.push_into(input, &mut out);
+            if end {
+                h.finish_into(&mut out);
+            }
+            return;
+        }
+        let mut pairs = std::mem::take(&mut self.pairs);
+        pairs.clear();
+        self.step(input, end, &mut pairs);
+        values.extend(pairs.iter().map(|d| d.value));
+        outliers.extend(pairs.iter().map(|d| d.outlier));
+        self.pairs = pairs;
     }
 
     fn step(&mut self, input: &[f64], end: bool, out: &mut Vec<Despiked>) {

@@ -338,7 +338,6 @@ pub struct Pipeline {
     /// stage emits in order, one output per input, so these are prefixes
     /// of the same run of samples, starting at `first_index`).
     wait: Columns,
-    scratch_d: Vec<crate::despike::Despiked>,
     /// [`Stage::push`]'s columns, turned into rows.
     scratch_c: Columns,
     segments: Vec<Segment>,
@@ -359,7 +358,6 @@ impl Pipeline {
                 .map(|(d, p)| Smoother::new(d, p))
                 .transpose()?,
             wait: Columns::default(),
-            scratch_d: Vec::new(),
             scratch_c: Columns::default(),
             segments: Vec::new(),
         })
@@ -448,15 +446,7 @@ impl Pipeline {
         out.detrended.extend_from_slice(&w.detrended);
         // 1. despike: the despiked values of the next samples
         match &mut self.despike {
-            Some(h) => {
-                self.scratch_d.clear();
-                h.push(input, &mut self.scratch_d);
-                if end {
-                    h.finish(&mut self.scratch_d);
-                }
-                out.despiked.extend(self.scratch_d.iter().map(|d| d.value));
-                out.outlier.extend(self.scratch_d.iter().map(|d| d.outlier));
-            }
+            Some(h) => h.step_columns(input, end, &mut out.despiked, &mut out.outlier),
             None => {
                 out.despiked.extend_from_slice(input);
                 out.outlier.resize(out.despiked.len(), false);

@@ -3,7 +3,7 @@
 //! into the output vector, with the same per-block functions as the serial
 //! path (so the same numbers).
 
-use super::{block_limit, block_medians, despiked, Despiked, HampelConfig, Scratch};
+use super::{block_limit, block_medians, despiked, Despiked, Emit, HampelConfig, Scratch};
 use rayon::iter::plumbing::{
     bridge, Consumer, Folder, Producer, ProducerCallback, UnindexedConsumer,
 };
@@ -30,6 +30,46 @@ pub(super) fn bulk(
         a: first,
         b: first + nb * cfg.block_len,
     });
+}
+
+/// Whether [`bulk`] of `nb` blocks runs in more than one piece (rayon
+/// splits a piece in two only where both halves keep
+/// [`Producer::min_len`]).
+pub(super) fn splits(cfg: &HampelConfig, nb: usize) -> bool {
+    nb * cfg.block_len >= 2 * min_len(cfg)
+}
+
+/// [`bulk`]'s outputs on this thread, block by block into `out`: the same
+/// per-block functions, so the same numbers.
+pub(super) fn serial(
+    cfg: &HampelConfig,
+    xs: &[f64],
+    base: usize,
+    first: usize,
+    nb: usize,
+    out: &mut impl Emit,
+) {
+    let p = Bulk {
+        cfg,
+        xs,
+        base,
+        first,
+        a: first,
+        b: first + nb * cfg.block_len,
+    };
+    let mut l = Loaded::default();
+    let mut sc = Scratch::default();
+    for k in 0..nb {
+        p.load(first + k * cfg.block_len, &mut l, &mut sc);
+        out.put(&xs[l.start - base..l.end - base], &l.med, l.limit);
+    }
+}
+
+/// [`Producer::min_len`] of [`Bulk`]: pieces of at least 8 blocks (and
+/// 16384 samples), so that the blocks computed twice at piece boundaries
+/// cost little.
+fn min_len(cfg: &HampelConfig) -> usize {
+    (8 * cfg.block_len).max(1 << 14)
 }
 
 /// Outputs for global samples `[a, b)` of the whole blocks from `first`.
@@ -76,10 +116,8 @@ impl<'a> Producer for Bulk<'a> {
             sc: Scratch::default(),
         }
     }
-    /// Pieces of at least 8 blocks (and 16384 samples), so that the
-    /// blocks computed twice at piece boundaries cost little.
     fn min_len(&self) -> usize {
-        (8 * self.cfg.block_len).max(1 << 14)
+        min_len(self.cfg)
     }
     fn split_at(self, index: usize) -> (Self, Self) {
         let mid = self.a + index;
