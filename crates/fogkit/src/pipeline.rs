@@ -593,6 +593,12 @@ mod tests {
             let outliers = rows.iter().filter(|r| r.outlier).count() as u64;
             assert!(outliers > 0);
             assert_eq!(t.outliers, outliers);
+            let up = rows
+                .iter()
+                .filter(|r| r.outlier && r.raw > r.despiked)
+                .count() as u64;
+            assert!(up > 0 && up < outliers);
+            assert_eq!(t.outliers_up, up);
         }
     }
 
