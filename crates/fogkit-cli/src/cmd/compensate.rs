@@ -6,6 +6,7 @@ use crate::output::{self, Output, Pending};
 use crate::plot::{CompensateContext, CompensatePlots};
 use fogkit::despike::HampelConfig;
 use fogkit::detrend::{DetrendMethod, Segment};
+use fogkit::io::write::DecimalPlaces;
 use fogkit::pipeline::{Columns, Pipeline, PipelineConfig, Row};
 use fogkit::report::{
     compensate_report, non_finite_error, segment_json, CompensateContext as ReportContext,
@@ -933,8 +934,9 @@ fn format_rows(
     let n = cols.len();
     let threads = rayon::current_num_threads();
     if n < 2 * FORMAT_PIECE_ROWS || threads < 2 {
+        let mut places = Default::default();
         for j in 0..n {
-            write_row(buf, &cols.row(j), t.map(|t| t[j]));
+            write_row(buf, &cols.row(j), t.map(|t| t[j]), &mut places);
         }
         return false;
     }
@@ -946,8 +948,9 @@ fn format_rows(
         out.clear();
         let lo = (p * per).min(n);
         let hi = ((p + 1) * per).min(n);
+        let mut places = Default::default();
         for j in lo..hi {
-            write_row(out, &cols.row(j), t.map(|t| t[j]));
+            write_row(out, &cols.row(j), t.map(|t| t[j]), &mut places);
         }
     });
     true
@@ -963,21 +966,33 @@ fn push_f64le(buf: &mut Vec<u8>, values: &[f64]) {
 }
 
 /// One CSV row, built on the stack and copied out once (the numbers as
-/// [`fogkit::io::write::push_f64`] writes them: `put_f64` is the same
-/// bytes without a temporary per number).
-fn write_row(buf: &mut Vec<u8>, r: &Row, t: Option<f64>) {
-    use fogkit::io::write::{put_f64, put_fields, put_u64, FIELD_TEXT_MAX};
+/// [`fogkit::io::write::push_f64`] writes them, without a temporary per
+/// number): the read columns (`t`, `raw`) by `put_decimal` (readings have
+/// few digits), `despiked` as a copy of `raw`'s text where it is the same
+/// value (all but the outliers), the computed columns by `put_fields`.
+/// `places` carries the decimal places of `t` and `raw` from row to row.
+fn write_row(buf: &mut Vec<u8>, r: &Row, t: Option<f64>, places: &mut [DecimalPlaces; 2]) {
+    use fogkit::io::write::{put_decimal, put_fields, put_u64, FIELD_TEXT_MAX};
     let mut b = [0u8; 20 + 6 * FIELD_TEXT_MAX + 3];
     let mut n = put_u64(&mut b, r.index);
+    let [t_places, raw_places] = places;
     if let Some(t) = t {
         b[n] = b',';
         n += 1;
-        n += put_f64(&mut b[n..], t);
+        n += put_decimal(&mut b[n..], t, t_places);
     }
-    n += put_fields(
-        &mut b[n..],
-        &[r.raw, r.despiked, r.trend, r.detrended, r.compensated],
-    );
+    b[n] = b',';
+    let raw_at = n + 1;
+    n = raw_at + put_decimal(&mut b[raw_at..], r.raw, raw_places);
+    b[n] = b',';
+    if r.despiked.to_bits() == r.raw.to_bits() {
+        let len = n - raw_at;
+        b.copy_within(raw_at..n, n + 1);
+        n += 1 + len;
+    } else {
+        n += 1 + put_decimal(&mut b[n + 1..], r.despiked, raw_places);
+    }
+    n += put_fields(&mut b[n..], &[r.trend, r.detrended, r.compensated]);
     b[n] = b',';
     b[n + 1] = if r.outlier { b'1' } else { b'0' };
     b[n + 2] = b'\n';
@@ -1154,16 +1169,24 @@ mod format_tests {
     }
 
     /// The rows formatted in pieces on several threads are byte for byte
-    /// the rows formatted one after another, with and without times.
+    /// the rows formatted one after another, with and without times, and
+    /// those are the rows as `push_f64` writes each number (read columns
+    /// of short decimals and of full precision, despiked values equal to
+    /// the raw ones and not).
     #[test]
     fn pieces_join_to_the_serial_text() {
         let rows: Vec<Row> = (0..20_011u64)
             .map(|i| {
                 let x = (i as f64 * 0.731).sin() * 1e3 + 1.0 / (i as f64 + 3.0);
+                let raw = if i % 3 == 0 {
+                    (i % 1000) as f64 / 100.0 - 3.0
+                } else {
+                    x
+                };
                 Row {
                     index: i,
-                    raw: x,
-                    despiked: x.round(),
+                    raw,
+                    despiked: if i % 5 == 0 { x.round() } else { raw },
                     outlier: i % 97 == 0,
                     trend: x * 1e-7,
                     detrended: x - 0.5,
@@ -1174,9 +1197,28 @@ mod format_tests {
         let t: Vec<f64> = (0..rows.len()).map(|i| i as f64 * 0.01).collect();
         for times in [None, Some(&t[..])] {
             let mut serial = Vec::new();
+            let mut places = Default::default();
             for (j, r) in rows.iter().enumerate() {
-                write_row(&mut serial, r, times.map(|t| t[j]));
+                write_row(&mut serial, r, times.map(|t| t[j]), &mut places);
             }
+            let mut want = Vec::new();
+            for (j, r) in rows.iter().enumerate() {
+                use fogkit::io::write::{push_f64, push_u64};
+                push_u64(&mut want, r.index);
+                let t = times.map(|t| t[j]);
+                for v in t
+                    .iter()
+                    .chain(&[r.raw, r.despiked, r.trend, r.detrended, r.compensated])
+                {
+                    want.push(b',');
+                    push_f64(&mut want, *v);
+                }
+                want.extend_from_slice(if r.outlier { b",1\n" } else { b",0\n" });
+            }
+            assert_eq!(
+                String::from_utf8_lossy(&serial),
+                String::from_utf8_lossy(&want)
+            );
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(3)
                 .build()

@@ -118,6 +118,137 @@ pub fn put_f64(dst: &mut [u8], x: f64) -> usize {
     strip_point_zero(dst, s)
 }
 
+/// The decimal places [`put_decimal`] tries first for a column: those of
+/// the column's last value it wrote that way. One per column of a writer.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct DecimalPlaces {
+    k: u8,
+    /// Values left to write without looking for places, after one that
+    /// has none up to [`DECIMAL_PLACES_MAX`].
+    skip: u8,
+}
+
+/// The most decimal places [`put_decimal`] looks for.
+const DECIMAL_PLACES_MAX: usize = 9;
+
+/// [`put_f64`] (the same text) for values that were read from decimal
+/// text with few digits, such as timestamps and readings: when `x` is
+/// exactly the f64 of some r · 10⁻ᵏ (an integer r < 10¹⁵, k ≤ 9 decimal
+/// places, tried first at `places`), the text is r's digits with the
+/// decimal point, without a float-to-text conversion.
+///
+/// Why that is [`push_f64`]'s text: r · 10⁻ᵏ reads back to `x` (the
+/// division r / 10ᵏ of two exact f64s is correctly rounded, as the reading
+/// of that decimal is), and its trailing zeros are dropped. No other
+/// decimal of at most 15 significant digits reads back to `x`: two such,
+/// with the leading digit at 10ᵉ, differ by at least 10ᵉ⁻¹⁴, more than the
+/// spacing of the f64s there (below 4.5 · 10ᵉ⁻¹⁵). So it is the shortest
+/// decimal that reads back to `x`, the one Ryū writes, and 10⁻⁵ ≤ |x| <
+/// 10¹⁵ is where Ryū writes it in fixed notation. (If such a decimal
+/// exists, round(|x| · 10ᵏ) is its r: the two roundings are off by less
+/// than r · 2.3 · 10⁻¹⁶ < ½.) Other values go to [`put_f64`].
+///
+/// # Panics
+/// If `dst` is shorter than [`F64_TEXT_MAX`].
+///
+/// # Examples
+/// ```
+/// use fogkit::io::write::{put_decimal, DecimalPlaces, F64_TEXT_MAX};
+/// let mut places = DecimalPlaces::default();
+/// let mut b = [0u8; F64_TEXT_MAX];
+/// let n = put_decimal(&mut b, 1234.56, &mut places);
+/// assert_eq!(&b[..n], b"1234.56");
+/// let n = put_decimal(&mut b, -0.001, &mut places);
+/// assert_eq!(&b[..n], b"-0.001");
+/// let n = put_decimal(&mut b, 0.1 + 0.2, &mut places); // 17 digits
+/// assert_eq!(&b[..n], b"0.30000000000000004");
+/// ```
+#[inline]
+pub fn put_decimal(dst: &mut [u8], x: f64, places: &mut DecimalPlaces) -> usize {
+    let dst = &mut dst[..F64_TEXT_MAX];
+    if places.skip > 0 {
+        places.skip -= 1;
+    } else if let Some((r, k)) = decimal_of(x, places) {
+        return put_fixed(dst, x.is_sign_negative(), r, k);
+    } else {
+        // (a column of computed values: look again after a while)
+        places.skip = 15;
+    }
+    put_f64(dst, x)
+}
+
+/// The integer r < 10¹⁵ without trailing zeros and the places k ≤
+/// [`DECIMAL_PLACES_MAX`] for which |x| is the f64 of r · 10⁻ᵏ, with
+/// 10⁻⁵ ≤ |x| < 10¹⁵ (see [`put_decimal`]); `places` is tried first and
+/// then, where it fails, each count from 0 (and kept when one works).
+#[inline(always)]
+fn decimal_of(x: f64, places: &mut DecimalPlaces) -> Option<(u64, usize)> {
+    use super::number::POW10;
+    let a = x.abs();
+    if !(1e-5..1e15).contains(&a) {
+        return None;
+    }
+    let fits = |k: usize| {
+        let p = POW10[k];
+        // round(a · 10ᵏ) where it is within ¼ of an integer (which it is
+        // when a decimal fits, see `put_decimal`); any other candidate
+        // fails the check. (`f64::round` is a library call on x86-64's
+        // baseline; the conversion is one instruction. `y` is finite.)
+        let y = a * p;
+        if y >= 1e15 {
+            return None;
+        }
+        let r = (y + 0.5) as i64;
+        (r < 1_000_000_000_000_000 && r as f64 / p == a).then_some(r as u64)
+    };
+    let hint = usize::from(places.k);
+    let (mut r, mut k) = match fits(hint) {
+        Some(r) => (r, hint),
+        None => {
+            let k = (0..=DECIMAL_PLACES_MAX).find(|&k| k != hint && fits(k).is_some())?;
+            places.k = k as u8;
+            (fits(k)?, k)
+        }
+    };
+    while k > 0 && r % 10 == 0 {
+        r /= 10;
+        k -= 1;
+    }
+    Some((r, k))
+}
+
+/// `r · 10⁻ᵏ` (r ≥ 1, k ≤ [`DECIMAL_PLACES_MAX`]) in fixed notation, with a
+/// `-` when `neg`, at the start of `dst` (24 bytes); its length.
+#[inline(always)]
+fn put_fixed(dst: &mut [u8], neg: bool, r: u64, k: usize) -> usize {
+    let mut digits = [0u8; 20];
+    let nd = put_u64(&mut digits, r);
+    let mut n = 0;
+    if neg {
+        dst[0] = b'-';
+        n = 1;
+    }
+    if nd > k {
+        let int = nd - k;
+        dst[n..n + int].copy_from_slice(&digits[..int]);
+        n += int;
+        if k > 0 {
+            dst[n] = b'.';
+            dst[n + 1..n + 1 + k].copy_from_slice(&digits[int..nd]);
+            n += 1 + k;
+        }
+    } else {
+        // 0.00ddd
+        let zeros = k - nd;
+        dst[n..n + 2].copy_from_slice(b"0.");
+        dst[n + 2..n + 2 + zeros].fill(b'0');
+        n += 2 + zeros;
+        dst[n..n + nd].copy_from_slice(&digits[..nd]);
+        n += nd;
+    }
+    n
+}
+
 /// `x` as an i64 when it is integral with |x| < 10¹⁵ (not −0): there Ryū
 /// writes the integer's digits and `.0`, which [`push_f64`] strips, so
 /// the integer path writes the same text.
@@ -218,19 +349,9 @@ fn copy_short(dst: &mut [u8], s: &[u8]) -> usize {
 /// assert_eq!(&b[..n], b"1042");
 /// ```
 #[inline]
-pub fn put_u64(dst: &mut [u8], mut x: u64) -> usize {
-    let mut n = 1;
-    let mut p = 10u64;
-    while n < 20 && x >= p {
-        n += 1;
-        p = p.wrapping_mul(10);
-    }
-    let d = &mut dst[..n];
-    for c in d.iter_mut().rev() {
-        *c = b'0' + (x % 10) as u8;
-        x /= 10;
-    }
-    n
+pub fn put_u64(dst: &mut [u8], x: u64) -> usize {
+    let mut b = itoa::Buffer::new();
+    copy_short(dst, b.format(x).as_bytes())
 }
 
 /// Write the decimal digits of `x` (with a `-` when negative) at the
@@ -687,6 +808,77 @@ mod tests {
             check(v);
             check(v * 0.01 + 236.4);
             check(v / 7.0 - 1e-3);
+        }
+    }
+
+    /// [`put_decimal`] writes [`push_f64`]'s text: decimals of 0 to 12
+    /// places (beyond its 9, and past 15 digits) at every magnitude of its
+    /// range and outside it, each with every starting hint, computed
+    /// values among them, and the edges of its range.
+    #[test]
+    fn put_decimal_is_push_f64() {
+        let mut b = [0u8; F64_TEXT_MAX];
+        let mut want = Vec::new();
+        let mut check = |x: f64, places: &mut DecimalPlaces| {
+            let n = put_decimal(&mut b, x, places);
+            want.clear();
+            push_f64(&mut want, x);
+            assert_eq!(
+                String::from_utf8_lossy(&b[..n]),
+                String::from_utf8_lossy(&want),
+                "{x:e} places {places:?}"
+            );
+        };
+        let mut s: u64 = 0x9E37_79B9_7F4A_7C15;
+        let mut next = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            s
+        };
+        for _ in 0..300_000 {
+            let digits = next() % 17 + 1;
+            let r = next() % 10u64.pow(digits as u32);
+            let k = (next() % 13) as i32;
+            let shift = (next() % 9) as i32 - 4;
+            let x = r as f64 / 10f64.powi(k) * 10f64.powi(shift);
+            let x = if next() % 2 == 0 { -x } else { x };
+            for hint in [0u8, 2, 5, 9] {
+                let mut p = DecimalPlaces { k: hint, skip: 0 };
+                check(x, &mut p);
+            }
+            // a column: the hint carried from value to value
+            let mut p = DecimalPlaces::default();
+            check(x, &mut p);
+            check(x * 3.0, &mut p);
+            check(x / 7.0, &mut p);
+        }
+        let mut p = DecimalPlaces::default();
+        for x in [
+            0.0,
+            -0.0,
+            1e-5,
+            1.1e-5,
+            9.9e-6,
+            1e15,
+            999_999_999_999_999.0,
+            99_999_999_999_999.9,
+            123_456_789.123_456_7,
+            0.1,
+            0.7,
+            1.0,
+            10.0,
+            1e14,
+            5e-5,
+            0.000_123_456_789,
+            f64::NAN,
+            f64::INFINITY,
+            -1e300,
+            0.1 + 0.2,
+            1.0 / 3.0,
+        ] {
+            check(x, &mut p);
+            check(-x, &mut DecimalPlaces::default());
         }
     }
 
