@@ -55,6 +55,9 @@ enum Kind {
     /// An unterminated quote at the start: one field for the row path
     /// (ragged), three delimited pieces for a splitter that ignores quotes.
     OpenQuote,
+    /// `pos` quoted with the delimiter inside (one field; when `pos` is not
+    /// read, a cell of a column nobody parses).
+    QuotedPos,
 }
 
 fn kind() -> impl Strategy<Value = Kind> {
@@ -77,6 +80,7 @@ fn kind() -> impl Strategy<Value = Kind> {
         1 => Just(Kind::QuotedDelim),
         1 => Just(Kind::PaddedCrlf),
         1 => Just(Kind::OpenQuote),
+        1 => Just(Kind::QuotedPos),
     ]
 }
 
@@ -170,6 +174,8 @@ fn record(
             Kind::OpenQuote if csv && one => r = format!("\"{r}"),
             Kind::OpenQuote if csv => tt = format!("\"{tt}"),
             Kind::OpenQuote => {}
+            Kind::QuotedPos if csv => p = format!("\"{p}{sep}5\""),
+            Kind::QuotedPos => {}
         }
         if one {
             s.push_str(&r);

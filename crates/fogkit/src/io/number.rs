@@ -46,6 +46,16 @@ pub(crate) fn parse_slow(s: &[u8]) -> Option<f64> {
 /// "not a number": the slow path then decides).
 #[inline]
 pub(crate) fn parse_fast(s: &[u8]) -> Option<f64> {
+    parse_fast_prefix(s).and_then(|(v, len)| (len == s.len()).then_some(v))
+}
+
+/// The number at the start of `s` as [`parse_fast`] reads it: its value
+/// and its length `n`. Where `s[n]` is not a byte the scan takes on (a
+/// digit, `.`, `e`, `E`), the value is `parse_fast(&s[..n])`: the scan
+/// reads the same bytes and stops at the same place. `None` where those
+/// bytes are not a number `parse_fast` takes.
+#[inline]
+pub(crate) fn parse_fast_prefix(s: &[u8]) -> Option<(f64, usize)> {
     let n = s.len();
     let mut i = 0;
     let neg = match s.first()? {
@@ -116,9 +126,6 @@ pub(crate) fn parse_fast(s: &[u8]) -> Option<f64> {
         }
         e += if exp_neg { -x } else { x };
     }
-    if i != n {
-        return None;
-    }
     let v = if m == 0 {
         0.0
     } else {
@@ -136,7 +143,7 @@ pub(crate) fn parse_fast(s: &[u8]) -> Option<f64> {
             return None;
         }
     };
-    Some(if neg { -v } else { v })
+    Some((if neg { -v } else { v }, i))
 }
 
 #[cfg(test)]

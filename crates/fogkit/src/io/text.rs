@@ -4,7 +4,7 @@
 use std::io::{self, Read};
 
 use super::error::cell_text;
-use super::number::{parse_f64, parse_fast, parse_slow};
+use super::number::{parse_f64, parse_fast, parse_fast_prefix, parse_slow};
 use super::source::{open_input, read_some, DynRead, BUF_SIZE};
 use super::{ColumnSel, Dialect, Format, Location, ReadError, ReadOptions, Sep};
 
@@ -455,6 +455,9 @@ fn parse_piece(buf: &[u8], s: usize, e: usize, first_line: u64, lay: Layout, p: 
             i = nl + 1;
         }
     }
+    if lay.ncols > 1 {
+        i = plain_rows(buf, i, e, lay, p, &mut line);
+    }
     // one pass over the bytes for lines and fields where the separator
     // allows it (see `Structural`; not from past `e`, where a last line
     // without `\n` leaves `i`); else a line at a time
@@ -532,6 +535,128 @@ fn parse_piece(buf: &[u8], s: usize, e: usize, first_line: u64, lay: Layout, p: 
         p.lines.push(line);
     }
     p.lines_seen = line + 1 - first_line;
+}
+
+/// The most columns [`plain_rows`] takes.
+const PLAIN_MAX_COLS: usize = 64;
+
+/// The rows of `buf[i..e]` from `i` on (numbered after `line`) that are
+/// plain, parsed field by field without a split: each wanted cell a number
+/// the fast parser takes whole, ended by the delimiter or (the last field)
+/// the line's `\n` or `\r\n`; each other cell any bytes without the
+/// delimiter or `\n`, with no quote at its start and no padding at its
+/// ends; the increasing column increasing. Such a row is what the loop of
+/// [`parse_piece`] makes of it: the same spans (no quote, padding, comment
+/// or blank line for its splitter to see), the same cells (a wanted one a
+/// finite number), the same checks. It stops at the first other line (the
+/// loop goes on from there) and returns where. Only for a byte delimiter
+/// that cannot be part of a number (so a number's end is its field's),
+/// without a decimal comma.
+fn plain_rows(
+    buf: &[u8],
+    mut i: usize,
+    e: usize,
+    lay: Layout,
+    p: &mut Piece,
+    line: &mut u64,
+) -> usize {
+    let Sep::Byte(d) = lay.dialect.sep else {
+        return i;
+    };
+    let nw = lay.want.len();
+    if !Structural::fits(d)
+        || b"0123456789+-.eE".contains(&d)
+        || lay.dialect.decimal_comma
+        || lay.ncols > PLAIN_MAX_COLS
+        || nw == 0
+    {
+        return i;
+    }
+    // each column's wanted index (one cell feeds one wanted column at most)
+    let mut want_of = [usize::MAX; PLAIN_MAX_COLS];
+    for (k, &(c, _)) in lay.want.iter().enumerate() {
+        if c >= lay.ncols || want_of[c] != usize::MAX {
+            return i;
+        }
+        want_of[c] = k;
+    }
+    let tab_pads = d != b'\t';
+    let pad = |b: u8| b == b' ' || (b == b'\t' && tab_pads);
+    let mut vals = [0.0f64; PLAIN_MAX_COLS];
+    'rows: while i < e {
+        if matches!(buf[i], b'#' | b' ' | b'\t' | b'\n' | b'\r' | b'"') {
+            break;
+        }
+        let mut at = i;
+        let mut inc_span = (0, 0);
+        let mut next = e;
+        for (c, &k) in want_of[..lay.ncols].iter().enumerate() {
+            let fs = at;
+            let fe = if k != usize::MAX {
+                let Some((v, len)) = parse_fast_prefix(&buf[fs..e]) else {
+                    break 'rows;
+                };
+                vals[k] = v;
+                fs + len
+            } else {
+                let mut q = fs;
+                while q < e && buf[q] != d && buf[q] != b'\n' {
+                    q += 1;
+                }
+                q
+            };
+            // the field's end, and where the next field or line starts
+            let cell_end = if c + 1 < lay.ncols {
+                if fe >= e || buf[fe] != d {
+                    break 'rows;
+                }
+                at = fe + 1;
+                fe
+            } else if fe < e && buf[fe] == b'\n' {
+                next = fe + 1;
+                if k == usize::MAX && fe > fs && buf[fe - 1] == b'\r' {
+                    fe - 1
+                } else {
+                    fe
+                }
+            } else if k != usize::MAX && fe + 1 < e && buf[fe] == b'\r' && buf[fe + 1] == b'\n' {
+                next = fe + 2;
+                fe
+            } else {
+                // (a last line without `\n`: the loop's)
+                break 'rows;
+            };
+            if k == usize::MAX
+                && cell_end > fs
+                && (pad(buf[fs]) || buf[fs] == b'"' || pad(buf[cell_end - 1]))
+            {
+                break 'rows;
+            }
+            if Some(k) == lay.inc {
+                inc_span = (fs, cell_end);
+            }
+        }
+        if let Some(k) = lay.inc {
+            let mut v = vals[k];
+            if lay.inc_div != 1.0 {
+                v /= lay.inc_div;
+            }
+            if p.last_inc.is_some_and(|last| v <= last) {
+                break;
+            }
+            vals[k] = v;
+            p.first_inc.get_or_insert(v);
+            p.last_inc = Some(v);
+            p.last_inc_span = inc_span;
+        }
+        for (col, &v) in p.cols.iter_mut().zip(&vals[..nw]) {
+            col.push(v);
+        }
+        *line += 1;
+        p.lines.push(*line);
+        i = next;
+    }
+    i
 }
 
 /// The delimiters and newlines of `buf[s..e]` found in one pass, eight
