@@ -312,11 +312,6 @@ struct Scratch {
     sorted: Vec<f64>,
 }
 
-/// Pushes that complete at least this many samples of whole blocks inside
-/// one input slice are despiked in parallel (rayon); the numbers are the
-/// same either way.
-const PAR_MIN_SAMPLES: usize = 1 << 14;
-
 impl Hampel {
     /// Validate `cfg` and build a despiker.
     ///
@@ -434,10 +429,12 @@ impl Hampel {
             }
             emitted = true;
             if self.next.saturating_sub(h) >= in_base {
-                // Whole final blocks inside `input`: in parallel when many.
-                // Block j is final once seen ≥ start_j + len + ⌈len/2⌉.
+                // Whole final blocks inside `input`: in parallel when there
+                // are enough for rayon to split (else one block at a time,
+                // below; the numbers are the same either way). Block j is
+                // final once seen ≥ start_j + len + ⌈len/2⌉.
                 let nb = (self.seen - self.next - len - len.div_ceil(2)) / len + 1;
-                if nb * len >= PAR_MIN_SAMPLES {
+                if par::splits(&self.cfg, nb) {
                     out.bulk(&self.cfg, input, in_base, self.next, nb);
                     self.next += nb * len;
                     continue;
@@ -589,7 +586,8 @@ pub(crate) trait Emit {
     /// `|x − m| > limit`.
     fn put(&mut self, x: &[f64], m: &[f64], limit: f64);
     /// The outputs of `nb` whole final blocks of `xs` (global indices
-    /// from `base`) from global index `first` (see [`par::bulk`]).
+    /// from `base`) from global index `first`, on rayon's pool (see
+    /// [`par::bulk`]).
     fn bulk(&mut self, cfg: &HampelConfig, xs: &[f64], base: usize, first: usize, nb: usize);
 }
 
@@ -603,7 +601,8 @@ impl Emit for Vec<Despiked> {
 }
 
 /// Despiked values and outlier flags appended to two columns; `pairs` is
-/// room for the parallel path's [`Despiked`] pairs.
+/// room for the parallel path's [`Despiked`] pairs (rayon's collection
+/// writes one vector).
 pub(crate) struct DespikedColumns<'a> {
     pub values: &'a mut Vec<f64>,
     pub outliers: &'a mut Vec<bool>,
@@ -615,16 +614,10 @@ impl Emit for DespikedColumns<'_> {
         put_columns(x, m, limit, self.values, self.outliers);
     }
     fn bulk(&mut self, cfg: &HampelConfig, xs: &[f64], base: usize, first: usize, nb: usize) {
-        if par::splits(cfg, nb) {
-            // on rayon's pool, as pairs, then into the columns
-            self.pairs.clear();
-            par::bulk(cfg, xs, base, first, nb, self.pairs);
-            self.values.extend(self.pairs.iter().map(|d| d.value));
-            self.outliers.extend(self.pairs.iter().map(|d| d.outlier));
-        } else {
-            // one piece: block by block on this thread, straight in
-            par::serial(cfg, xs, base, first, nb, self);
-        }
+        self.pairs.clear();
+        par::bulk(cfg, xs, base, first, nb, self.pairs);
+        self.values.extend(self.pairs.iter().map(|d| d.value));
+        self.outliers.extend(self.pairs.iter().map(|d| d.outlier));
     }
 }
 
@@ -726,10 +719,9 @@ fn max_of_bits(v: &[u64]) -> f64 {
 mod tests {
     use super::*;
 
-    /// The columns' path (blocks straight into two columns: on this thread
-    /// where a push's whole blocks make one rayon piece, else as pairs on
-    /// the pool) gives the [`Stage`]'s outputs, for one pass and two, for
-    /// pushes of every kind.
+    /// The columns' path (blocks straight into two columns, or as pairs
+    /// on the pool where a push has enough whole blocks) gives the
+    /// [`Stage`]'s outputs, for one pass and two, for pushes of every kind.
     #[test]
     fn columns_are_the_stage_outputs() {
         let n = 300_000;

@@ -3,7 +3,7 @@
 //! into the output vector, with the same per-block functions as the serial
 //! path (so the same numbers).
 
-use super::{block_limit, block_medians, despiked, Despiked, Emit, HampelConfig, Scratch};
+use super::{block_limit, block_medians, despiked, Despiked, HampelConfig, Scratch};
 use rayon::iter::plumbing::{
     bridge, Consumer, Folder, Producer, ProducerCallback, UnindexedConsumer,
 };
@@ -34,35 +34,10 @@ pub(super) fn bulk(
 
 /// Whether [`bulk`] of `nb` blocks runs in more than one piece (rayon
 /// splits a piece in two only where both halves keep
-/// [`Producer::min_len`]).
+/// [`Producer::min_len`]); in one, it would only add rayon's per-sample
+/// folding to the serial path's work.
 pub(super) fn splits(cfg: &HampelConfig, nb: usize) -> bool {
     nb * cfg.block_len >= 2 * min_len(cfg)
-}
-
-/// [`bulk`]'s outputs on this thread, block by block into `out`: the same
-/// per-block functions, so the same numbers.
-pub(super) fn serial(
-    cfg: &HampelConfig,
-    xs: &[f64],
-    base: usize,
-    first: usize,
-    nb: usize,
-    out: &mut impl Emit,
-) {
-    let p = Bulk {
-        cfg,
-        xs,
-        base,
-        first,
-        a: first,
-        b: first + nb * cfg.block_len,
-    };
-    let mut l = Loaded::default();
-    let mut sc = Scratch::default();
-    for k in 0..nb {
-        p.load(first + k * cfg.block_len, &mut l, &mut sc);
-        out.put(&xs[l.start - base..l.end - base], &l.med, l.limit);
-    }
 }
 
 /// [`Producer::min_len`] of [`Bulk`]: pieces of at least 8 blocks (and
@@ -245,7 +220,7 @@ mod tests {
         let x: Vec<f64> = (0..10_000)
             .map(|i| (((i * 7919) % 101) as f64 - 50.0) + if i % 97 == 0 { 400.0 } else { 0.0 })
             .collect();
-        let serial = Hampel::new(cfg).unwrap().run(&x); // below PAR_MIN_SAMPLES
+        let serial = Hampel::new(cfg).unwrap().run(&x); // too few blocks to split
         let nb = (x.len() - 50 - 25) / 50 + 1;
         // from the record start, and from block 3 of a slice starting at 120
         for (base, first) in [(0, 0), (120, 150)] {

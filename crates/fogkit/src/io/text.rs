@@ -580,8 +580,6 @@ fn plain_rows(
         }
         want_of[c] = k;
     }
-    let tab_pads = d != b'\t';
-    let pad = |b: u8| b == b' ' || (b == b'\t' && tab_pads);
     let mut vals = [0.0f64; PLAIN_MAX_COLS];
     'rows: while i < e {
         if matches!(buf[i], b'#' | b' ' | b'\t' | b'\n' | b'\r' | b'"') {
@@ -626,10 +624,7 @@ fn plain_rows(
                 // (a last line without `\n`: the loop's)
                 break 'rows;
             };
-            if k == usize::MAX
-                && cell_end > fs
-                && (pad(buf[fs]) || buf[fs] == b'"' || pad(buf[cell_end - 1]))
-            {
+            if k == usize::MAX && !plain_cell(buf, (fs, cell_end), d) {
                 break 'rows;
             }
             if Some(k) == lay.inc {
@@ -767,12 +762,20 @@ impl<'b> Structural<'b> {
     /// ends (the row path's splitter would trim or unquote it).
     #[inline(always)]
     fn plain(&self, spans: &[(usize, usize)]) -> bool {
-        let tab_pads = self.delim != b'\t';
-        let pad = |b: u8| b == b' ' || (b == b'\t' && tab_pads);
-        spans.iter().all(|&(a, b)| {
-            a == b || !(pad(self.buf[a]) || self.buf[a] == b'"' || pad(self.buf[b - 1]))
-        })
+        spans
+            .iter()
+            .all(|&span| plain_cell(self.buf, span, self.delim))
     }
+}
+
+/// Whether the cell `buf[a..b]` of a line delimited by `delim` has no
+/// quote at its start and no padding at its ends (a space, or a tab where
+/// the delimiter is not one): a cell the row path's splitter leaves as it
+/// is.
+#[inline(always)]
+fn plain_cell(buf: &[u8], (a, b): (usize, usize), delim: u8) -> bool {
+    let pad = |c: u8| c == b' ' || (c == b'\t' && delim != b'\t');
+    a == b || !(pad(buf[a]) || buf[a] == b'"' || pad(buf[b - 1]))
 }
 
 /// How a column is named in messages: its header name, or its 1-based

@@ -131,6 +131,11 @@ pub struct DecimalPlaces {
 /// The most decimal places [`put_decimal`] looks for.
 const DECIMAL_PLACES_MAX: usize = 9;
 
+/// Values [`put_decimal`] writes by [`put_f64`] alone after one without
+/// decimal places: in a column of computed values, the search costs one
+/// value in 16.
+const DECIMAL_SKIP: u8 = 15;
+
 /// [`put_f64`] (the same text) for values that were read from decimal
 /// text with few digits, such as timestamps and readings: when `x` is
 /// exactly the f64 of some r · 10⁻ᵏ (an integer r < 10¹⁵, k ≤ 9 decimal
@@ -172,7 +177,7 @@ pub fn put_decimal(dst: &mut [u8], x: f64, places: &mut DecimalPlaces) -> usize 
         return put_fixed(dst, x.is_sign_negative(), r, k);
     } else {
         // (a column of computed values: look again after a while)
-        places.skip = 15;
+        places.skip = DECIMAL_SKIP;
     }
     put_f64(dst, x)
 }
@@ -193,21 +198,19 @@ fn decimal_of(x: f64, places: &mut DecimalPlaces) -> Option<(u64, usize)> {
         // round(a · 10ᵏ) where it is within ¼ of an integer (which it is
         // when a decimal fits, see `put_decimal`); any other candidate
         // fails the check. (`f64::round` is a library call on x86-64's
-        // baseline; the conversion is one instruction. `y` is finite.)
-        let y = a * p;
-        if y >= 1e15 {
-            return None;
-        }
-        let r = (y + 0.5) as i64;
-        (r < 1_000_000_000_000_000 && r as f64 / p == a).then_some(r as u64)
+        // baseline; the conversion is one instruction, saturating.)
+        let r = (a * p + 0.5) as i64;
+        (r < 1_000_000_000_000_000 && r as f64 / p == a).then_some((r as u64, k))
     };
     let hint = usize::from(places.k);
     let (mut r, mut k) = match fits(hint) {
-        Some(r) => (r, hint),
+        Some(found) => found,
         None => {
-            let k = (0..=DECIMAL_PLACES_MAX).find(|&k| k != hint && fits(k).is_some())?;
-            places.k = k as u8;
-            (fits(k)?, k)
+            let found = (0..=DECIMAL_PLACES_MAX)
+                .filter(|&k| k != hint)
+                .find_map(fits)?;
+            places.k = found.1 as u8;
+            found
         }
     };
     while k > 0 && r % 10 == 0 {
