@@ -77,9 +77,14 @@ def allan(a):
     print(f"load average after: {os.getloadavg()}")
 
 
-def timed(cmd, repeat):
+def timed(cmd, repeat, fresh=None):
+    """Median wall s and largest peak RSS MB of `repeat` runs of cmd. With
+    `fresh` (the run's output path), that file is removed before each run
+    (untimed), so the run writes a new file instead of replacing one."""
     walls, rss = [], []
     for _ in range(repeat):
+        if fresh and os.path.exists(fresh):
+            os.remove(fresh)
         r = subprocess.run(["/usr/bin/time", "-f", "%e %M"] + cmd, capture_output=True, text=True)
         if r.returncode != 0:
             sys.exit(f"command failed: {' '.join(cmd)}\n{r.stderr}")
@@ -151,11 +156,13 @@ def main():
     print(f"data: {n} samples ({os.path.getsize(csv)/1e6:.0f} MB CSV, {os.path.getsize(binf)/1e6:.0f} MB f64le)")
 
     rows = []
-    fk_bin = timed([a.fogkit, "compensate", binf, "--format", "f64le", "--sample-rate", "100",
-                    "--output-format", "f64le", "-o", os.path.join(a.workdir, "out.f64"), "-q"], a.repeat)
+    bin_cmd = [a.fogkit, "compensate", binf, "--format", "f64le", "--sample-rate", "100",
+               "--output-format", "f64le", "-o", os.path.join(a.workdir, "out.f64"), "-q"]
+    fk_bin = timed(bin_cmd, a.repeat)
     py_bin = timed([sys.executable, "-c", PEER_BIN.format(dir=here, inp=binf, out=os.path.join(a.workdir, "py.f64"))], a.repeat)
     rows.append(("compensate f64le in/out", fk_bin, py_bin))
-    fk_csv = timed([a.fogkit, "compensate", csv, "-o", os.path.join(a.workdir, "out.csv"), "-q"], a.repeat)
+    csv_cmd = [a.fogkit, "compensate", csv, "-o", os.path.join(a.workdir, "out.csv"), "-q"]
+    fk_csv = timed(csv_cmd, a.repeat)
     py_csv = timed([sys.executable, "-c", PEER_CSV.format(dir=here, inp=csv, out=os.path.join(a.workdir, "py.csv"))], a.repeat)
     rows.append(("compensate CSV in/out", fk_csv, py_csv))
 
@@ -173,6 +180,18 @@ def main():
     print(f"floors: cp of the f64le file {cp[0]:.3f} s; pass-through f64le (every stage none) "
           f"{passthru[0]:.3f} s = {passthru[0] / cp[0]:.1f}x cp; default pipeline f64le {fk_bin[0]:.3f} s; "
           f"one-column CSV in, f64le out {fk_one[0]:.3f} s")
+
+    # The rows above replace the output of the run before, as a user re-running
+    # a command does. Replacing a file costs the kernel work a new file does
+    # not (on ext4: the new file's blocks are allocated and its writeback
+    # started inside the rename, and the old file's pages are freed there),
+    # so the two pipeline runs are also timed writing a new file.
+    new_bin = timed(bin_cmd[:-2] + [os.path.join(a.workdir, "new.f64"), "-q"], a.repeat,
+                    fresh=os.path.join(a.workdir, "new.f64"))
+    new_csv = timed(csv_cmd[:-2] + [os.path.join(a.workdir, "new.csv"), "-q"], a.repeat,
+                    fresh=os.path.join(a.workdir, "new.csv"))
+    print(f"to a new output file: default pipeline f64le {new_bin[0]:.3f} s (replacing: {fk_bin[0]:.3f} s); "
+          f"CSV in, 7 columns out {new_csv[0]:.3f} s (replacing: {fk_csv[0]:.3f} s)")
 
     # agreement of the binary outputs (same definitions, so should agree closely)
     ours = np.fromfile(os.path.join(a.workdir, "out.f64"), dtype='<f8')

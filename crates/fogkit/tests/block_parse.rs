@@ -58,6 +58,12 @@ enum Kind {
     /// `pos` quoted with the delimiter inside (one field; when `pos` is not
     /// read, a cell of a column nobody parses).
     QuotedPos,
+    /// The first field alone (ragged): where `t` is not read, a cell of a
+    /// column nobody parses that ends at its line's end.
+    Short,
+    /// A repeated time with a quoted `pos` (a row for the general loop,
+    /// out of order).
+    RepeatQuotedPos,
 }
 
 fn kind() -> impl Strategy<Value = Kind> {
@@ -81,6 +87,8 @@ fn kind() -> impl Strategy<Value = Kind> {
         1 => Just(Kind::PaddedCrlf),
         1 => Just(Kind::OpenQuote),
         1 => Just(Kind::QuotedPos),
+        1 => Just(Kind::Short),
+        1 => Just(Kind::RepeatQuotedPos),
     ]
 }
 
@@ -176,9 +184,17 @@ fn record(
             Kind::OpenQuote => {}
             Kind::QuotedPos if csv => p = format!("\"{p}{sep}5\""),
             Kind::QuotedPos => {}
+            Kind::Short => {}
+            Kind::RepeatQuotedPos if csv => {
+                tt = num(format!("{}", t - 0.01));
+                p = format!("\"{p}{sep}5\"");
+            }
+            Kind::RepeatQuotedPos => tt = num(format!("{}", t - 0.01)),
         }
         if one {
             s.push_str(&r);
+        } else if matches!(k, Kind::Short) {
+            s.push_str(&tt);
         } else {
             s.push_str(&[tt, r, p].join(sep));
         }
@@ -365,5 +381,55 @@ fn large_clean_record_same_both_ways() {
     let a = read(&data, &[1 << 20], &opts, true, true, 1 << 16).unwrap();
     let b = read(&data, &[1 << 20], &opts, true, false, 1 << 16).unwrap();
     assert_eq!(a.0.len(), 200_000);
+    assert_eq!(a, b);
+}
+
+/// Ragged rows of one field in a clean record whose first column (`t`) is
+/// not read: the bulk path's scan of that column's cells must stop at the
+/// line's end, as the row path's split does (the same rows, or the same
+/// error).
+#[test]
+fn short_rows_of_an_unread_column_same_both_ways() {
+    let kinds: Vec<Kind> = (0..200_000)
+        .map(|i| {
+            if i % 5_000 == 4_321 {
+                Kind::Short
+            } else {
+                Kind::Normal
+            }
+        })
+        .collect();
+    let data = record(&kinds, true, Style::Csv, true, false);
+    for missing in [Missing::Error, Missing::Skip] {
+        let opts = ReadOptions {
+            time_column: TimeColumn::Off,
+            missing,
+            ..ReadOptions::default()
+        };
+        let a = read(&data, &[1 << 20], &opts, true, true, 1 << 16);
+        let b = read(&data, &[1 << 20], &opts, true, false, 1 << 16);
+        assert_eq!(a, b);
+    }
+}
+
+/// A clean start, then a row out of time order that the bulk path's plain
+/// loop leaves to the general one (its `pos` quoted): the same error both
+/// ways, so the order check goes on across the two loops.
+#[test]
+fn order_is_checked_across_the_two_loops() {
+    let kinds: Vec<Kind> = (0..50_000)
+        .map(|i| {
+            if i == 30_000 {
+                Kind::RepeatQuotedPos
+            } else {
+                Kind::Normal
+            }
+        })
+        .collect();
+    let data = record(&kinds, true, Style::Csv, true, false);
+    let opts = ReadOptions::default();
+    let a = read(&data, &[1 << 20], &opts, false, true, 1 << 16);
+    let b = read(&data, &[1 << 20], &opts, false, false, 1 << 16);
+    assert!(b.is_err(), "{b:?}");
     assert_eq!(a, b);
 }

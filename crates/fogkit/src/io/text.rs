@@ -581,6 +581,8 @@ fn plain_rows(
         want_of[c] = k;
     }
     let mut vals = [0.0f64; PLAIN_MAX_COLS];
+    // (the piece's running values in locals, written back once)
+    let (mut last_inc, mut last_span, mut ln) = (p.last_inc, p.last_inc_span, *line);
     'rows: while i < e {
         if matches!(buf[i], b'#' | b' ' | b'\t' | b'\n' | b'\r' | b'"') {
             break;
@@ -597,11 +599,7 @@ fn plain_rows(
                 vals[k] = v;
                 fs + len
             } else {
-                let mut q = fs;
-                while q < e && buf[q] != d && buf[q] != b'\n' {
-                    q += 1;
-                }
-                q
+                find_either(&buf[fs..e], d, b'\n').map_or(e, |q| fs + q)
             };
             // the field's end, and where the next field or line starts
             let cell_end = if c + 1 < lay.ncols {
@@ -636,21 +634,23 @@ fn plain_rows(
             if lay.inc_div != 1.0 {
                 v /= lay.inc_div;
             }
-            if p.last_inc.is_some_and(|last| v <= last) {
-                break;
+            match last_inc {
+                Some(last) if v <= last => break,
+                None => p.first_inc = Some(v),
+                Some(_) => {}
             }
             vals[k] = v;
-            p.first_inc.get_or_insert(v);
-            p.last_inc = Some(v);
-            p.last_inc_span = inc_span;
+            last_inc = Some(v);
+            last_span = inc_span;
         }
         for (col, &v) in p.cols.iter_mut().zip(&vals[..nw]) {
             col.push(v);
         }
-        *line += 1;
-        p.lines.push(*line);
+        ln += 1;
+        p.lines.push(ln);
         i = next;
     }
+    (p.last_inc, p.last_inc_span, *line) = (last_inc, last_span, ln);
     i
 }
 
@@ -791,18 +791,27 @@ fn label(columns: &[String], has_header: bool, i: usize) -> ColumnSel {
 /// classic "has a zero byte" test on `word ^ needle×8`).
 #[inline]
 pub(crate) fn find_byte(hay: &[u8], needle: u8) -> Option<usize> {
+    find_either(hay, needle, needle)
+}
+
+/// Position of the first byte of `hay` that is `a` or `b`, eight bytes at a
+/// time (as [`find_byte`], on both needles' words).
+#[inline]
+pub(crate) fn find_either(hay: &[u8], a: u8, b: u8) -> Option<usize> {
     const LO: u64 = 0x0101_0101_0101_0101;
     const HI: u64 = 0x8080_8080_8080_8080;
-    let rep = LO * u64::from(needle);
+    let zero = |w: u64| w.wrapping_sub(LO) & !w & HI;
+    let (ra, rb) = (LO * u64::from(a), LO * u64::from(b));
     let mut chunks = hay.chunks_exact(8);
     let mut base = 0;
     for c in chunks.by_ref() {
-        let mut a = [0u8; 8];
-        a.copy_from_slice(c);
-        let w = u64::from_le_bytes(a) ^ rep;
-        let z = w.wrapping_sub(LO) & !w & HI;
+        let mut bytes = [0u8; 8];
+        bytes.copy_from_slice(c);
+        let w = u64::from_le_bytes(bytes);
+        let z = zero(w ^ ra) | zero(w ^ rb);
         if z != 0 {
-            // The lowest flagged byte is always a true match.
+            // The lowest flagged byte of each test is a true match, so the
+            // lowest of both is the first match.
             return Some(base + (z.trailing_zeros() / 8) as usize);
         }
         base += 8;
@@ -810,7 +819,7 @@ pub(crate) fn find_byte(hay: &[u8], needle: u8) -> Option<usize> {
     chunks
         .remainder()
         .iter()
-        .position(|&b| b == needle)
+        .position(|&c| c == a || c == b)
         .map(|p| base + p)
 }
 
@@ -1539,6 +1548,32 @@ mod tests {
             find_byte(b"\x01\x00\x0a\x0b\xff\xfe\x0a\x00\x0a", b'\n'),
             Some(2)
         );
+    }
+
+    #[test]
+    fn find_either_agrees_with_position() {
+        // bytes 0..12 and the high bytes the borrow of the zero test meets
+        let hay: Vec<u8> = (0..200u32)
+            .map(|i| match i % 13 {
+                11 => 0x80,
+                12 => 0xff,
+                _ => (i * 37 % 11) as u8,
+            })
+            .collect();
+        for start in 0..40 {
+            for len in 0..60 {
+                let h = &hay[start..start + len];
+                for a in 0..12u8 {
+                    for b in [0u8, 3, 10, 11, 0x80, 0xff] {
+                        assert_eq!(
+                            find_either(h, a, b),
+                            h.iter().position(|&c| c == a || c == b),
+                            "{start} {len} {a} {b}"
+                        );
+                    }
+                }
+            }
+        }
     }
 
     fn csv(line: &str) -> Vec<String> {
