@@ -934,10 +934,7 @@ fn format_rows(
     let n = cols.len();
     let threads = rayon::current_num_threads();
     if n < 2 * FORMAT_PIECE_ROWS || threads < 2 {
-        let mut places = Default::default();
-        for j in 0..n {
-            write_row(buf, &cols.row(j), t.map(|t| t[j]), &mut places);
-        }
+        append_rows(buf, cols, t, 0..n);
         return false;
     }
     let k = (n / FORMAT_PIECE_ROWS).clamp(2, 4 * threads);
@@ -946,12 +943,7 @@ fn format_rows(
     use rayon::prelude::*;
     pieces.par_iter_mut().enumerate().for_each(|(p, out)| {
         out.clear();
-        let lo = (p * per).min(n);
-        let hi = ((p + 1) * per).min(n);
-        let mut places = Default::default();
-        for j in lo..hi {
-            write_row(out, &cols.row(j), t.map(|t| t[j]), &mut places);
-        }
+        append_rows(out, cols, t, (p * per).min(n)..((p + 1) * per).min(n));
     });
     true
 }
@@ -965,16 +957,47 @@ fn push_f64le(buf: &mut Vec<u8>, values: &[f64]) {
     }
 }
 
-/// One CSV row, built on the stack and copied out once (the numbers as
-/// [`fogkit::io::write::push_f64`] writes them, without a temporary per
-/// number): the read columns (`t`, `raw`) by `put_decimal` (readings have
-/// few digits), `despiked` as a copy of `raw`'s text where it is the same
-/// value (all but the outliers), the computed columns by `put_fields`.
-/// `places` carries the decimal places of `t` and `raw` from row to row.
-fn write_row(buf: &mut Vec<u8>, r: &Row, t: Option<f64>, places: &mut [DecimalPlaces; 2]) {
-    use fogkit::io::write::{put_decimal, put_fields, put_u64, FIELD_TEXT_MAX};
-    let mut b = [0u8; 20 + 6 * FIELD_TEXT_MAX + 3];
-    let mut n = put_u64(&mut b, r.index);
+/// The most bytes [`put_row`] writes.
+const ROW_TEXT_MAX: usize = 20 + 6 * fogkit::io::write::FIELD_TEXT_MAX + 3;
+
+/// Rows [`append_rows`] writes into one stretch of zeroed bytes.
+const ROW_RUN: usize = 256;
+
+/// Append the CSV rows `range` of `cols` (with their timestamps) to `buf`,
+/// each written in place at the end of the text ([`put_row`]) into bytes
+/// zeroed [`ROW_RUN`] rows at a time: no copy of a row, whose bytes the
+/// conversions have just stored one by one (a copy would stall on them).
+fn append_rows(
+    buf: &mut Vec<u8>,
+    cols: &Columns,
+    t: Option<&[f64]>,
+    range: std::ops::Range<usize>,
+) {
+    let mut places = Default::default();
+    let mut j = range.start;
+    while j < range.end {
+        let run = (range.end - j).min(ROW_RUN);
+        let mut at = buf.len();
+        buf.resize(at + run * ROW_TEXT_MAX, 0);
+        for j in j..j + run {
+            at += put_row(&mut buf[at..], &cols.row(j), t.map(|t| t[j]), &mut places);
+        }
+        buf.truncate(at);
+        j += run;
+    }
+}
+
+/// One CSV row at the start of `b` (at least [`ROW_TEXT_MAX`] bytes); its
+/// length. The numbers as [`fogkit::io::write::push_f64`] writes them,
+/// without a temporary per number: the read columns (`t`, `raw`) by
+/// `put_decimal` (readings have few digits), `despiked` as a copy of
+/// `raw`'s text where it is the same value (all but the outliers), the
+/// computed columns by `put_fields`. `places` carries the decimal places of
+/// `t` and `raw` from row to row.
+fn put_row(b: &mut [u8], r: &Row, t: Option<f64>, places: &mut [DecimalPlaces; 2]) -> usize {
+    use fogkit::io::write::{put_decimal, put_fields, put_u64};
+    let b = &mut b[..ROW_TEXT_MAX];
+    let mut n = put_u64(b, r.index);
     let [t_places, raw_places] = places;
     if let Some(t) = t {
         b[n] = b',';
@@ -996,7 +1019,7 @@ fn write_row(buf: &mut Vec<u8>, r: &Row, t: Option<f64>, places: &mut [DecimalPl
     b[n] = b',';
     b[n + 1] = if r.outlier { b'1' } else { b'0' };
     b[n + 2] = b'\n';
-    buf.extend_from_slice(&b[..n + 3]);
+    n + 3
 }
 
 /// `--plot DIR`: a directory; a name ending in `.png` or `.svg` is a
@@ -1199,7 +1222,9 @@ mod format_tests {
             let mut serial = Vec::new();
             let mut places = Default::default();
             for (j, r) in rows.iter().enumerate() {
-                write_row(&mut serial, r, times.map(|t| t[j]), &mut places);
+                let mut b = [0u8; ROW_TEXT_MAX];
+                let n = put_row(&mut b, r, times.map(|t| t[j]), &mut places);
+                serial.extend_from_slice(&b[..n]);
             }
             let mut want = Vec::new();
             for (j, r) in rows.iter().enumerate() {
