@@ -433,3 +433,23 @@ fn order_is_checked_across_the_two_loops() {
     assert!(b.is_err(), "{b:?}");
     assert_eq!(a, b);
 }
+
+/// A one-column record with a `\r\n` line and, after it in the same piece,
+/// a bad value: the same error, line number and all, both ways (the fast
+/// loop steps over the whole `\r\n`).
+#[test]
+fn one_column_crlf_then_error_same_both_ways() {
+    let kinds: Vec<Kind> = (0..20_000)
+        .map(|i| match i {
+            5_000 => Kind::Crlf,
+            6_000 => Kind::BadRate,
+            _ => Kind::Normal,
+        })
+        .collect();
+    let data = record(&kinds, true, Style::Csv, true, true);
+    let opts = ReadOptions::default();
+    let a = read(&data, &[1 << 20], &opts, false, true, 1 << 16);
+    let b = read(&data, &[1 << 20], &opts, false, false, 1 << 16);
+    assert!(b.as_ref().is_err_and(|e| e.contains(":6002:")), "{b:?}");
+    assert_eq!(a, b);
+}

@@ -437,22 +437,28 @@ fn parse_piece(buf: &[u8], s: usize, e: usize, first_line: u64, lay: Layout, p: 
     // and parse it, and always a finite number. The first other line ends
     // this loop and the one below goes on from it.
     if lay.ncols == 1 && lay.want.len() == 1 && lay.inc.is_none() {
+        // (one scan: the number's end is its line's where `\n`, `\r\n` or
+        // the end follows it, `parse_fast_prefix` stopping at neither)
         let col = &mut p.cols[0];
         while i < e {
-            let nl = find_byte(&buf[i..e], b'\n').map_or(e, |k| i + k);
-            let le = if nl > i && buf[nl - 1] == b'\r' {
-                nl - 1
-            } else {
-                nl
+            let Some((v, len)) = parse_fast_prefix(&buf[i..e]) else {
+                break;
             };
-            let Some(v) = parse_fast(&buf[i..le]) else {
+            let end = i + len;
+            let next = if end == e {
+                e + 1
+            } else if buf[end] == b'\n' {
+                end + 1
+            } else if buf[end] == b'\r' && end + 1 < e && buf[end + 1] == b'\n' {
+                end + 2
+            } else {
                 break;
             };
             debug_assert!(v.is_finite());
             col.push(v);
             line += 1;
             p.lines.push(line);
-            i = nl + 1;
+            i = next;
         }
     }
     if lay.ncols > 1 {
