@@ -175,8 +175,9 @@ def main():
     one_col = os.path.join(a.workdir, f"rate{n}.csv")
     if not os.path.exists(one_col):
         np.savetxt(one_col, x, fmt="%.17g", header="rate", comments="")
-    fk_one = timed([a.fogkit, "compensate", one_col, "--sample-rate", "100", "--output-format", "f64le",
-                    "-o", os.path.join(a.workdir, "one.f64"), "-q"], a.repeat)
+    one_cmd = [a.fogkit, "compensate", one_col, "--sample-rate", "100", "--output-format", "f64le",
+               "-o", os.path.join(a.workdir, "one.f64"), "-q"]
+    fk_one = timed(one_cmd, a.repeat)
     print(f"floors: cp of the f64le file {cp[0]:.3f} s; pass-through f64le (every stage none) "
           f"{passthru[0]:.3f} s = {passthru[0] / cp[0]:.1f}x cp; default pipeline f64le {fk_bin[0]:.3f} s; "
           f"one-column CSV in, f64le out {fk_one[0]:.3f} s")
@@ -185,13 +186,16 @@ def main():
     # a command does. Replacing a file costs the kernel work a new file does
     # not (on ext4: the new file's blocks are allocated and its writeback
     # started inside the rename, and the old file's pages are freed there),
-    # so the two pipeline runs are also timed writing a new file.
+    # so the pipeline runs are also timed writing a new file.
     new_bin = timed(bin_cmd[:-2] + [os.path.join(a.workdir, "new.f64"), "-q"], a.repeat,
                     fresh=os.path.join(a.workdir, "new.f64"))
     new_csv = timed(csv_cmd[:-2] + [os.path.join(a.workdir, "new.csv"), "-q"], a.repeat,
                     fresh=os.path.join(a.workdir, "new.csv"))
+    new_one = timed(one_cmd[:-2] + [os.path.join(a.workdir, "new1.f64"), "-q"], a.repeat,
+                    fresh=os.path.join(a.workdir, "new1.f64"))
     print(f"to a new output file: default pipeline f64le {new_bin[0]:.3f} s (replacing: {fk_bin[0]:.3f} s); "
-          f"CSV in, 7 columns out {new_csv[0]:.3f} s (replacing: {fk_csv[0]:.3f} s)")
+          f"CSV in, 7 columns out {new_csv[0]:.3f} s (replacing: {fk_csv[0]:.3f} s); "
+          f"one-column CSV in, f64le out {new_one[0]:.3f} s (replacing: {fk_one[0]:.3f} s)")
 
     # agreement of the binary outputs (same definitions, so should agree closely)
     ours = np.fromfile(os.path.join(a.workdir, "out.f64"), dtype='<f8')

@@ -25,7 +25,11 @@
 //!   the cost is O((2d+2)·S) per call). This is the quantity those
 //!   approximations stand for: results equal Stable32/allantools where
 //!   J ≤ 100 and differ by ≲ 0.2 % (≲ 2.5 % for unmodified flicker PM,
-//!   whose table is a fit in ln m) where J > 100.
+//!   whose table is a fit in ln m) where J > 100. A lag grid longer than
+//!   2²¹ points (the longest τs of long records) is not tabulated: its sum
+//!   is taken from sz at sampled lags (`sampled_sum`, α ≤ 0; lag by lag near
+//!   the multiples of S and sampled between them for α ≥ 1,
+//!   `windowed_sum`), which changes the EDF by less than 1e-5 (relative).
 //! * totdev: NIST SP 1065 (2008), total-variance EDF table, `edf = b·(T/τ) − c`
 //!   with (b, c) = (1.50, 0) white FM, (1.17, 0.22) flicker FM,
 //!   (0.93, 0.36) random-walk FM and T/τ = (N − 1)/m for N phase points.
@@ -326,6 +330,37 @@ fn basic_sum<const D: usize>(
     (sz0, sum)
 }
 
+/// sx(i/S, F, α = `A`) as [`tabulate_sx`] forms it (from sw at grid points
+/// where [`grid_step`] gives a step), for the untabulated sums.
+#[inline(always)]
+fn sx_point<const A: i32>(i: usize, sf: f64, step: Option<usize>, f: Option<f64>) -> f64 {
+    match (step, f) {
+        (Some(step), Some(fv)) => {
+            fv * fv
+                * (2.0 * sw(i as f64 / sf, A)
+                    - sw(i.abs_diff(step) as f64 / sf, A)
+                    - sw((i + step) as f64 / sf, A))
+        }
+        _ => sx(i as f64 / sf, f, A),
+    }
+}
+
+/// Σ_{jj=a}^{b} g(jj) of a smooth g, a ≤ b, from g every `r` lags:
+/// Euler–Maclaurin, the integral from a to b (trapezoid rule with step
+/// ≈ r on the sampled points) plus half the end values.
+#[inline(always)]
+fn sampled_lags(g: impl Fn(usize) -> f64, a: usize, b: usize, r: usize) -> f64 {
+    let steps = ((b - a) / r).max(1);
+    let h = (b - a) as f64 / steps as f64;
+    let (ga, gb) = (g(a), g(b));
+    let mut integral = 0.5 * (ga + gb);
+    for k in 1..steps {
+        integral += g(a + ((k as f64 * h).round() as usize));
+    }
+    integral *= h;
+    integral + 0.5 * (ga + gb)
+}
+
 /// The basic sum (as [`basic_sum`]) of a long lag grid, α = `A` ≤ 0,
 /// without a table (it would be several times the record's size). sz is
 /// smooth in jj at this scale, so the sum over jj = 1 .. J−1 is taken every
@@ -341,23 +376,9 @@ fn sampled_sum<const A: i32>(
     mf: f64,
 ) -> (f64, f64) {
     let sf = s as f64;
-    // (sx formed as `tabulate_sx` forms it)
     let step = grid_step(s, m, f, A);
-    let sx_at = |i: usize| -> f64 {
-        match (step, f) {
-            (Some(step), Some(fv)) => {
-                fv * fv
-                    * (2.0 * sw(i as f64 / sf, A)
-                        - sw(i.abs_diff(step) as f64 / sf, A)
-                        - sw((i + step) as f64 / sf, A))
-            }
-            _ => sx(i as f64 / sf, f, A),
-        }
-    };
-    let sz = |jj: usize| sz_of(coef, d, s, jj, sx_at);
-    // Σ_{jj=1}^{J−1} g(jj), g(jj) = 2(1 − jj/M)·sz(jj)²: Euler–Maclaurin,
-    // the sum is the integral from 1 to J−1 (trapezoid rule with step r
-    // on the sampled points) plus half the end values
+    let sz = |jj: usize| sz_of(coef, d, s, jj, |i| sx_point::<A>(i, sf, step, f));
+    // Σ_{jj=1}^{J−1} g(jj), g(jj) = 2(1 − jj/M)·sz(jj)²
     let g = |jj: usize| {
         let z = sz(jj);
         2.0 * (1.0 - jj as f64 / mf) * z * z
@@ -365,16 +386,68 @@ fn sampled_sum<const A: i32>(
     let sz0 = sz(0);
     let mut sum = sz0 * sz0;
     if j >= 2 {
-        let (a, b) = (1usize, j - 1);
-        let steps = ((b - a) / (j / SAMPLED_LAGS).max(1)).max(1);
-        let h = (b - a) as f64 / steps as f64;
-        let (ga, gb) = (g(a), g(b));
-        let mut integral = 0.5 * (ga + gb);
-        for k in 1..steps {
-            integral += g(a + ((k as f64 * h).round() as usize));
+        sum += sampled_lags(g, 1, j - 1, (j / SAMPLED_LAGS).max(1));
+    }
+    let zj = sz(j);
+    sum += (1.0 - j as f64 / mf) * zj * zj;
+    (sz0, sum)
+}
+
+/// Lags on each side of a multiple of S that [`windowed_sum`] adds one by
+/// one.
+const WINDOW_LAGS: usize = 1 << 12;
+
+/// The basic sum (as [`basic_sum`]) of a long lag grid, α = `A` ≥ 1 (white
+/// and flicker PM), without a table. Their sz is not smooth near the lags
+/// that are multiples of S (there one term of sz has its argument near 0:
+/// sx has a log singularity for flicker PM, and vanishes beyond one lag for
+/// white PM), and smooth between them. So the sum over jj = 1 .. J−1 is
+/// taken lag by lag within [`WINDOW_LAGS`] of each multiple of S and every
+/// `r` lags between (as [`sampled_sum`]). sx is evaluated at about 2·10⁵
+/// lags instead of tabulated at J + d·S (10⁷ for the longest octave τ of a
+/// 10⁷-sample record, one `ln` each). Relative change of the EDF: < 1e-5
+/// (tested).
+fn windowed_sum<const A: i32>(
+    f: Option<f64>,
+    s: usize,
+    m: usize,
+    coef: &[f64],
+    d: usize,
+    j: usize,
+    mf: f64,
+) -> (f64, f64) {
+    let sf = s as f64;
+    let step = grid_step(s, m, f, A);
+    let sz = |jj: usize| sz_of(coef, d, s, jj, |i| sx_point::<A>(i, sf, step, f));
+    let g = |jj: usize| {
+        let z = sz(jj);
+        2.0 * (1.0 - jj as f64 / mf) * z * z
+    };
+    let sz0 = sz(0);
+    let mut sum = sz0 * sz0;
+    if j >= 2 {
+        let (last, r) = (j - 1, (j / SAMPLED_LAGS).max(1));
+        // `at`: the first lag not yet added
+        let mut at = 1;
+        let mut centre = 0usize;
+        while at <= last {
+            let lo = centre.saturating_sub(WINDOW_LAGS).max(at);
+            if lo > last {
+                break;
+            }
+            if lo > at {
+                sum += sampled_lags(g, at, lo - 1, r);
+            }
+            let hi = (centre + WINDOW_LAGS).min(last);
+            for jj in lo..=hi {
+                sum += g(jj);
+            }
+            at = at.max(hi + 1);
+            centre += s;
         }
-        integral *= h;
-        sum += integral + 0.5 * (ga + gb);
+        if at <= last {
+            sum += sampled_lags(g, at, last, r);
+        }
     }
     let zj = sz(j);
     sum += (1.0 - j as f64 / mf) * zj * zj;
@@ -486,7 +559,7 @@ fn greenhall_edf_with(
     let n_grid = j + du * s + 1;
     let mf = big_m as f64;
     // (white and flicker PM, alpha ≥ 1, correlate only at or near lags that
-    // are multiples of S: their sums are not smooth and keep the table)
+    // are multiples of S: their sums are not smooth there; `windowed_sum`)
     if n_grid > table_max && alpha <= 0 {
         // Long lags: no table (it would be several times the record's
         // size); see `sampled_sum`. (each α compiled for its constant)
@@ -496,6 +569,14 @@ fn greenhall_edf_with(
             -2 => sampled_sum::<-2>(f, s, m, &coef, d as usize, j, mf),
             -3 => sampled_sum::<-3>(f, s, m, &coef, d as usize, j, mf),
             _ => sampled_sum::<-4>(f, s, m, &coef, d as usize, j, mf),
+        };
+        return Ok(mf * sz0 * sz0 / sum);
+    }
+    if n_grid > table_max {
+        // (white and flicker PM) see `windowed_sum`
+        let (sz0, sum) = match alpha {
+            1 => windowed_sum::<1>(f, s, m, &coef, d as usize, j, mf),
+            _ => windowed_sum::<2>(f, s, m, &coef, d as usize, j, mf),
         };
         return Ok(mf * sz0 * sz0 / sum);
     }
@@ -616,6 +697,40 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn windowed_lag_sum_equals_the_tabulated_sum() {
+        // force the untabulated path of white and flicker PM on grids of
+        // 1e5..1e6 lags, some sampled every 2 and 4 lags between windows
+        let mut sampled = 0;
+        for alpha in [1, 2] {
+            for (m, n) in [
+                (20_000usize, 100_000usize),
+                (60_000, 400_000),
+                (100_000, 2_000_000),
+            ] {
+                for (filter, d) in [
+                    (Filter::Unmodified, 2),
+                    (Filter::Modified, 2),
+                    (Filter::Unmodified, 3),
+                ] {
+                    let Ok(a) =
+                        greenhall_edf_with(alpha, d, m, filter, Stride::Overlapping, n, usize::MAX)
+                    else {
+                        continue;
+                    };
+                    let b = greenhall_edf_with(alpha, d, m, filter, Stride::Overlapping, n, 1000)
+                        .unwrap();
+                    assert!(
+                        (a - b).abs() <= 1e-5 * a,
+                        "alpha {alpha} m {m} d {d} {filter:?}: {a} vs {b}"
+                    );
+                    sampled += usize::from(m >= 60_000);
+                }
+            }
+        }
+        assert!(sampled >= 8);
     }
 
     #[test]
