@@ -5,7 +5,7 @@ peak memory with and without a copy of the input. BENCHMARKS.md "Python (#11)".
 
 Usage (with the package installed, e.g. by scripts/test.sh into target/py-venv):
   target/py-venv/bin/python scripts/bench/python_allan.py [--samples 10000000]
-      [--repeat 5] [--peer-repeat 3] [--rounds 3] [--workdir bench-data]
+      [--repeat 5] [--peer-repeat 3] [--rounds 3] [--workdir bench-data] [--record walk|white]
 
 The Rust timing is `cargo run --release -p fogkit --example allan_time` on
 the same file (built here if missing). `--callgrind` also counts the
@@ -80,17 +80,24 @@ def main():
                     help="alternate Rust and Python this many times (median of the rounds' medians)")
     ap.add_argument("--workdir", default="bench-data")
     ap.add_argument("--callgrind", action="store_true")
+    ap.add_argument("--record", choices=("walk", "white"), default="walk",
+                    help="walk: white FM plus random-walk FM (the targets' record); white: a bias "
+                         "and white FM only (noise id then finds flicker PM at the longest taus)")
     a = ap.parse_args()
     import allantools
     import fogkit
 
     os.makedirs(a.workdir, exist_ok=True)
-    path = os.path.join(a.workdir, f"allan_{a.samples}.f64")
+    path = os.path.join(a.workdir, f"allan_{a.record}_{a.samples}.f64")
     rng = np.random.default_rng(20261215)
-    x = rng.normal(size=a.samples) + 1e-3 * np.cumsum(rng.normal(size=a.samples))
+    if a.record == "walk":
+        x = rng.normal(size=a.samples) + 1e-3 * np.cumsum(rng.normal(size=a.samples))
+    else:
+        # a gyro's rate dominated by angle random walk: a bias and white FM
+        x = 0.5 + 0.01 * rng.standard_normal(a.samples)
     x.astype("<f8").tofile(path)
     fs = 100.0
-    print(f"{a.samples} samples, {fs} Hz, oadev, octave taus; fogkit {fogkit.__version__}, "
+    print(f"{a.samples} samples ({a.record} record), {fs} Hz, oadev, octave taus; fogkit {fogkit.__version__}, "
           f"numpy {np.__version__}, allantools {allantools.__version__}")
 
     exe = os.path.join(ROOT, "target", "release", "examples", "allan_time")

@@ -192,19 +192,28 @@ fn rn_measured(x: &[f64], m: usize) -> Option<f64> {
     if m == 0 || n < 3 * m + 1 {
         return None;
     }
-    // Second differences w_i = x_{i+2m} − 2x_{i+m} + x_i, i = 0 .. n−2m−1.
-    let w: Vec<f64> = (0..n - 2 * m)
-        .map(|i| x[i + 2 * m] - 2.0 * x[i + m] + x[i])
-        .collect();
-    let avar = w.iter().map(|v| v * v).sum::<f64>() / (2.0 * (m * m) as f64 * w.len() as f64);
-    // Sliding sums of m consecutive w: n − 3m + 1 of them.
-    let mut s: f64 = w[..m].iter().sum();
+    // Second differences w_i = x_{i+2m} − 2x_{i+m} + x_i, i = 0 .. n−2m−1,
+    // formed where needed (no copy of the record's size) in one pass: the
+    // sum of their squares, and the sliding sums s of m consecutive w
+    // (n − 3m + 1 of them), each sum added in index order as a sequential
+    // fold from −0.0 (`Iterator::sum`'s) adds it.
+    let w = |i: usize| x[i + 2 * m] - 2.0 * x[i + m] + x[i];
+    let len = n - 2 * m;
+    let (mut sq, mut s) = (-0.0f64, -0.0f64);
+    for i in 0..m {
+        let v = w(i);
+        sq += v * v;
+        s += v;
+    }
     let mut acc = s * s;
-    let terms = n - 3 * m + 1;
-    for j in 1..terms {
-        s += w[j + m - 1] - w[j - 1];
+    for i in m..len {
+        let v = w(i);
+        sq += v * v;
+        s += v - w(i - m);
         acc += s * s;
     }
+    let avar = sq / (2.0 * (m * m) as f64 * len as f64);
+    let terms = n - 3 * m + 1;
     let mf = m as f64;
     let mvar = acc / (2.0 * mf * mf * mf * mf * terms as f64);
     let r = mvar / avar;
@@ -893,6 +902,42 @@ mod tests {
         let x: Vec<f64> = (0..100).map(|i| i as f64).collect();
         assert_eq!(rn_measured(&x, 3), None);
         assert_eq!(rn_measured(&x[..9], 3), None);
+    }
+
+    /// The one-pass form gives the bits of the form with the second
+    /// differences in a vector (their squares summed, then the sliding sums).
+    #[test]
+    fn rn_measured_is_the_two_pass_form() {
+        let two_pass = |x: &[f64], m: usize| {
+            let n = x.len();
+            let w: Vec<f64> = (0..n - 2 * m)
+                .map(|i| x[i + 2 * m] - 2.0 * x[i + m] + x[i])
+                .collect();
+            let avar =
+                w.iter().map(|v| v * v).sum::<f64>() / (2.0 * (m * m) as f64 * w.len() as f64);
+            let mut s: f64 = w[..m].iter().sum();
+            let mut acc = s * s;
+            let terms = n - 3 * m + 1;
+            for j in 1..terms {
+                s += w[j + m - 1] - w[j - 1];
+                acc += s * s;
+            }
+            let mf = m as f64;
+            acc / (2.0 * mf * mf * mf * mf * terms as f64) / avar
+        };
+        // (values whose differences round)
+        let x: Vec<f64> = cumsum(&noise(11, 5000), 0.0)
+            .iter()
+            .enumerate()
+            .map(|(i, v)| v * std::f64::consts::FRAC_1_SQRT_2 + (i as f64 * 0.37).sin())
+            .collect();
+        for m in [1usize, 2, 7, 64, 333, 1666] {
+            assert_eq!(
+                rn_measured(&x, m).unwrap().to_bits(),
+                two_pass(&x, m).to_bits(),
+                "m={m}"
+            );
+        }
     }
 
     #[test]
