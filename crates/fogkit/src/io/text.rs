@@ -467,10 +467,16 @@ fn parse_piece(buf: &[u8], s: usize, e: usize, first_line: u64, lay: Layout, p: 
     // one pass over the bytes for lines and fields where the separator
     // allows it (see `Structural`; not from past `e`, where a last line
     // without `\n` leaves `i`); else a line at a time
-    let mut one_pass = match lay.dialect.sep {
+    let start_pass = |i: usize| match lay.dialect.sep {
         Sep::Byte(d) if Structural::fits(d) && i < e => Some(Structural::new(buf, i, e, d)),
         _ => None,
     };
+    let mut one_pass = start_pass(i);
+    // after a row of this loop, the plain rows go back to `plain_rows`; a
+    // try that takes fewer than PLAIN_RUN_MIN rows waits twice as many rows
+    // as the one before (at most PLAIN_RETRY_MAX), so that rows it does not
+    // take are seldom parsed twice
+    let (mut wait, mut waited) = (1usize, 0usize);
     while i < e {
         let ls = i;
         let stop = Stop { at: ls, line };
@@ -539,9 +545,34 @@ fn parse_piece(buf: &[u8], s: usize, e: usize, first_line: u64, lay: Layout, p: 
             p.last_inc_span = spans[lay.want[k].0];
         }
         p.lines.push(line);
+        if lay.ncols > 1 && i < e {
+            waited += 1;
+            if waited >= wait {
+                waited = 0;
+                let rows = p.lines.len();
+                let j = plain_rows(buf, i, e, lay, p, &mut line);
+                if j > i {
+                    i = j;
+                    one_pass = start_pass(i);
+                }
+                wait = if p.lines.len() - rows >= PLAIN_RUN_MIN {
+                    1
+                } else {
+                    (2 * wait).min(PLAIN_RETRY_MAX)
+                };
+            }
+        }
     }
     p.lines_seen = line + 1 - first_line;
 }
+
+/// The most rows [`parse_piece`]'s general loop handles between two tries
+/// of [`plain_rows`].
+const PLAIN_RETRY_MAX: usize = 1024;
+
+/// The rows a try of [`plain_rows`] from the general loop must take for
+/// the next try to come after the next row.
+const PLAIN_RUN_MIN: usize = 16;
 
 /// The most columns [`plain_rows`] takes.
 const PLAIN_MAX_COLS: usize = 64;
@@ -558,6 +589,7 @@ const PLAIN_MAX_COLS: usize = 64;
 /// loop goes on from there) and returns where. Only for a byte delimiter
 /// that cannot be part of a number (so a number's end is its field's),
 /// without a decimal comma.
+#[inline(never)]
 fn plain_rows(
     buf: &[u8],
     mut i: usize,
