@@ -27,9 +27,9 @@
 //!   J ≤ 100 and differ by ≲ 0.2 % (≲ 2.5 % for unmodified flicker PM,
 //!   whose table is a fit in ln m) where J > 100. A lag grid longer than
 //!   2²¹ points (the longest τs of long records) is not tabulated: its sum
-//!   is taken from sz at sampled lags (`sampled_sum`, α ≤ 0; lag by lag near
-//!   the multiples of S and sampled between them for α ≥ 1,
-//!   `windowed_sum`), which changes the EDF by less than 1e-5 (relative).
+//!   is taken from sz at sampled lags (for α ≥ 1 lag by lag near the
+//!   multiples of S; `untabulated_sum`), which changes the EDF by less than
+//!   1e-5 (relative).
 //! * totdev: NIST SP 1065 (2008), total-variance EDF table, `edf = b·(T/τ) − c`
 //!   with (b, c) = (1.50, 0) white FM, (1.17, 0.22) flicker FM,
 //!   (0.93, 0.36) random-walk FM and T/τ = (N − 1)/m for N phase points.
@@ -361,12 +361,21 @@ fn sampled_lags(g: impl Fn(usize) -> f64, a: usize, b: usize, r: usize) -> f64 {
     integral + 0.5 * (ga + gb)
 }
 
-/// The basic sum (as [`basic_sum`]) of a long lag grid, α = `A` ≤ 0,
-/// without a table (it would be several times the record's size). sz is
-/// smooth in jj at this scale, so the sum over jj = 1 .. J−1 is taken every
-/// `r` lags with weight r (r ≪ S), sx evaluated where needed. Relative
-/// change of the EDF: < 1e-5 (tested).
-fn sampled_sum<const A: i32>(
+/// Lags on each side of a multiple of S that [`untabulated_sum`] adds one
+/// by one for white and flicker PM.
+const WINDOW_LAGS: usize = 1 << 12;
+
+/// The basic sum (as [`basic_sum`]) of a long lag grid, α = `A`, without a
+/// table (it would be several times the record's size), sx evaluated where
+/// needed. The sum over jj = 1 .. J−1 is taken every `r` lags (r ≪ S; see
+/// [`sampled_lags`]) where sz is smooth in jj: everywhere for α ≤ 0; for
+/// α ≥ 1 (white and flicker PM) between the multiples of S, and lag by lag
+/// within [`WINDOW_LAGS`] of each of them, where one term of sz has its
+/// argument near 0 (sx has a log singularity for flicker PM and vanishes
+/// beyond one lag for white PM). About 2·10⁵ sx instead of a table of
+/// J + d·S (10⁷ for the longest octave τ of a 10⁷-sample record, one `ln`
+/// each for flicker PM). Relative change of the EDF: < 1e-5 (tested).
+fn untabulated_sum<const A: i32>(
     f: Option<f64>,
     s: usize,
     m: usize,
@@ -386,64 +395,26 @@ fn sampled_sum<const A: i32>(
     let sz0 = sz(0);
     let mut sum = sz0 * sz0;
     if j >= 2 {
-        sum += sampled_lags(g, 1, j - 1, (j / SAMPLED_LAGS).max(1));
-    }
-    let zj = sz(j);
-    sum += (1.0 - j as f64 / mf) * zj * zj;
-    (sz0, sum)
-}
-
-/// Lags on each side of a multiple of S that [`windowed_sum`] adds one by
-/// one.
-const WINDOW_LAGS: usize = 1 << 12;
-
-/// The basic sum (as [`basic_sum`]) of a long lag grid, α = `A` ≥ 1 (white
-/// and flicker PM), without a table. Their sz is not smooth near the lags
-/// that are multiples of S (there one term of sz has its argument near 0:
-/// sx has a log singularity for flicker PM, and vanishes beyond one lag for
-/// white PM), and smooth between them. So the sum over jj = 1 .. J−1 is
-/// taken lag by lag within [`WINDOW_LAGS`] of each multiple of S and every
-/// `r` lags between (as [`sampled_sum`]). sx is evaluated at about 2·10⁵
-/// lags instead of tabulated at J + d·S (10⁷ for the longest octave τ of a
-/// 10⁷-sample record, one `ln` each). Relative change of the EDF: < 1e-5
-/// (tested).
-fn windowed_sum<const A: i32>(
-    f: Option<f64>,
-    s: usize,
-    m: usize,
-    coef: &[f64],
-    d: usize,
-    j: usize,
-    mf: f64,
-) -> (f64, f64) {
-    let sf = s as f64;
-    let step = grid_step(s, m, f, A);
-    let sz = |jj: usize| sz_of(coef, d, s, jj, |i| sx_point::<A>(i, sf, step, f));
-    let g = |jj: usize| {
-        let z = sz(jj);
-        2.0 * (1.0 - jj as f64 / mf) * z * z
-    };
-    let sz0 = sz(0);
-    let mut sum = sz0 * sz0;
-    if j >= 2 {
         let (last, r) = (j - 1, (j / SAMPLED_LAGS).max(1));
         // `at`: the first lag not yet added
         let mut at = 1;
-        let mut centre = 0usize;
-        while at <= last {
-            let lo = centre.saturating_sub(WINDOW_LAGS).max(at);
-            if lo > last {
-                break;
+        if A >= 1 {
+            let mut centre = 0usize;
+            while at <= last {
+                let lo = centre.saturating_sub(WINDOW_LAGS).max(at);
+                if lo > last {
+                    break;
+                }
+                if lo > at {
+                    sum += sampled_lags(g, at, lo - 1, r);
+                }
+                let hi = (centre + WINDOW_LAGS).min(last);
+                for jj in lo..=hi {
+                    sum += g(jj);
+                }
+                at = at.max(hi + 1);
+                centre += s;
             }
-            if lo > at {
-                sum += sampled_lags(g, at, lo - 1, r);
-            }
-            let hi = (centre + WINDOW_LAGS).min(last);
-            for jj in lo..=hi {
-                sum += g(jj);
-            }
-            at = at.max(hi + 1);
-            centre += s;
         }
         if at <= last {
             sum += sampled_lags(g, at, last, r);
@@ -558,26 +529,19 @@ fn greenhall_edf_with(
     // sx on the lag grid i/S, i = 0 ..= J + d·S (sx is even).
     let n_grid = j + du * s + 1;
     let mf = big_m as f64;
-    // (white and flicker PM, alpha ≥ 1, correlate only at or near lags that
-    // are multiples of S: their sums are not smooth there; `windowed_sum`)
-    if n_grid > table_max && alpha <= 0 {
-        // Long lags: no table (it would be several times the record's
-        // size); see `sampled_sum`. (each α compiled for its constant)
-        let (sz0, sum) = match alpha {
-            0 => sampled_sum::<0>(f, s, m, &coef, d as usize, j, mf),
-            -1 => sampled_sum::<-1>(f, s, m, &coef, d as usize, j, mf),
-            -2 => sampled_sum::<-2>(f, s, m, &coef, d as usize, j, mf),
-            -3 => sampled_sum::<-3>(f, s, m, &coef, d as usize, j, mf),
-            _ => sampled_sum::<-4>(f, s, m, &coef, d as usize, j, mf),
-        };
-        return Ok(mf * sz0 * sz0 / sum);
-    }
     if n_grid > table_max {
-        // (white and flicker PM) see `windowed_sum`
-        let (sz0, sum) = match alpha {
-            1 => windowed_sum::<1>(f, s, m, &coef, d as usize, j, mf),
-            _ => windowed_sum::<2>(f, s, m, &coef, d as usize, j, mf),
+        // long lags: no table; see `untabulated_sum` (each α compiled for
+        // its constant)
+        let sum_of = match alpha {
+            2 => untabulated_sum::<2>,
+            1 => untabulated_sum::<1>,
+            0 => untabulated_sum::<0>,
+            -1 => untabulated_sum::<-1>,
+            -2 => untabulated_sum::<-2>,
+            -3 => untabulated_sum::<-3>,
+            _ => untabulated_sum::<-4>,
         };
+        let (sz0, sum) = sum_of(f, s, m, &coef, du, j, mf);
         return Ok(mf * sz0 * sz0 / sum);
     }
     let sx_grid = tabulate_sx(n_grid, s, m, f, alpha);
@@ -673,11 +637,13 @@ mod tests {
         }
     }
 
-    #[test]
-    fn sampled_lag_sum_equals_the_tabulated_sum() {
-        // force the untabulated path on grids of 1e5..1e6 lags
-        for alpha in [0, -1, -2] {
-            for (m, n) in [(20_000usize, 100_000usize), (60_000, 400_000)] {
+    /// The EDFs of the untabulated sums against the tabulated ones (the
+    /// untabulated path forced on grids of 1e5..1e6 lags), for each α and
+    /// (m, n); how many were compared.
+    fn untabulated_against_tabulated(alphas: &[i32], sizes: &[(usize, usize)]) -> usize {
+        let mut compared = 0;
+        for &alpha in alphas {
+            for &(m, n) in sizes {
                 for (filter, d) in [
                     (Filter::Unmodified, 2),
                     (Filter::Modified, 2),
@@ -694,43 +660,26 @@ mod tests {
                         (a - b).abs() <= 1e-5 * a,
                         "alpha {alpha} m {m} d {d} {filter:?}: {a} vs {b}"
                     );
+                    compared += 1;
                 }
             }
         }
+        compared
+    }
+
+    #[test]
+    fn sampled_lag_sum_equals_the_tabulated_sum() {
+        untabulated_against_tabulated(&[0, -1, -2], &[(20_000, 100_000), (60_000, 400_000)]);
     }
 
     #[test]
     fn windowed_lag_sum_equals_the_tabulated_sum() {
-        // force the untabulated path of white and flicker PM on grids of
-        // 1e5..1e6 lags, some sampled every 2 and 4 lags between windows
-        let mut sampled = 0;
-        for alpha in [1, 2] {
-            for (m, n) in [
-                (20_000usize, 100_000usize),
-                (60_000, 400_000),
-                (100_000, 2_000_000),
-            ] {
-                for (filter, d) in [
-                    (Filter::Unmodified, 2),
-                    (Filter::Modified, 2),
-                    (Filter::Unmodified, 3),
-                ] {
-                    let Ok(a) =
-                        greenhall_edf_with(alpha, d, m, filter, Stride::Overlapping, n, usize::MAX)
-                    else {
-                        continue;
-                    };
-                    let b = greenhall_edf_with(alpha, d, m, filter, Stride::Overlapping, n, 1000)
-                        .unwrap();
-                    assert!(
-                        (a - b).abs() <= 1e-5 * a,
-                        "alpha {alpha} m {m} d {d} {filter:?}: {a} vs {b}"
-                    );
-                    sampled += usize::from(m >= 60_000);
-                }
-            }
-        }
+        // white and flicker PM; at m ≥ 60 000 sampled every 2 and 4 lags
+        // between the windows
+        let sampled =
+            untabulated_against_tabulated(&[1, 2], &[(60_000, 400_000), (100_000, 2_000_000)]);
         assert!(sampled >= 8);
+        untabulated_against_tabulated(&[1, 2], &[(20_000, 100_000)]);
     }
 
     #[test]
