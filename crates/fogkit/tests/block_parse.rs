@@ -342,6 +342,15 @@ proptest! {
     }
 }
 
+/// `data` read in 1 MiB reads and 65536-sample chunks, in blocks and row
+/// by row: the same outcome both ways, which it returns.
+fn same_both_ways(data: &[u8], opts: &ReadOptions, pos: bool) -> Result<Outcome, String> {
+    let a = read(data, &[1 << 20], opts, pos, true, 1 << 16);
+    let b = read(data, &[1 << 20], opts, pos, false, 1 << 16);
+    assert_eq!(a, b);
+    a
+}
+
 /// A large clean one-column record (the fast loop's case) with a few
 /// irregular lines: the same both ways.
 #[test]
@@ -357,10 +366,8 @@ fn large_one_column_record_same_both_ways() {
         .collect();
     let data = record(&kinds, true, Style::Csv, true, true);
     let opts = ReadOptions::default();
-    let a = read(&data, &[1 << 20], &opts, false, true, 1 << 16).unwrap();
-    let b = read(&data, &[1 << 20], &opts, false, false, 1 << 16).unwrap();
+    let a = same_both_ways(&data, &opts, false).unwrap();
     assert_eq!(a.0.len(), 300_000 - 12);
-    assert_eq!(a, b);
 }
 
 /// The plain case the targets are about, large enough for several
@@ -378,10 +385,8 @@ fn large_clean_record_same_both_ways() {
         .collect();
     let data = record(&kinds, true, Style::Csv, true, false);
     let opts = ReadOptions::default();
-    let a = read(&data, &[1 << 20], &opts, true, true, 1 << 16).unwrap();
-    let b = read(&data, &[1 << 20], &opts, true, false, 1 << 16).unwrap();
+    let a = same_both_ways(&data, &opts, true).unwrap();
     assert_eq!(a.0.len(), 200_000);
-    assert_eq!(a, b);
 }
 
 /// Ragged rows of one field in a clean record whose first column (`t`) is
@@ -406,9 +411,7 @@ fn short_rows_of_an_unread_column_same_both_ways() {
             missing,
             ..ReadOptions::default()
         };
-        let a = read(&data, &[1 << 20], &opts, true, true, 1 << 16);
-        let b = read(&data, &[1 << 20], &opts, true, false, 1 << 16);
-        assert_eq!(a, b);
+        let _ = same_both_ways(&data, &opts, true);
     }
 }
 
@@ -428,10 +431,8 @@ fn order_is_checked_across_the_two_loops() {
         .collect();
     let data = record(&kinds, true, Style::Csv, true, false);
     let opts = ReadOptions::default();
-    let a = read(&data, &[1 << 20], &opts, false, true, 1 << 16);
-    let b = read(&data, &[1 << 20], &opts, false, false, 1 << 16);
-    assert!(b.is_err(), "{b:?}");
-    assert_eq!(a, b);
+    let a = same_both_ways(&data, &opts, false);
+    assert!(a.is_err(), "{a:?}");
 }
 
 /// A one-column record with a `\r\n` line and, after it in the same piece,
@@ -448,8 +449,6 @@ fn one_column_crlf_then_error_same_both_ways() {
         .collect();
     let data = record(&kinds, true, Style::Csv, true, true);
     let opts = ReadOptions::default();
-    let a = read(&data, &[1 << 20], &opts, false, true, 1 << 16);
-    let b = read(&data, &[1 << 20], &opts, false, false, 1 << 16);
-    assert!(b.as_ref().is_err_and(|e| e.contains(":6002:")), "{b:?}");
-    assert_eq!(a, b);
+    let a = same_both_ways(&data, &opts, false);
+    assert!(a.as_ref().is_err_and(|e| e.contains(":6002:")), "{a:?}");
 }

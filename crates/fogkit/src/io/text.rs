@@ -461,8 +461,9 @@ fn parse_piece(buf: &[u8], s: usize, e: usize, first_line: u64, lay: Layout, p: 
             i = next;
         }
     }
-    if lay.ncols > 1 {
-        i = plain_rows(buf, i, e, lay, p, &mut line);
+    let plain = PlainRows::of(lay);
+    if let Some(pr) = &plain {
+        i = pr.take(buf, i, e, lay, p, &mut line);
     }
     // one pass over the bytes for lines and fields where the separator
     // allows it (see `Structural`; not from past `e`, where a last line
@@ -472,7 +473,7 @@ fn parse_piece(buf: &[u8], s: usize, e: usize, first_line: u64, lay: Layout, p: 
         _ => None,
     };
     let mut one_pass = start_pass(i);
-    // after a row of this loop, the plain rows go back to `plain_rows`; a
+    // after a row of this loop, the plain rows go back to `PlainRows::take`; a
     // try that takes fewer than PLAIN_RUN_MIN rows waits twice as many rows
     // as the one before (at most PLAIN_RETRY_MAX), so that rows it does not
     // take are seldom parsed twice
@@ -545,12 +546,12 @@ fn parse_piece(buf: &[u8], s: usize, e: usize, first_line: u64, lay: Layout, p: 
             p.last_inc_span = spans[lay.want[k].0];
         }
         p.lines.push(line);
-        if lay.ncols > 1 && i < e {
+        if let Some(pr) = plain.as_ref().filter(|_| i < e) {
             waited += 1;
             if waited >= wait {
                 waited = 0;
                 let rows = p.lines.len();
-                let j = plain_rows(buf, i, e, lay, p, &mut line);
+                let j = pr.take(buf, i, e, lay, p, &mut line);
                 if j > i {
                     i = j;
                     one_pass = start_pass(i);
@@ -567,129 +568,149 @@ fn parse_piece(buf: &[u8], s: usize, e: usize, first_line: u64, lay: Layout, p: 
 }
 
 /// The most rows [`parse_piece`]'s general loop handles between two tries
-/// of [`plain_rows`].
+/// of [`PlainRows::take`].
 const PLAIN_RETRY_MAX: usize = 1024;
 
-/// The rows a try of [`plain_rows`] from the general loop must take for
-/// the next try to come after the next row.
+/// The rows a try of [`PlainRows::take`] from the general loop must take
+/// for the next try to come after the next row.
 const PLAIN_RUN_MIN: usize = 16;
 
-/// The most columns [`plain_rows`] takes.
+/// The most columns [`PlainRows`] takes.
 const PLAIN_MAX_COLS: usize = 64;
 
-/// The rows of `buf[i..e]` from `i` on (numbered after `line`) that are
-/// plain, parsed field by field without a split: each wanted cell a number
-/// the fast parser takes whole, ended by the delimiter or (the last field)
-/// the line's `\n` or `\r\n`; each other cell any bytes without the
-/// delimiter or `\n`, with no quote at its start and no padding at its
-/// ends; the increasing column increasing. Such a row is what the loop of
-/// [`parse_piece`] makes of it: the same spans (no quote, padding, comment
-/// or blank line for its splitter to see), the same cells (a wanted one a
-/// finite number), the same checks. It stops at the first other line (the
-/// loop goes on from there) and returns where. Only for a byte delimiter
-/// that cannot be part of a number (so a number's end is its field's),
-/// without a decimal comma.
-#[inline(never)]
-fn plain_rows(
-    buf: &[u8],
-    mut i: usize,
-    e: usize,
-    lay: Layout,
-    p: &mut Piece,
-    line: &mut u64,
-) -> usize {
-    let Sep::Byte(d) = lay.dialect.sep else {
-        return i;
-    };
-    let nw = lay.want.len();
-    if !Structural::fits(d)
-        || b"0123456789+-.eE".contains(&d)
-        || lay.dialect.decimal_comma
-        || lay.ncols > PLAIN_MAX_COLS
-        || nw == 0
-    {
-        return i;
-    }
-    // each column's wanted index (one cell feeds one wanted column at most)
-    let mut want_of = [usize::MAX; PLAIN_MAX_COLS];
-    for (k, &(c, _)) in lay.want.iter().enumerate() {
-        if c >= lay.ncols || want_of[c] != usize::MAX {
-            return i;
+/// What [`PlainRows::take`] parses: the rows of `buf[i..e]` from `i` on
+/// (numbered after `line`) that are plain, field by field without a split.
+/// Each wanted cell is a number the fast parser takes whole, ended by the
+/// delimiter or (the last field) the line's `\n` or `\r\n`; each other
+/// cell any bytes without the delimiter or `\n`, with no quote at its start
+/// and no padding at its ends; the increasing column increasing. Such a row
+/// is what the loop of [`parse_piece`] makes of it: the same spans (no
+/// quote, padding, comment or blank line for its splitter to see), the
+/// same cells (a wanted one a finite number), the same checks. It stops at
+/// the first other line (the loop goes on from there) and returns where.
+/// Only for a byte delimiter that cannot be part of a number (so a
+/// number's end is its field's), without a decimal comma.
+struct PlainRows {
+    delim: u8,
+    /// Each column's index into the layout's wanted columns, or
+    /// `usize::MAX`.
+    want_of: [usize; PLAIN_MAX_COLS],
+}
+
+impl PlainRows {
+    /// `None` where `lay`'s rows are never plain in this sense: one column
+    /// (the one-column loop's), no byte delimiter or one that can be part
+    /// of a number, a decimal comma, too many columns, none wanted, or a
+    /// cell feeding two wanted columns.
+    fn of(lay: Layout) -> Option<Self> {
+        let Sep::Byte(delim) = lay.dialect.sep else {
+            return None;
+        };
+        if lay.ncols < 2
+            || !Structural::fits(delim)
+            || b"0123456789+-.eE".contains(&delim)
+            || lay.dialect.decimal_comma
+            || lay.ncols > PLAIN_MAX_COLS
+            || lay.want.is_empty()
+        {
+            return None;
         }
-        want_of[c] = k;
-    }
-    let mut vals = [0.0f64; PLAIN_MAX_COLS];
-    // (the piece's running values in locals, written back once)
-    let (mut last_inc, mut last_span, mut ln) = (p.last_inc, p.last_inc_span, *line);
-    'rows: while i < e {
-        if matches!(buf[i], b'#' | b' ' | b'\t' | b'\n' | b'\r' | b'"') {
-            break;
+        let mut want_of = [usize::MAX; PLAIN_MAX_COLS];
+        for (k, &(c, _)) in lay.want.iter().enumerate() {
+            if c >= lay.ncols || want_of[c] != usize::MAX {
+                return None;
+            }
+            want_of[c] = k;
         }
-        let mut at = i;
-        let mut inc_span = (0, 0);
-        let mut next = e;
-        for (c, &k) in want_of[..lay.ncols].iter().enumerate() {
-            let fs = at;
-            let fe = if k != usize::MAX {
-                let Some((v, len)) = parse_fast_prefix(&buf[fs..e]) else {
+        Some(PlainRows { delim, want_of })
+    }
+
+    /// The plain rows from `i` on (the type's docs); where they stop.
+    #[inline(never)]
+    fn take(
+        &self,
+        buf: &[u8],
+        mut i: usize,
+        e: usize,
+        lay: Layout,
+        p: &mut Piece,
+        line: &mut u64,
+    ) -> usize {
+        let (d, want_of, nw) = (self.delim, &self.want_of, lay.want.len());
+        let mut vals = [0.0f64; PLAIN_MAX_COLS];
+        // (the piece's running values in locals, written back once)
+        let (mut last_inc, mut last_span, mut ln) = (p.last_inc, p.last_inc_span, *line);
+        'rows: while i < e {
+            if matches!(buf[i], b'#' | b' ' | b'\t' | b'\n' | b'\r' | b'"') {
+                break;
+            }
+            let mut at = i;
+            let mut inc_span = (0, 0);
+            let mut next = e;
+            for (c, &k) in want_of[..lay.ncols].iter().enumerate() {
+                let fs = at;
+                let fe = if k != usize::MAX {
+                    let Some((v, len)) = parse_fast_prefix(&buf[fs..e]) else {
+                        break 'rows;
+                    };
+                    vals[k] = v;
+                    fs + len
+                } else {
+                    find_either(&buf[fs..e], d, b'\n').map_or(e, |q| fs + q)
+                };
+                // the field's end, and where the next field or line starts
+                let cell_end = if c + 1 < lay.ncols {
+                    if fe >= e || buf[fe] != d {
+                        break 'rows;
+                    }
+                    at = fe + 1;
+                    fe
+                } else if fe < e && buf[fe] == b'\n' {
+                    next = fe + 1;
+                    if k == usize::MAX && fe > fs && buf[fe - 1] == b'\r' {
+                        fe - 1
+                    } else {
+                        fe
+                    }
+                } else if k != usize::MAX && fe + 1 < e && buf[fe] == b'\r' && buf[fe + 1] == b'\n'
+                {
+                    next = fe + 2;
+                    fe
+                } else {
+                    // (a last line without `\n`: the loop's)
                     break 'rows;
                 };
-                vals[k] = v;
-                fs + len
-            } else {
-                find_either(&buf[fs..e], d, b'\n').map_or(e, |q| fs + q)
-            };
-            // the field's end, and where the next field or line starts
-            let cell_end = if c + 1 < lay.ncols {
-                if fe >= e || buf[fe] != d {
+                if k == usize::MAX && !plain_cell(buf, (fs, cell_end), d) {
                     break 'rows;
                 }
-                at = fe + 1;
-                fe
-            } else if fe < e && buf[fe] == b'\n' {
-                next = fe + 1;
-                if k == usize::MAX && fe > fs && buf[fe - 1] == b'\r' {
-                    fe - 1
-                } else {
-                    fe
+                if Some(k) == lay.inc {
+                    inc_span = (fs, cell_end);
                 }
-            } else if k != usize::MAX && fe + 1 < e && buf[fe] == b'\r' && buf[fe + 1] == b'\n' {
-                next = fe + 2;
-                fe
-            } else {
-                // (a last line without `\n`: the loop's)
-                break 'rows;
-            };
-            if k == usize::MAX && !plain_cell(buf, (fs, cell_end), d) {
-                break 'rows;
             }
-            if Some(k) == lay.inc {
-                inc_span = (fs, cell_end);
+            if let Some(k) = lay.inc {
+                let mut v = vals[k];
+                if lay.inc_div != 1.0 {
+                    v /= lay.inc_div;
+                }
+                match last_inc {
+                    Some(last) if v <= last => break,
+                    None => p.first_inc = Some(v),
+                    Some(_) => {}
+                }
+                vals[k] = v;
+                last_inc = Some(v);
+                last_span = inc_span;
             }
+            for (col, &v) in p.cols.iter_mut().zip(&vals[..nw]) {
+                col.push(v);
+            }
+            ln += 1;
+            p.lines.push(ln);
+            i = next;
         }
-        if let Some(k) = lay.inc {
-            let mut v = vals[k];
-            if lay.inc_div != 1.0 {
-                v /= lay.inc_div;
-            }
-            match last_inc {
-                Some(last) if v <= last => break,
-                None => p.first_inc = Some(v),
-                Some(_) => {}
-            }
-            vals[k] = v;
-            last_inc = Some(v);
-            last_span = inc_span;
-        }
-        for (col, &v) in p.cols.iter_mut().zip(&vals[..nw]) {
-            col.push(v);
-        }
-        ln += 1;
-        p.lines.push(ln);
-        i = next;
+        (p.last_inc, p.last_inc_span, *line) = (last_inc, last_span, ln);
+        i
     }
-    (p.last_inc, p.last_inc_span, *line) = (last_inc, last_span, ln);
-    i
 }
 
 /// The delimiters and newlines of `buf[s..e]` found in one pass, eight
