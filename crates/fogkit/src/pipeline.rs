@@ -165,10 +165,18 @@ impl CompensateTally {
     /// Count the rows of `c` (they follow the rows counted so far).
     pub fn add_columns(&mut self, c: &Columns) {
         self.push_values(&c.raw, &c.compensated);
-        // (outliers are rare: the values are read at them only)
-        for (j, _) in c.outlier.iter().enumerate().filter(|(_, &o)| o) {
-            self.outliers += 1;
-            self.outliers_up += (c.raw[j] > c.despiked[j]) as u64;
+        // (outliers are rare: the values are read at them only, in the
+        // runs of 64 flags that have one, found by an OR that vectorises)
+        const RUN: usize = 64;
+        for (k, run) in c.outlier.chunks(RUN).enumerate() {
+            if !run.iter().fold(false, |a, &o| a | o) {
+                continue;
+            }
+            for (j, _) in run.iter().enumerate().filter(|(_, &o)| o) {
+                let j = k * RUN + j;
+                self.outliers += 1;
+                self.outliers_up += (c.raw[j] > c.despiked[j]) as u64;
+            }
         }
     }
 
@@ -180,8 +188,7 @@ impl CompensateTally {
                 // a whole block in place (no copy)
                 let (r, rest) = raw.split_at(TALLY_BLOCK);
                 let (c, crest) = comp.split_at(TALLY_BLOCK);
-                self.raw_done.merge(&Summary::of(r));
-                self.compensated_done.merge(&Summary::of(c));
+                self.merge_block(r, c);
                 (raw, comp) = (rest, crest);
                 continue;
             }
@@ -190,13 +197,24 @@ impl CompensateTally {
             self.compensated_block.extend_from_slice(&comp[..k]);
             (raw, comp) = (&raw[k..], &comp[k..]);
             if self.raw_block.len() == TALLY_BLOCK {
-                self.raw_done.merge(&Summary::of(&self.raw_block));
-                self.compensated_done
-                    .merge(&Summary::of(&self.compensated_block));
+                let (r, c) = (
+                    std::mem::take(&mut self.raw_block),
+                    std::mem::take(&mut self.compensated_block),
+                );
+                self.merge_block(&r, &c);
+                (self.raw_block, self.compensated_block) = (r, c);
                 self.raw_block.clear();
                 self.compensated_block.clear();
             }
         }
+    }
+
+    /// Merge the summaries of a whole block of rows (both columns in one
+    /// loop per pass: `Summary::of_pair`, the bits of `Summary::of`).
+    fn merge_block(&mut self, raw: &[f64], compensated: &[f64]) {
+        let [r, c] = Summary::of_pair(raw, compensated);
+        self.raw_done.merge(&r);
+        self.compensated_done.merge(&c);
     }
 
     /// The raw column's summary (of the rows counted so far).

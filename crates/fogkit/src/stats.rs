@@ -1,5 +1,7 @@
 //! Summary statistics: compensated sums, streaming mean/variance/min/max.
 
+mod lanes;
+
 /// Neumaier's compensated summation (an improved Kahan sum).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct NeumaierSum {
@@ -175,43 +177,56 @@ impl Summary {
     /// assert_eq!((s.min(), s.max()), (1.0, 4.0));
     /// ```
     pub fn of(x: &[f64]) -> Self {
-        let mut s = summary_of(x);
-        if s.min == 0.0 || s.max == 0.0 {
-            // a zero extreme: its sign is the sequential fold's (here,
-            // outside the dispatched code: `f64::min` and `max` leave the
-            // sign of a tie of zeros to the instructions they compile to)
-            (s.min, s.max) = x
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
-                    (a.min(v), b.max(v))
-                });
-        }
+        let [s] = Summary::of_columns([x]);
         s
     }
 
-    /// [`Summary::of`]'s passes.
-    #[inline(always)]
-    fn of_lanes(x: &[f64]) -> Self {
-        // two passes (the mean with the extremes, then the squared
-        // deviations from it with their plain sum), each sum in blocks with
-        // compensated block totals: as accurate as Welford's update and
-        // several times faster on long records
-        let n = x.len();
-        if n == 0 {
-            return Summary::default();
+    /// `[Summary::of(a), Summary::of(b)]`, the same bits, in one loop per
+    /// pass over both columns (twice the additions in flight, which is
+    /// what bounds each column's loop).
+    ///
+    /// # Panics
+    /// If the columns' lengths differ.
+    ///
+    /// # Examples
+    /// ```
+    /// use fogkit::stats::Summary;
+    /// let (a, b) = ([1.0, 2.0, 3.0, 4.0], [0.5, -1.0, 8.0, 2.0]);
+    /// let [sa, sb] = Summary::of_pair(&a, &b);
+    /// assert_eq!(sa.mean().to_bits(), Summary::of(&a).mean().to_bits());
+    /// assert_eq!(sb.variance().to_bits(), Summary::of(&b).variance().to_bits());
+    /// ```
+    pub fn of_pair(a: &[f64], b: &[f64]) -> [Summary; 2] {
+        assert_eq!(a.len(), b.len(), "Summary::of_pair: columns of one length");
+        Summary::of_columns([a, b])
+    }
+
+    /// [`Summary::of`] of each of `cols` (of one length).
+    fn of_columns<const C: usize>(cols: [&[f64]; C]) -> [Summary; C] {
+        Summary::settle_zeros(lanes::summaries(cols), cols)
+    }
+
+    /// [`Summary::of_columns`] on the array lanes, whatever the processor.
+    #[cfg(test)]
+    fn of_columns_plain<const C: usize>(cols: [&[f64]; C]) -> [Summary; C] {
+        Summary::settle_zeros(lanes::summaries_plain(cols), cols)
+    }
+
+    /// The lanes' summaries with the sign of each zero extreme settled.
+    fn settle_zeros<const C: usize>(mut out: [Summary; C], cols: [&[f64]; C]) -> [Summary; C] {
+        for (s, x) in out.iter_mut().zip(cols) {
+            if s.min == 0.0 || s.max == 0.0 {
+                // a zero extreme: its sign is the sequential fold's (the
+                // lanes' `min`/`max` leave the sign of a tie of zeros to
+                // the instructions)
+                (s.min, s.max) = x
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                        (a.min(v), b.max(v))
+                    });
+            }
         }
-        let (sum, (min, max)) = sum_min_max(x);
-        let mean = sum / n as f64;
-        let [m2, dev] = block_sums(x, |v| [(v - mean) * (v - mean), v - mean]);
-        // the mean of the deviations corrects the first pass's rounding
-        let corr = dev / n as f64;
-        Summary {
-            n: n as u64,
-            mean: mean + corr,
-            m2: m2 - corr * corr * n as f64,
-            min,
-            max,
-        }
+        out
     }
 
     /// Combine with the summary of the values that follow (Chan, Golub &
@@ -304,12 +319,6 @@ impl Summary {
     }
 }
 
-dispatched! {
-/// [`Summary::of`] on the widest vector unit (`crate::simd`: the same
-/// lanes, so the same bits on every processor).
-fn summary_of<'a>(x: &'a [f64]) -> Summary = Summary::of_lanes;
-}
-
 /// Block length of [`block_sum`].
 const BLOCK: usize = 4096;
 
@@ -343,40 +352,6 @@ fn block_fold<const K: usize>(
         each(block);
     }
     total.map(|t| t.sum())
-}
-
-/// The sum of [`block_sum`] and the smallest and largest of `x` as a
-/// left-to-right `f64::min`/`f64::max` fold gives them, in one pass,
-/// except perhaps the sign of a zero extreme (which [`Summary::of`] takes
-/// from that fold).
-#[inline(always)]
-fn sum_min_max(x: &[f64]) -> (f64, (f64, f64)) {
-    let (mut lo, mut hi) = ([f64::INFINITY; 4], [f64::NEG_INFINITY; 4]);
-    let [sum] = block_fold(
-        x,
-        |v| [v],
-        |block| {
-            // in 4 lanes (a sequential fold is one `min` latency per value);
-            // `f64::min`/`max` skip NaN in any order, so the lanes give the
-            // fold's value except, perhaps, the sign of a zero
-            let mut it = block.chunks_exact(4);
-            for c in &mut it {
-                for k in 0..4 {
-                    lo[k] = lo[k].min(c[k]);
-                    hi[k] = hi[k].max(c[k]);
-                }
-            }
-            for &v in it.remainder() {
-                lo[0] = lo[0].min(v);
-                hi[0] = hi[0].max(v);
-            }
-        },
-    );
-    let (min, max) = (
-        lo[0].min(lo[1]).min(lo[2].min(lo[3])),
-        hi[0].max(hi[1]).max(hi[2].max(hi[3])),
-    );
-    (sum, (min, max))
 }
 
 /// One block's sums of each of the `K` functions, in 4 lanes.
@@ -745,18 +720,31 @@ mod tests {
                         }
                     })
                     .collect();
-                let (a, b) = (Summary::of(&x), reference(&x));
-                assert_eq!(a.n, b.n);
-                for (p, q) in [
-                    (a.mean, b.mean),
-                    (a.m2, b.m2),
-                    (a.min, b.min),
-                    (a.max, b.max),
+                // the AVX2 lanes (on a processor with AVX2), the array
+                // lanes, and a pair of columns through one loop (this one
+                // with its reverse)
+                let y: Vec<f64> = x.iter().rev().copied().collect();
+                let [pa, pb] = Summary::of_pair(&x, &y);
+                let [plain] = Summary::of_columns_plain([&x[..]]);
+                let want = reference(&x);
+                for (got, want, what) in [
+                    (Summary::of(&x), want, "of"),
+                    (plain, want, "array lanes"),
+                    (pa, want, "pair, first"),
+                    (pb, reference(&y), "pair, second"),
                 ] {
-                    assert!(
-                        p.to_bits() == q.to_bits() || (p.is_nan() && q.is_nan()),
-                        "n {n} kind {kind}: {p} vs {q}"
-                    );
+                    assert_eq!(got.n, want.n);
+                    for (p, q) in [
+                        (got.mean, want.mean),
+                        (got.m2, want.m2),
+                        (got.min, want.min),
+                        (got.max, want.max),
+                    ] {
+                        assert!(
+                            p.to_bits() == q.to_bits() || (p.is_nan() && q.is_nan()),
+                            "{what}: n {n} kind {kind}: {p} vs {q}"
+                        );
+                    }
                 }
             }
         }
