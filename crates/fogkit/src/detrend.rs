@@ -137,6 +137,69 @@ fn average_point_slope_and_mean(x: &[f64]) -> (f64, f64) {
     ((p2 - p1) / (n as f64 / 2.0), all.sum() / n as f64)
 }
 
+/// [`average_point_slope_and_mean`] of four segments of `len` ≥ 2 samples,
+/// `x[at[k]..at[k] + len]`, on four lanes (one segment each): the same
+/// operations in the same order as four calls, so the same bits, with four
+/// of the (latency-bound) compensated additions in flight instead of one
+/// or two. `None` for a segment whose sums are not all finite (the call
+/// then adds its values again by `NeumaierSum::add`, as
+/// [`NeumaierSum::add_all`] does).
+fn average_point_four(x: &[f64], at: [usize; 4], len: usize) -> [Option<(f64, f64)>; 4] {
+    debug_assert!(len >= 2);
+    crate::stats::lanes::run(Four(std::array::from_fn(|k| &x[at[k]..at[k] + len])))
+}
+
+/// [`average_point_four`]'s segments (of one length).
+struct Four<'a>([&'a [f64]; 4]);
+
+mod four {
+    use super::Four;
+    use crate::stats::lanes::{X4Op, X4};
+    impl X4Op for Four<'_> {
+        type Output = [Option<(f64, f64)>; 4];
+        #[inline(always)]
+        fn run<X: X4>(self, x: X) -> Self::Output {
+            let seg = self.0;
+            let n = seg[0].len();
+            let n1 = n.div_ceil(2);
+            let at = |i: usize| x.of_lanes([seg[0][i], seg[1][i], seg[2][i], seg[3][i]]);
+            // (s, c) += v by TwoSum (`stats::two_sum_err`), lane by lane
+            let add = |(s, c): (X::V, X::V), v: X::V| {
+                let t = x.add(s, v);
+                let bp = x.sub(t, s);
+                let e = x.add(x.sub(s, x.sub(t, bp)), x.sub(v, bp));
+                (t, x.add(c, e))
+            };
+            let zero = (x.splat(0.0), x.splat(0.0));
+            let mut a = zero;
+            for i in 0..n1 {
+                a = add(a, at(i));
+            }
+            // the sum of all is that of the first half until the second
+            // begins
+            let (mut b, mut all) = (zero, a);
+            for i in n1..n {
+                let v = at(i);
+                b = add(b, v);
+                all = add(all, v);
+            }
+            let l = |(s, c): (X::V, X::V)| (x.lanes(s), x.lanes(c));
+            let (a, b, all) = (l(a), l(b), l(all));
+            std::array::from_fn(|k| {
+                let parts = [a.0[k], a.1[k], b.0[k], b.1[k], all.0[k], all.1[k]];
+                parts.iter().all(|v| v.is_finite()).then(|| {
+                    let p1 = (a.0[k] + a.1[k]) / n1 as f64;
+                    let p2 = (b.0[k] + b.1[k]) / (n - n1) as f64;
+                    (
+                        (p2 - p1) / (n as f64 / 2.0),
+                        (all.0[k] + all.1[k]) / n as f64,
+                    )
+                })
+            })
+        }
+    }
+}
+
 /// The least-squares slope of `x` against its index, per sample.
 ///
 /// # Examples
@@ -192,6 +255,10 @@ pub struct Detrender {
     /// Absolute index of `buf[0]`.
     start: usize,
     segments: Vec<Segment>,
+    /// A drain's complete segments (offset in `buf`, length) and their
+    /// fits, kept for their buffers.
+    spans: Vec<(usize, usize)>,
+    fits: Vec<Option<(f64, f64)>>,
 }
 
 impl Detrender {
@@ -209,6 +276,8 @@ impl Detrender {
             buf: Vec::new(),
             start: 0,
             segments: Vec::new(),
+            spans: Vec::new(),
+            fits: Vec::new(),
         })
     }
 
@@ -260,12 +329,14 @@ impl Detrender {
     }
 
     /// Emit the `len` buffered samples from `buf[at..]` as one segment
-    /// (the caller drains the emitted samples from `buf` once, after its
-    /// last segment: a drain per segment would move the rest each time).
-    fn emit(&mut self, at: usize, len: usize, out: &mut impl Sink) {
+    /// with its average-point slope and mean `fit` (computed here when
+    /// `None`; the caller drains the emitted samples from `buf` once, after
+    /// its last segment: a drain per segment would move the rest each time).
+    fn emit(&mut self, at: usize, len: usize, fit: Option<(f64, f64)>, out: &mut impl Sink) {
         let x = &self.buf[at..at + len];
-        let (slope, mean) = match self.method {
-            DetrendMethod::LeastSquares(_) => (lsq_slope(x), mean(x)),
+        let (slope, mean) = match (self.method, fit) {
+            (DetrendMethod::LeastSquares(_), _) => (lsq_slope(x), mean(x)),
+            (_, Some(fit)) => fit,
             _ => average_point_slope_and_mean(x),
         };
         let seg = Segment {
@@ -284,25 +355,42 @@ impl Detrender {
         let Some(seg) = self.seg_len() else {
             if ended && !self.buf.is_empty() {
                 let n = self.buf.len();
-                self.emit(0, n, out);
+                self.emit(0, n, None, out);
                 self.buf.clear();
             }
             return;
         };
-        // `start` is the input index of `buf[at]`
-        let mut at = 0;
-        loop {
-            let seen = self.start - at + self.buf.len();
-            match block_end(self.start, seen, seg, ended) {
-                Some(end) => {
-                    let len = end - self.start;
-                    self.emit(at, len, out);
-                    at += len;
+        // the segments now complete, as (offset in `buf`, length): the
+        // input index of `buf[at]` is `start`, the samples seen end at
+        // `seen`
+        let seen = self.start + self.buf.len();
+        let (mut start, mut at) = (self.start, 0);
+        let mut spans = std::mem::take(&mut self.spans);
+        spans.clear();
+        while let Some(end) = block_end(start, seen, seg, ended) {
+            spans.push((at, end - start));
+            at += end - start;
+            start = end;
+        }
+        // the average-point fits of runs of four segments of one length at
+        // once (the least-squares method fits each in `emit`)
+        let mut fits = std::mem::take(&mut self.fits);
+        fits.clear();
+        fits.resize(spans.len(), None);
+        if matches!(self.method, DetrendMethod::Segmented(_)) {
+            for (four, fit) in spans.chunks_exact(4).zip(fits.chunks_exact_mut(4)) {
+                let len = four[0].1;
+                if len >= 2 && four.iter().all(|&(_, l)| l == len) {
+                    let at = std::array::from_fn(|k| four[k].0);
+                    fit.copy_from_slice(&average_point_four(&self.buf, at, len));
                 }
-                None => break,
             }
         }
+        for (&(at, len), &fit) in spans.iter().zip(&fits) {
+            self.emit(at, len, fit, out);
+        }
         self.buf.drain(..at);
+        (self.spans, self.fits) = (spans, fits);
     }
 }
 
@@ -411,6 +499,59 @@ impl Stage for Detrender {
 mod tests {
     use super::*;
     use crate::stage::run_chunked;
+
+    /// Four segments' fits on four lanes (AVX2 where there is AVX2, and on
+    /// arrays) are the fits of four calls, bit for bit, or `None` where a
+    /// sum is not finite (then the call is what `emit` uses).
+    #[test]
+    fn four_lanes_are_four_calls() {
+        use crate::stats::lanes::{Plain, X4Op};
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        for len in [2usize, 3, 4, 7, 1500, 1501] {
+            for kind in 0..4 {
+                let x: Vec<f64> = (0..4 * len + 3)
+                    .map(|i| {
+                        let r = next();
+                        match kind {
+                            0 => 1e4 + (r >> 11) as f64 * 1e-12,
+                            1 => (r >> 11) as f64 * if r % 2 == 0 { 1e290 } else { -1e290 },
+                            2 if i == 2 * len + 1 => f64::INFINITY,
+                            _ => f64::from_bits(r) % 1e9,
+                        }
+                    })
+                    .collect();
+                let at = [3, 3 + len, 3 + 2 * len, 3 + 3 * len];
+                let segs: [&[f64]; 4] = std::array::from_fn(|k| &x[at[k]..at[k] + len]);
+                let lanes = average_point_four(&x, at, len);
+                let plain = Four(segs).run(Plain);
+                for k in 0..4 {
+                    let want = average_point_slope_and_mean(segs[k]);
+                    for got in [lanes[k], plain[k]] {
+                        match got {
+                            Some((s, m)) => assert!(
+                                s.to_bits() == want.0.to_bits() && m.to_bits() == want.1.to_bits(),
+                                "len {len} kind {kind} segment {k}: {s} {m} vs {want:?}"
+                            ),
+                            None => assert!(
+                                kind == 1
+                                    || kind == 2
+                                    || !want.0.is_finite()
+                                    || !want.1.is_finite(),
+                                "len {len} kind {kind} segment {k}: no fit"
+                            ),
+                        }
+                    }
+                    assert_eq!(lanes[k].is_some(), plain[k].is_some());
+                }
+            }
+        }
+    }
 
     /// The one-pass slope and mean are the separate ones to the bit.
     #[test]

@@ -1,6 +1,6 @@
 //! Summary statistics: compensated sums, streaming mean/variance/min/max.
 
-mod lanes;
+pub(crate) mod lanes;
 
 /// Neumaier's compensated summation (an improved Kahan sum).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]

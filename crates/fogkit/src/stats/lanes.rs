@@ -22,8 +22,10 @@
 
 use super::{NeumaierSum, Summary, BLOCK};
 
-/// Four f64 lanes and the operations the passes use, lane by lane.
-trait X4: Copy {
+/// Four f64 lanes and the operations the passes use, lane by lane (also
+/// for other kernels of the crate whose lanes must give the same bits on
+/// every processor: [`run`]).
+pub(crate) trait X4: Copy {
     type V: Copy;
     fn splat(self, v: f64) -> Self::V;
     /// The four values at the start of `c` (at least four).
@@ -41,7 +43,7 @@ trait X4: Copy {
 
 /// The lanes as an array (any processor).
 #[derive(Clone, Copy)]
-struct Plain;
+pub(crate) struct Plain;
 
 impl X4 for Plain {
     type V = [f64; 4];
@@ -223,25 +225,50 @@ fn passes<X: X4, const C: usize>(x: X, cols: [&[f64]; C]) -> [Summary; C] {
     })
 }
 
-/// [`passes`] on AVX2 where the processor has it, else on arrays.
-pub(super) fn summaries<const C: usize>(cols: [&[f64]; C]) -> [Summary; C] {
+/// A kernel on four lanes of any [`X4`].
+pub(crate) trait X4Op {
+    type Output;
+    fn run<X: X4>(self, x: X) -> Self::Output;
+}
+
+/// `op` on AVX2 registers where the processor has AVX2 (compiled for it,
+/// by `pulp`'s safe runtime dispatch), else on arrays: the same operations
+/// in the same order, so the same bits.
+#[inline(always)]
+pub(crate) fn run<O: X4Op>(op: O) -> O::Output {
     #[cfg(target_arch = "x86_64")]
     if let Some(simd) = pulp::x86::V3::try_new() {
-        struct Run<'a, const C: usize>(pulp::x86::V3, [&'a [f64]; C]);
-        impl<const C: usize> pulp::NullaryFnOnce for Run<'_, C> {
-            type Output = [Summary; C];
+        struct Run<O>(pulp::x86::V3, O);
+        impl<O: X4Op> pulp::NullaryFnOnce for Run<O> {
+            type Output = O::Output;
             #[inline(always)]
-            fn call(self) -> [Summary; C] {
-                passes(self.0, self.1)
+            fn call(self) -> O::Output {
+                self.1.run(self.0)
             }
         }
-        return simd.vectorize(Run(simd, cols));
+        return simd.vectorize(Run(simd, op));
     }
-    passes(Plain, cols)
+    op.run(Plain)
+}
+
+/// The [`passes`] of some columns.
+struct Passes<'a, const C: usize>([&'a [f64]; C]);
+
+impl<const C: usize> X4Op for Passes<'_, C> {
+    type Output = [Summary; C];
+    #[inline(always)]
+    fn run<X: X4>(self, x: X) -> [Summary; C] {
+        passes(x, self.0)
+    }
+}
+
+/// [`passes`] on AVX2 where the processor has it, else on arrays.
+pub(super) fn summaries<const C: usize>(cols: [&[f64]; C]) -> [Summary; C] {
+    run(Passes(cols))
 }
 
 /// [`passes`] on arrays, whatever the processor (for the tests).
 #[cfg(test)]
 pub(super) fn summaries_plain<const C: usize>(cols: [&[f64]; C]) -> [Summary; C] {
-    passes(Plain, cols)
+    Passes(cols).run(Plain)
 }
