@@ -153,6 +153,16 @@ pub struct CompensateTally {
     pub outliers_up: u64,
 }
 
+/// Merge the summaries of a whole block of rows into `done` (raw,
+/// compensated): both columns in one loop per pass (`Summary::of_pair`,
+/// the bits of `Summary::of`).
+fn merge_block(done: [&mut Summary; 2], raw: &[f64], compensated: &[f64]) {
+    let [r, c] = Summary::of_pair(raw, compensated);
+    let [raw_done, compensated_done] = done;
+    raw_done.merge(&r);
+    compensated_done.merge(&c);
+}
+
 impl CompensateTally {
     /// Count one row (rows come in order).
     #[inline]
@@ -188,7 +198,7 @@ impl CompensateTally {
                 // a whole block in place (no copy)
                 let (r, rest) = raw.split_at(TALLY_BLOCK);
                 let (c, crest) = comp.split_at(TALLY_BLOCK);
-                self.merge_block(r, c);
+                merge_block([&mut self.raw_done, &mut self.compensated_done], r, c);
                 (raw, comp) = (rest, crest);
                 continue;
             }
@@ -197,24 +207,15 @@ impl CompensateTally {
             self.compensated_block.extend_from_slice(&comp[..k]);
             (raw, comp) = (&raw[k..], &comp[k..]);
             if self.raw_block.len() == TALLY_BLOCK {
-                let (r, c) = (
-                    std::mem::take(&mut self.raw_block),
-                    std::mem::take(&mut self.compensated_block),
+                merge_block(
+                    [&mut self.raw_done, &mut self.compensated_done],
+                    &self.raw_block,
+                    &self.compensated_block,
                 );
-                self.merge_block(&r, &c);
-                (self.raw_block, self.compensated_block) = (r, c);
                 self.raw_block.clear();
                 self.compensated_block.clear();
             }
         }
-    }
-
-    /// Merge the summaries of a whole block of rows (both columns in one
-    /// loop per pass: `Summary::of_pair`, the bits of `Summary::of`).
-    fn merge_block(&mut self, raw: &[f64], compensated: &[f64]) {
-        let [r, c] = Summary::of_pair(raw, compensated);
-        self.raw_done.merge(&r);
-        self.compensated_done.merge(&c);
     }
 
     /// The raw column's summary (of the rows counted so far).

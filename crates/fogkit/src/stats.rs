@@ -323,56 +323,30 @@ impl Summary {
 const BLOCK: usize = 4096;
 
 /// Σ f(x_i): plain sums over blocks of 4096 in 4 lanes, block totals
-/// added with Neumaier's compensation.
+/// added with Neumaier's compensation (the sums of `Summary::of`, whose
+/// own loops are in module `lanes`).
 fn block_sum(x: &[f64], f: impl Fn(f64) -> f64) -> f64 {
-    block_sums(x, |v| [f(v)])[0]
-}
-
-/// The sums of [`block_sum`] of each of the `K` functions `f` gives, in
-/// one pass (each summed exactly as alone).
-#[inline(always)]
-fn block_sums<const K: usize>(x: &[f64], f: impl Fn(f64) -> [f64; K]) -> [f64; K] {
-    block_fold(x, f, |_| {})
-}
-
-/// [`block_sums`], with `each` given every block after its sums (work
-/// that rides on the same pass).
-#[inline(always)]
-fn block_fold<const K: usize>(
-    x: &[f64],
-    f: impl Fn(f64) -> [f64; K],
-    mut each: impl FnMut(&[f64]),
-) -> [f64; K] {
-    let mut total = [NeumaierSum::default(); K];
+    let mut total = NeumaierSum::default();
     for block in x.chunks(BLOCK) {
-        let s = block_lanes(block, &f);
-        for (t, s) in total.iter_mut().zip(s) {
-            t.add(s);
-        }
-        each(block);
+        total.add(block_lanes(block, &f));
     }
-    total.map(|t| t.sum())
+    total.sum()
 }
 
-/// One block's sums of each of the `K` functions, in 4 lanes.
+/// One block's sum of f in 4 lanes, folded as (l₀ + l₁) + (l₂ + l₃), the
+/// tail added after.
 #[inline(always)]
-fn block_lanes<const K: usize>(block: &[f64], f: &impl Fn(f64) -> [f64; K]) -> [f64; K] {
-    let mut lanes = [[0.0f64; 4]; K];
+fn block_lanes(block: &[f64], f: &impl Fn(f64) -> f64) -> f64 {
+    let mut lanes = [0.0f64; 4];
     let mut it = block.chunks_exact(4);
     for c in &mut it {
         for k in 0..4 {
-            let v = f(c[k]);
-            for j in 0..K {
-                lanes[j][k] += v[j];
-            }
+            lanes[k] += f(c[k]);
         }
     }
-    let mut s = lanes.map(|l| (l[0] + l[1]) + (l[2] + l[3]));
+    let mut s = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
     for &v in it.remainder() {
-        let v = f(v);
-        for j in 0..K {
-            s[j] += v[j];
-        }
+        s += f(v);
     }
     s
 }
