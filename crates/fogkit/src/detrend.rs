@@ -22,6 +22,7 @@
 
 use crate::segment::block_end;
 use crate::stage::{Sample, Stage};
+use crate::stats::lanes::{self, X4Op, X4};
 use crate::stats::NeumaierSum;
 use std::fmt;
 
@@ -146,57 +147,53 @@ fn average_point_slope_and_mean(x: &[f64]) -> (f64, f64) {
 /// [`NeumaierSum::add_all`] does).
 fn average_point_four(x: &[f64], at: [usize; 4], len: usize) -> [Option<(f64, f64)>; 4] {
     debug_assert!(len >= 2);
-    crate::stats::lanes::run(Four(std::array::from_fn(|k| &x[at[k]..at[k] + len])))
+    lanes::run(Four(std::array::from_fn(|k| &x[at[k]..at[k] + len])))
 }
 
 /// [`average_point_four`]'s segments (of one length).
 struct Four<'a>([&'a [f64]; 4]);
 
-mod four {
-    use super::Four;
-    use crate::stats::lanes::{X4Op, X4};
-    impl X4Op for Four<'_> {
-        type Output = [Option<(f64, f64)>; 4];
-        #[inline(always)]
-        fn run<X: X4>(self, x: X) -> Self::Output {
-            let seg = self.0;
-            let n = seg[0].len();
-            let n1 = n.div_ceil(2);
-            let at = |i: usize| x.of_lanes([seg[0][i], seg[1][i], seg[2][i], seg[3][i]]);
-            // (s, c) += v by TwoSum (`stats::two_sum_err`), lane by lane
-            let add = |(s, c): (X::V, X::V), v: X::V| {
-                let t = x.add(s, v);
-                let bp = x.sub(t, s);
-                let e = x.add(x.sub(s, x.sub(t, bp)), x.sub(v, bp));
-                (t, x.add(c, e))
-            };
-            let zero = (x.splat(0.0), x.splat(0.0));
-            let mut a = zero;
-            for i in 0..n1 {
-                a = add(a, at(i));
-            }
-            // the sum of all is that of the first half until the second
-            // begins
-            let (mut b, mut all) = (zero, a);
-            for i in n1..n {
-                let v = at(i);
-                b = add(b, v);
-                all = add(all, v);
-            }
-            let l = |(s, c): (X::V, X::V)| (x.lanes(s), x.lanes(c));
-            let (a, b, all) = (l(a), l(b), l(all));
-            std::array::from_fn(|k| {
-                let parts = [a.0[k], a.1[k], b.0[k], b.1[k], all.0[k], all.1[k]];
-                parts.iter().all(|v| v.is_finite()).then(|| {
-                    let p1 = (a.0[k] + a.1[k]) / n1 as f64;
-                    let p2 = (b.0[k] + b.1[k]) / (n - n1) as f64;
-                    (
-                        (p2 - p1) / (n as f64 / 2.0),
-                        (all.0[k] + all.1[k]) / n as f64,
-                    )
-                })
-            })
+impl X4Op for Four<'_> {
+    type Output = [Option<(f64, f64)>; 4];
+    #[inline(always)]
+    fn run<X: X4>(self, x: X) -> Self::Output {
+        let seg = self.0;
+        let n = seg[0].len();
+        let n1 = n.div_ceil(2);
+        let at = |i: usize| x.of_lanes([seg[0][i], seg[1][i], seg[2][i], seg[3][i]]);
+        // (s, c) += v by TwoSum (`stats::two_sum_err`), lane by lane
+        let add = |(s, c): (X::V, X::V), v: X::V| {
+            let t = x.add(s, v);
+            let bp = x.sub(t, s);
+            let e = x.add(x.sub(s, x.sub(t, bp)), x.sub(v, bp));
+            (t, x.add(c, e))
+        };
+        let zero = (x.splat(0.0), x.splat(0.0));
+        let mut a = zero;
+        for i in 0..n1 {
+            a = add(a, at(i));
         }
+        // the sum of all is that of the first half until the second
+        // begins
+        let (mut b, mut all) = (zero, a);
+        for i in n1..n {
+            let v = at(i);
+            b = add(b, v);
+            all = add(all, v);
+        }
+        let l = |(s, c): (X::V, X::V)| (x.lanes(s), x.lanes(c));
+        let (a, b, all) = (l(a), l(b), l(all));
+        std::array::from_fn(|k| {
+            let parts = [a.0[k], a.1[k], b.0[k], b.1[k], all.0[k], all.1[k]];
+            parts.iter().all(|v| v.is_finite()).then(|| {
+                let p1 = (a.0[k] + a.1[k]) / n1 as f64;
+                let p2 = (b.0[k] + b.1[k]) / (n - n1) as f64;
+                (
+                    (p2 - p1) / (n as f64 / 2.0),
+                    (all.0[k] + all.1[k]) / n as f64,
+                )
+            })
+        })
     }
 }
 
