@@ -54,7 +54,12 @@ pub(crate) fn parse_fast(s: &[u8]) -> Option<f64> {
 /// digit, `.`, `e`, `E`), the value is `parse_fast(&s[..n])`: the scan
 /// reads the same bytes and stops at the same place. `None` where those
 /// bytes are not a number `parse_fast` takes.
-#[inline]
+///
+/// Always inlined: as a call (the `#[inline]` hint was not taken), the
+/// one-column loop of `io::text` spent about 40 ns a line in it and
+/// around it; inlined there, a one-column CSV → f64le run takes 20 % less
+/// CPU (BENCHMARKS.md, "session 8").
+#[inline(always)]
 pub(crate) fn parse_fast_prefix(s: &[u8]) -> Option<(f64, usize)> {
     let n = s.len();
     let mut i = 0;
