@@ -252,10 +252,6 @@ pub struct Detrender {
     /// Absolute index of `buf[0]`.
     start: usize,
     segments: Vec<Segment>,
-    /// A drain's complete segments (offset in `buf`, length) and their
-    /// fits, kept for their buffers.
-    spans: Vec<(usize, usize)>,
-    fits: Vec<Option<(f64, f64)>>,
 }
 
 impl Detrender {
@@ -273,8 +269,6 @@ impl Detrender {
             buf: Vec::new(),
             start: 0,
             segments: Vec::new(),
-            spans: Vec::new(),
-            fits: Vec::new(),
         })
     }
 
@@ -362,8 +356,7 @@ impl Detrender {
         // `seen`
         let seen = self.start + self.buf.len();
         let (mut start, mut at) = (self.start, 0);
-        let mut spans = std::mem::take(&mut self.spans);
-        spans.clear();
+        let mut spans = Vec::new();
         while let Some(end) = block_end(start, seen, seg, ended) {
             spans.push((at, end - start));
             at += end - start;
@@ -371,9 +364,7 @@ impl Detrender {
         }
         // the average-point fits of runs of four segments of one length at
         // once (the least-squares method fits each in `emit`)
-        let mut fits = std::mem::take(&mut self.fits);
-        fits.clear();
-        fits.resize(spans.len(), None);
+        let mut fits = vec![None; spans.len()];
         if matches!(self.method, DetrendMethod::Segmented(_)) {
             for (four, fit) in spans.chunks_exact(4).zip(fits.chunks_exact_mut(4)) {
                 let len = four[0].1;
@@ -387,7 +378,6 @@ impl Detrender {
             self.emit(at, len, fit, out);
         }
         self.buf.drain(..at);
-        (self.spans, self.fits) = (spans, fits);
     }
 }
 

@@ -134,7 +134,11 @@ fn fold(l: [f64; 4]) -> f64 {
 }
 
 /// The groups of four values of block `b` of each of `cols` (of one
-/// length).
+/// length). The passes take `len / 4` of them from every iterator, so the
+/// `unwrap_or` there never gives its zeros: it keeps a panic path out of
+/// the loop. (Taking the tails as the iterators' remainders instead of
+/// slicing the block again measured slower for two columns, 0.75 → 0.95
+/// ns a value: BENCHMARKS.md, "session 8".)
 #[inline(always)]
 fn quads<const C: usize>(cols: [&[f64]; C], b: usize) -> [std::slice::ChunksExact<'_, f64>; C] {
     std::array::from_fn(|c| {
