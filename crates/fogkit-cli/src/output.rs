@@ -480,3 +480,40 @@ pub fn print_stdout(text: &str) -> CliResult {
         ))),
     }
 }
+
+/// A piece of an output's text: the first `len` bytes of its buffer. The
+/// buffer keeps its length (zeros, then old text) from batch to batch, so
+/// rows are written straight into it, in place, without zeroing it again
+/// (safe code writes only into initialised bytes) or copying them.
+#[derive(Default)]
+pub(crate) struct TextPiece {
+    text: Vec<u8>,
+    len: usize,
+}
+
+impl TextPiece {
+    /// The text.
+    pub(crate) fn bytes(&self) -> &[u8] {
+        &self.text[..self.len]
+    }
+
+    /// The buffer, at least `need` bytes long (grown with zeros; a fresh
+    /// one is fresh zeroed pages, not touched until written). The text is
+    /// then set by [`TextPiece::set_len`].
+    pub(crate) fn room(&mut self, need: usize) -> &mut Vec<u8> {
+        if self.text.len() < need {
+            if self.text.is_empty() {
+                self.text = vec![0; need];
+            } else {
+                self.text.resize(need, 0);
+            }
+        }
+        &mut self.text
+    }
+
+    /// The text is the buffer's first `len` bytes.
+    pub(crate) fn set_len(&mut self, len: usize) {
+        assert!(len <= self.text.len(), "a piece's text is in its buffer");
+        self.len = len;
+    }
+}

@@ -2,11 +2,11 @@
 
 use crate::error::{CliError, CliResult};
 use crate::input::{InputArgs, Opened};
-use crate::output::{self, Output, Pending};
+use crate::output::{self, Output, Pending, TextPiece};
 use crate::plot::{CompensateContext, CompensatePlots};
 use fogkit::despike::HampelConfig;
 use fogkit::detrend::{DetrendMethod, Segment};
-use fogkit::io::write::DecimalPlaces;
+use fogkit::io::write::{DecimalPlaces, IndexDigits, Slot, INDEX_DIGITS};
 use fogkit::pipeline::{Columns, Pipeline, PipelineConfig, Row};
 use fogkit::report::{
     compensate_report, non_finite_error, segment_json, CompensateContext as ReportContext,
@@ -397,7 +397,7 @@ pub fn compensate(args: &Args) -> CliResult<Outcome> {
             truth.as_ref().map(|t| t.signal.clone()),
         )
     });
-    let mut pieces: Vec<Vec<u8>> = Vec::new();
+    let mut pieces: Vec<TextPiece> = Vec::new();
     // --follow: the segments go out as they complete (to a spool for the
     // report, a thinned copy for the trend figure), not kept
     let mut spool = match (args.follow, report_out.is_some()) {
@@ -577,11 +577,11 @@ impl Written {
     }
 
     /// Write `pieces` in order after what came before; `pieces` is then
-    /// the emptied buffers of the write before (or none), for reuse: two
+    /// the written buffers of the hand-over before (or none), for reuse: two
     /// sets of buffers in all, one written while the other is filled.
-    fn pieces(&mut self, pieces: &mut Vec<Vec<u8>>) -> CliResult {
+    fn pieces(&mut self, pieces: &mut Vec<TextPiece>) -> CliResult {
         match self {
-            Written::Here(o) => pieces.iter().try_for_each(|p| o.write_all(p)),
+            Written::Here(o) => pieces.iter().try_for_each(|p| o.write_all(p.bytes())),
             Written::Thread(w) => {
                 w.send(Text::Pieces(std::mem::take(pieces)))?;
                 *pieces = w.spare();
@@ -603,22 +603,22 @@ impl Written {
 /// order handed over: much of a large CSV output's time is the kernel's
 /// copy of the text into the file, which then overlaps the formatting of
 /// the next rows. A hand-over waits for the text before it to be written;
-/// pieces come back emptied, for reuse. The first write error stops the
+/// pieces come back written, for reuse. The first write error stops the
 /// writing and is the error of the next hand-over, or of
 /// [`TextWriter::finish`]; dropped unfinished (the command failed), it
 /// waits for the thread, which drops the output (an unfinished file is
 /// not kept).
 struct TextWriter {
     tx: Option<std::sync::mpsc::SyncSender<Text>>,
-    back: std::sync::mpsc::Receiver<Vec<Vec<u8>>>,
+    back: std::sync::mpsc::Receiver<Vec<TextPiece>>,
     thread: Option<std::thread::JoinHandle<(Output, CliResult)>>,
 }
 
 /// What a [`TextWriter`] is handed.
 enum Text {
     Bytes(Vec<u8>),
-    /// Rows formatted in pieces (they come back emptied).
-    Pieces(Vec<Vec<u8>>),
+    /// Rows formatted in pieces (they come back, for reuse).
+    Pieces(Vec<TextPiece>),
 }
 
 impl TextWriter {
@@ -634,10 +634,9 @@ impl TextWriter {
                     for text in rx {
                         match text {
                             Text::Bytes(b) => out.write_all(&b)?,
-                            Text::Pieces(mut pieces) => {
-                                for p in &mut pieces {
-                                    out.write_all(p)?;
-                                    p.clear();
+                            Text::Pieces(pieces) => {
+                                for p in &pieces {
+                                    out.write_all(p.bytes())?;
                                 }
                                 // (none wanted back once the command is done)
                                 let _ = back_tx.send(pieces);
@@ -656,8 +655,8 @@ impl TextWriter {
         })
     }
 
-    /// The emptied pieces of an earlier hand-over, if they have come back.
-    fn spare(&self) -> Vec<Vec<u8>> {
+    /// The pieces of an earlier hand-over, written, if they have come back.
+    fn spare(&self) -> Vec<TextPiece> {
         self.back.try_recv().unwrap_or_default()
     }
 
@@ -928,22 +927,30 @@ const FORMAT_PIECE_ROWS: usize = 4096;
 fn format_rows(
     cols: &Columns,
     t: Option<&[f64]>,
-    pieces: &mut Vec<Vec<u8>>,
+    pieces: &mut Vec<TextPiece>,
     buf: &mut Vec<u8>,
 ) -> bool {
     let n = cols.len();
     let threads = rayon::current_num_threads();
     if n < 2 * FORMAT_PIECE_ROWS || threads < 2 {
-        append_rows(buf, cols, t, 0..n);
+        let at = buf.len();
+        let end = append_rows(buf, at, cols, t, 0..n);
+        buf.truncate(end);
         return false;
     }
     let k = (n / FORMAT_PIECE_ROWS).clamp(2, 4 * threads);
     let per = n.div_ceil(k);
-    pieces.resize_with(k, Vec::new);
+    pieces.resize_with(k, TextPiece::default);
     use rayon::prelude::*;
     pieces.par_iter_mut().enumerate().for_each(|(p, out)| {
-        out.clear();
-        append_rows(out, cols, t, (p * per).min(n)..((p + 1) * per).min(n));
+        let end = append_rows(
+            out.room(0),
+            0,
+            cols,
+            t,
+            (p * per).min(n)..((p + 1) * per).min(n),
+        );
+        out.set_len(end);
     });
     true
 }
@@ -958,64 +965,86 @@ fn push_f64le(buf: &mut Vec<u8>, values: &[f64]) {
 }
 
 /// The most bytes [`put_row`] writes.
-const ROW_TEXT_MAX: usize = 20 + 6 * fogkit::io::write::FIELD_TEXT_MAX + 3;
+const ROW_TEXT_MAX: usize = INDEX_DIGITS + 6 * fogkit::io::write::FIELD_TEXT_MAX + 3;
 
-/// Rows [`append_rows`] writes into one stretch of zeroed bytes.
+/// Rows [`append_rows`] makes room for at a time.
 const ROW_RUN: usize = 256;
 
-/// Append the CSV rows `range` of `cols` (with their timestamps) to `buf`,
-/// each written in place at the end of the text ([`put_row`]) into bytes
-/// zeroed [`ROW_RUN`] rows at a time: no copy of a row, whose bytes the
-/// conversions have just stored one by one (a copy would stall on them).
+/// Write the CSV rows `range` of `cols` (with their timestamps) into
+/// `text` from byte `at` on; the end of the text. Each row is written in
+/// place ([`put_row`]): no copy of a row, whose bytes the conversions have
+/// just stored one by one (a copy would wait for them). `text` is grown
+/// with zeros, [`ROW_RUN`] rows at their longest at a time, only where it
+/// is too short; the bytes after the end of the text are left as they
+/// are (a reused buffer is not zeroed again).
 fn append_rows(
-    buf: &mut Vec<u8>,
+    text: &mut Vec<u8>,
+    mut at: usize,
     cols: &Columns,
     t: Option<&[f64]>,
     range: std::ops::Range<usize>,
-) {
+) -> usize {
     let mut places = Default::default();
+    let mut index = IndexDigits::new(cols.first_index + range.start as u64);
     let mut j = range.start;
     while j < range.end {
         let run = (range.end - j).min(ROW_RUN);
-        let mut at = buf.len();
-        buf.resize(at + run * ROW_TEXT_MAX, 0);
-        for j in j..j + run {
-            at += put_row(&mut buf[at..], &cols.row(j), t.map(|t| t[j]), &mut places);
+        let need = at + run * ROW_TEXT_MAX;
+        if text.len() < need {
+            text.resize(need, 0);
         }
-        buf.truncate(at);
+        for j in j..j + run {
+            at += put_row(
+                &mut text[at..],
+                &index,
+                &cols.row(j),
+                t.map(|t| t[j]),
+                &mut places,
+            );
+            index.next();
+        }
         j += run;
     }
+    at
 }
 
 /// One CSV row at the start of `b` (at least [`ROW_TEXT_MAX`] bytes); its
 /// length. The numbers as [`fogkit::io::write::push_f64`] writes them,
-/// without a temporary per number: the read columns (`t`, `raw`) by
-/// `put_decimal` (readings have few digits), `despiked` as a copy of
-/// `raw`'s text where it is the same value (all but the outliers), the
-/// computed columns by `put_fields`. `places` carries the decimal places of
-/// `t` and `raw` from row to row.
-fn put_row(b: &mut [u8], r: &Row, t: Option<f64>, places: &mut [DecimalPlaces; 2]) -> usize {
-    use fogkit::io::write::{put_decimal, put_fields, put_u64};
+/// without a temporary per number: the index from its digits (`index`,
+/// counted up from row to row), the read columns (`t`, `raw`) by
+/// `put_decimal`'s rule (readings have few digits), `despiked` as `raw`'s
+/// text where it is the same value (all but the outliers), the computed
+/// columns by `put_f64`'s. All of them are converted first and placed
+/// after ([`Slot`]). `places` carries the decimal places of `t` and `raw`
+/// from row to row.
+fn put_row(
+    b: &mut [u8],
+    index: &IndexDigits,
+    r: &Row,
+    t: Option<f64>,
+    places: &mut [DecimalPlaces; 2],
+) -> usize {
     let b = &mut b[..ROW_TEXT_MAX];
-    let mut n = put_u64(b, r.index);
     let [t_places, raw_places] = places;
-    if let Some(t) = t {
-        b[n] = b',';
-        n += 1;
-        n += put_decimal(&mut b[n..], t, t_places);
-    }
-    b[n] = b',';
-    let raw_at = n + 1;
-    n = raw_at + put_decimal(&mut b[raw_at..], r.raw, raw_places);
-    b[n] = b',';
-    if r.despiked.to_bits() == r.raw.to_bits() {
-        let len = n - raw_at;
-        b.copy_within(raw_at..n, n + 1);
-        n += 1 + len;
+    let mut slots = [(); 6].map(|()| Slot::new());
+    let [s_t, s_raw, s_desp, s_trend, s_det, s_comp] = &mut slots;
+    let t = t.map(|t| s_t.decimal(t, t_places));
+    let raw = s_raw.decimal(r.raw, raw_places);
+    let despiked = if r.despiked.to_bits() == r.raw.to_bits() {
+        raw
     } else {
-        n += 1 + put_decimal(&mut b[n + 1..], r.despiked, raw_places);
+        s_desp.decimal(r.despiked, raw_places)
+    };
+    let computed = [
+        s_trend.f64(r.trend),
+        s_det.f64(r.detrended),
+        s_comp.f64(r.compensated),
+    ];
+    let mut n = index.put(b);
+    for v in t.into_iter().chain([raw, despiked]).chain(computed) {
+        b[n] = b',';
+        n += 1 + v.put(&mut b[n + 1..]);
     }
-    n += put_fields(&mut b[n..], &[r.trend, r.detrended, r.compensated]);
     b[n] = b',';
     b[n + 1] = if r.outlier { b'1' } else { b'0' };
     b[n + 2] = b'\n';
@@ -1223,7 +1252,8 @@ mod format_tests {
             let mut places = Default::default();
             for (j, r) in rows.iter().enumerate() {
                 let mut b = [0u8; ROW_TEXT_MAX];
-                let n = put_row(&mut b, r, times.map(|t| t[j]), &mut places);
+                let index = IndexDigits::new(r.index);
+                let n = put_row(&mut b, &index, r, times.map(|t| t[j]), &mut places);
                 serial.extend_from_slice(&b[..n]);
             }
             let mut want = Vec::new();
@@ -1254,7 +1284,42 @@ mod format_tests {
             let in_pieces = pool.install(|| format_rows(&cols, times, &mut pieces, &mut buf));
             assert!(in_pieces && pieces.len() > 1, "formatted in pieces");
             assert_eq!(buf, b"head\n", "buf untouched");
-            assert_eq!(pieces.concat(), serial);
+            let joined = |pieces: &[TextPiece]| -> Vec<u8> {
+                pieces.iter().flat_map(TextPiece::bytes).copied().collect()
+            };
+            assert_eq!(joined(&pieces), serial);
+            // the same buffers again, for shorter rows whose index passes
+            // 99999 → 100000 inside a piece: the old text after each
+            // piece's end is not part of it
+            let short: Vec<Row> = rows[..9001]
+                .iter()
+                .map(|r| Row {
+                    index: r.index + 99_990,
+                    raw: 1.0,
+                    despiked: 1.0,
+                    trend: 0.5,
+                    detrended: 0.5,
+                    compensated: 0.25,
+                    ..*r
+                })
+                .collect();
+            let mut want_short = Vec::new();
+            for (j, r) in short.iter().enumerate() {
+                want_short.extend_from_slice(format!("{}", r.index).as_bytes());
+                if let Some(t) = times {
+                    want_short.push(b',');
+                    fogkit::io::write::push_f64(&mut want_short, t[j]);
+                }
+                let o = if r.outlier { 1 } else { 0 };
+                want_short.extend_from_slice(format!(",1,1,0.5,0.5,0.25,{o}\n").as_bytes());
+            }
+            let in_pieces =
+                pool.install(|| format_rows(&columns_of(&short), times, &mut pieces, &mut buf));
+            assert!(in_pieces && pieces.len() > 1, "formatted in pieces");
+            assert_eq!(
+                String::from_utf8_lossy(&joined(&pieces)),
+                String::from_utf8_lossy(&want_short)
+            );
             // few rows: into buf, on this thread
             let mut small = Vec::new();
             assert!(!format_rows(

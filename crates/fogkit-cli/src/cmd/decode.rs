@@ -2,9 +2,9 @@
 //! of what could not be used.
 
 use crate::error::{CliError, CliResult};
-use crate::output::{Output, Pending};
+use crate::output::{Output, Pending, TextPiece};
 use fogkit::frames::{self, FrameDecoder, FrameStats};
-use fogkit::io::write::FIELD_TEXT_MAX;
+use fogkit::io::write::{FIELD_TEXT_MAX, INDEX_DIGITS};
 use serde_json::json;
 use std::io::Read;
 use std::path::PathBuf;
@@ -110,8 +110,8 @@ pub fn run(args: Args) -> CliResult {
         .map_err(|e| CliError::input(format!("cannot start the reading thread: {e}")))?;
 
     let mut index: u64 = 0;
-    let mut pieces: Vec<Piece> = Vec::new();
-    let mut spare: Vec<Piece> = Vec::new();
+    let mut pieces: Vec<TextPiece> = Vec::new();
+    let mut spare: Vec<TextPiece> = Vec::new();
     let mut stats = FrameStats::default();
     let mut result = Ok(());
     loop {
@@ -280,49 +280,25 @@ fn decode_batches(
     }
 }
 
-/// A piece of the CSV text: its first `len` bytes. The buffer keeps its
-/// length (zeros, then old text) from batch to batch, so that rows are
-/// written straight into it without zeroing it again or copying them.
-#[derive(Default)]
-struct Piece {
-    text: Vec<u8>,
-    len: usize,
-}
-
-impl Piece {
-    fn bytes(&self) -> &[u8] {
-        &self.text[..self.len]
-    }
-}
-
 /// The CSV rows of `rows` (`nf` values each, the first with index
 /// `first`), formatted in pieces on rayon's threads; `pieces` are reused.
-fn format_rows(rows: &[f64], nf: usize, first: u64, pieces: &mut Vec<Piece>) {
+fn format_rows(rows: &[f64], nf: usize, first: u64, pieces: &mut Vec<TextPiece>) {
     let n = rows.len() / nf;
     let k = n.div_ceil(PIECE_ROWS);
-    pieces.resize_with(k, Piece::default);
+    pieces.resize_with(k, TextPiece::default);
     use rayon::prelude::*;
     pieces.par_iter_mut().enumerate().for_each(|(p, out)| {
         let lo = p * PIECE_ROWS;
         let hi = ((p + 1) * PIECE_ROWS).min(n);
         // room for every row at its longest
-        let need = (hi - lo) * row_max(nf);
-        if out.text.len() < need {
-            if out.text.is_empty() {
-                // fresh zeroed pages (not touched until written)
-                out.text = vec![0; need];
-            } else {
-                out.text.resize(need, 0);
-            }
-        }
-        let text = &mut out.text[..];
+        let text = &mut out.room((hi - lo) * row_max(nf))[..];
         let mut at = 0;
         let mut row = RowBuf::new(first + lo as u64);
         for j in lo..hi {
             at += row.write(&mut text[at..], &rows[j * nf..(j + 1) * nf]);
             row.next_index();
         }
-        out.len = at;
+        out.set_len(at);
     });
 }
 
@@ -337,9 +313,6 @@ pub(crate) fn write_row(out: &mut Vec<u8>, index: u64, values: &[f64]) {
     out.truncate(at + n);
 }
 
-/// The digits of the longest index (u64).
-const INDEX_DIGITS: usize = 20;
-
 /// The longest row of `nf` values: the index, the fields (a comma and a
 /// value each), the line end.
 const fn row_max(nf: usize) -> usize {
@@ -348,39 +321,17 @@ const fn row_max(nf: usize) -> usize {
 
 /// The index of consecutive rows as decimal digits, counted up in place,
 /// and the writing of a row straight into the output.
-struct RowBuf {
-    /// The index's digits (from the first byte; the rest zeros).
-    digits: [u8; INDEX_DIGITS],
-    len: usize,
-}
+struct RowBuf(fogkit::io::write::IndexDigits);
 
 impl RowBuf {
     fn new(index: u64) -> Self {
-        let mut digits = [0u8; INDEX_DIGITS];
-        let len = fogkit::io::write::put_u64(&mut digits, index);
-        RowBuf { digits, len }
+        RowBuf(fogkit::io::write::IndexDigits::new(index))
     }
 
     /// The next index (+1, in decimal digits).
     #[inline]
     fn next_index(&mut self) {
-        let mut i = self.len;
-        loop {
-            i -= 1;
-            if self.digits[i] != b'9' {
-                self.digits[i] += 1;
-                return;
-            }
-            self.digits[i] = b'0';
-            if i == 0 {
-                // 99…9 + 1 = 100…0 (a u64 has at most 20 digits: no
-                // index after u64::MAX is asked for)
-                self.digits[0] = b'1';
-                self.digits[self.len] = b'0';
-                self.len += 1;
-                return;
-            }
-        }
+        self.0.next();
     }
 
     /// Write the row (index, `values`, line end) at the start of `dst`
@@ -388,9 +339,7 @@ impl RowBuf {
     #[inline]
     fn write(&self, dst: &mut [u8], values: &[f64]) -> usize {
         let dst = &mut dst[..row_max(values.len())];
-        // all the index's bytes at once (what follows is overwritten)
-        dst[..INDEX_DIGITS].copy_from_slice(&self.digits);
-        let mut n = self.len;
+        let mut n = self.0.put(dst);
         n += fogkit::io::write::put_fields(&mut dst[n..], values);
         dst[n] = b'\n';
         n + 1
@@ -495,10 +444,10 @@ mod tests {
                 .collect();
             let mut pieces = Vec::new();
             format_rows(&rows, nf, first, &mut pieces);
-            let got: Vec<u8> = pieces.iter().flat_map(Piece::bytes).copied().collect();
+            let got: Vec<u8> = pieces.iter().flat_map(TextPiece::bytes).copied().collect();
             // and again in the same (now used) buffers
             format_rows(&rows, nf, first, &mut pieces);
-            let again: Vec<u8> = pieces.iter().flat_map(Piece::bytes).copied().collect();
+            let again: Vec<u8> = pieces.iter().flat_map(TextPiece::bytes).copied().collect();
             assert!(
                 again == reference(&rows, nf, first),
                 "reused: nf {nf} first {first}"

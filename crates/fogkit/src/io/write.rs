@@ -118,6 +118,109 @@ pub fn put_f64(dst: &mut [u8], x: f64) -> usize {
     strip_point_zero(dst, s)
 }
 
+/// Room for one number's text, converted before it is placed: a row
+/// formatter converts all of a row's numbers into [`Slot`]s first and
+/// places their texts after ([`Staged::put`]). A copy that reads bytes a
+/// conversion has just stored one by one waits for the stores (it cannot
+/// take them from the store buffer); in a 7-column CSV output that wait
+/// was 55 % of [`put_f64`]'s samples (BENCHMARKS.md, "2026-12-25"). With
+/// the other conversions in between, the stores are done when the copy
+/// comes.
+///
+/// # Examples
+/// ```
+/// use fogkit::io::write::{DecimalPlaces, Slot, F64_TEXT_MAX};
+/// let (mut a, mut b) = (Slot::new(), Slot::new());
+/// let mut places = DecimalPlaces::default();
+/// let (x, y) = (a.f64(1.0 / 3.0), b.decimal(0.25, &mut places));
+/// let mut d = [0u8; 2 * F64_TEXT_MAX];
+/// let n = x.put(&mut d);
+/// let m = y.put(&mut d[n..]);
+/// assert_eq!(&d[..n + m], b"0.33333333333333330.25");
+/// ```
+pub struct Slot {
+    z: zmij::Buffer,
+    i: itoa::Buffer,
+}
+
+impl Slot {
+    /// An empty slot (cheap: its bytes are not initialised).
+    #[inline(always)]
+    pub fn new() -> Self {
+        Slot {
+            z: zmij::Buffer::new(),
+            i: itoa::Buffer::new(),
+        }
+    }
+
+    /// `x` converted for [`put_f64`]'s text: by `zmij` where `put_f64`
+    /// would take it; its other paths write in place when the text is
+    /// placed.
+    #[inline(always)]
+    pub fn f64(&mut self, x: f64) -> Staged<'_> {
+        if f32text::handles(x.to_bits()) || small_integer(x).is_some() || !zmij_exact(x) {
+            Staged(Kind::Direct(x))
+        } else {
+            Staged(Kind::Zmij(self.z.format_finite(x)))
+        }
+    }
+
+    /// `x` converted for [`put_decimal`]'s text (the same `places`
+    /// rule).
+    #[inline(always)]
+    pub fn decimal(&mut self, x: f64, places: &mut DecimalPlaces) -> Staged<'_> {
+        if places.skip > 0 {
+            places.skip -= 1;
+        } else if let Some((r, k)) = decimal_of(x, places) {
+            return Staged(Kind::Fixed {
+                neg: x.is_sign_negative(),
+                digits: self.i.format(r),
+                k: k as u8,
+            });
+        } else {
+            // (a column of computed values: look again after a while)
+            places.skip = DECIMAL_SKIP;
+        }
+        self.f64(x)
+    }
+}
+
+impl Default for Slot {
+    fn default() -> Self {
+        Slot::new()
+    }
+}
+
+/// A number converted into a [`Slot`], its text not yet placed.
+#[derive(Clone, Copy)]
+pub struct Staged<'a>(Kind<'a>);
+
+#[derive(Clone, Copy)]
+enum Kind<'a> {
+    /// `zmij`'s text.
+    Zmij(&'a str),
+    /// r's digits with k decimal places ([`put_fixed`]).
+    Fixed { neg: bool, digits: &'a str, k: u8 },
+    /// A value [`put_f64`] writes in place (f32 widened, integral,
+    /// |x| ≥ 10¹⁶, NaN, infinite).
+    Direct(f64),
+}
+
+impl Staged<'_> {
+    /// The text at the start of `dst` (at least [`F64_TEXT_MAX`] bytes);
+    /// its length. Placing the same value twice writes the same text.
+    #[inline(always)]
+    pub fn put(self, dst: &mut [u8]) -> usize {
+        let dst = &mut dst[..F64_TEXT_MAX];
+        match self.0 {
+            // (`zmij` ends an integral value, here ≥ 10¹⁵, with `.0`)
+            Kind::Zmij(t) => copy_short(dst, t.strip_suffix(".0").unwrap_or(t).as_bytes()),
+            Kind::Fixed { neg, digits, k } => put_fixed(dst, neg, digits.as_bytes(), k.into()),
+            Kind::Direct(x) => put_f64(dst, x),
+        }
+    }
+}
+
 /// The decimal places [`put_decimal`] tries first for a column: those of
 /// the column's last value it wrote that way. One per column of a writer.
 #[derive(Debug, Clone, Copy, Default)]
@@ -170,16 +273,7 @@ const DECIMAL_SKIP: u8 = 15;
 /// ```
 #[inline]
 pub fn put_decimal(dst: &mut [u8], x: f64, places: &mut DecimalPlaces) -> usize {
-    let dst = &mut dst[..F64_TEXT_MAX];
-    if places.skip > 0 {
-        places.skip -= 1;
-    } else if let Some((r, k)) = decimal_of(x, places) {
-        return put_fixed(dst, x.is_sign_negative(), r, k);
-    } else {
-        // (a column of computed values: look again after a while)
-        places.skip = DECIMAL_SKIP;
-    }
-    put_f64(dst, x)
+    Slot::new().decimal(x, places).put(dst)
 }
 
 /// The integer r < 10¹⁵ without trailing zeros and the places k ≤
@@ -220,12 +314,12 @@ fn decimal_of(x: f64, places: &mut DecimalPlaces) -> Option<(u64, usize)> {
     Some((r, k))
 }
 
-/// `r · 10⁻ᵏ` (r ≥ 1, k ≤ [`DECIMAL_PLACES_MAX`]) in fixed notation, with a
-/// `-` when `neg`, at the start of `dst` (24 bytes); its length.
+/// `r · 10⁻ᵏ` (r ≥ 1 given by its `digits`, k ≤ [`DECIMAL_PLACES_MAX`])
+/// in fixed notation, with a `-` when `neg`, at the start of `dst` (24
+/// bytes); its length.
 #[inline(always)]
-fn put_fixed(dst: &mut [u8], neg: bool, r: u64, k: usize) -> usize {
-    let mut digits = [0u8; 20];
-    let nd = put_u64(&mut digits, r);
+fn put_fixed(dst: &mut [u8], neg: bool, digits: &[u8], k: usize) -> usize {
+    let nd = digits.len();
     let mut n = 0;
     if neg {
         dst[0] = b'-';
@@ -233,12 +327,10 @@ fn put_fixed(dst: &mut [u8], neg: bool, r: u64, k: usize) -> usize {
     }
     if nd > k {
         let int = nd - k;
-        dst[n..n + int].copy_from_slice(&digits[..int]);
-        n += int;
+        n += copy_short(&mut dst[n..], &digits[..int]);
         if k > 0 {
             dst[n] = b'.';
-            dst[n + 1..n + 1 + k].copy_from_slice(&digits[int..nd]);
-            n += 1 + k;
+            n += 1 + copy_short(&mut dst[n + 1..], &digits[int..]);
         }
     } else {
         // 0.00ddd
@@ -246,8 +338,7 @@ fn put_fixed(dst: &mut [u8], neg: bool, r: u64, k: usize) -> usize {
         dst[n..n + 2].copy_from_slice(b"0.");
         dst[n + 2..n + 2 + zeros].fill(b'0');
         n += 2 + zeros;
-        dst[n..n + nd].copy_from_slice(&digits[..nd]);
-        n += nd;
+        n += copy_short(&mut dst[n..], digits);
     }
     n
 }
@@ -296,9 +387,11 @@ pub const FIELD_TEXT_MAX: usize = 1 + F64_TEXT_MAX;
 /// start of `dst` and return the length: a CSV row's fields after its
 /// first.
 ///
-/// (Converting a group of values first and copying their text after, to
-/// keep the copies off the conversions' just-written bytes, measured
-/// slower in `fogkit decode`: BENCHMARKS.md, "Frame decoding (#10)".)
+/// (Converting a group of values first and copying their text after
+/// ([`Slot`]) measured slower in `fogkit decode`, whose f32 values take
+/// the conversion that writes in place: BENCHMARKS.md, "Frame decoding
+/// (#10)" and "2026-12-25". `compensate`'s rows, whose computed values
+/// take `zmij`, do that.)
 ///
 /// # Panics
 /// If `dst` is shorter than `values.len()` × [`FIELD_TEXT_MAX`].
@@ -355,6 +448,72 @@ fn copy_short(dst: &mut [u8], s: &[u8]) -> usize {
 pub fn put_u64(dst: &mut [u8], x: u64) -> usize {
     let mut b = itoa::Buffer::new();
     copy_short(dst, b.format(x).as_bytes())
+}
+
+/// The digits of the longest index (u64).
+pub const INDEX_DIGITS: usize = 20;
+
+/// The index of consecutive rows as decimal digits, counted up in place:
+/// no conversion per row.
+///
+/// # Examples
+/// ```
+/// let mut i = fogkit::io::write::IndexDigits::new(98);
+/// let mut b = [0u8; 40];
+/// let mut n = 0;
+/// for _ in 0..3 {
+///     n += i.put(&mut b[n..]);
+///     b[n] = b' ';
+///     n += 1;
+///     i.next();
+/// }
+/// assert_eq!(&b[..n], b"98 99 100 ");
+/// ```
+#[derive(Debug, Clone)]
+pub struct IndexDigits {
+    /// The digits (from the first byte; the rest zeros).
+    digits: [u8; INDEX_DIGITS],
+    len: usize,
+}
+
+impl IndexDigits {
+    /// The digits of `index`.
+    pub fn new(index: u64) -> Self {
+        let mut digits = [0u8; INDEX_DIGITS];
+        let len = put_u64(&mut digits, index);
+        IndexDigits { digits, len }
+    }
+
+    /// The next index (+1, in decimal digits). (No index after
+    /// `u64::MAX` is asked for: a u64 has at most 20 digits.)
+    #[inline]
+    pub fn next(&mut self) {
+        let mut i = self.len;
+        loop {
+            i -= 1;
+            if self.digits[i] != b'9' {
+                self.digits[i] += 1;
+                return;
+            }
+            self.digits[i] = b'0';
+            if i == 0 {
+                // 99…9 + 1 = 100…0
+                self.digits[0] = b'1';
+                self.digits[self.len] = b'0';
+                self.len += 1;
+                return;
+            }
+        }
+    }
+
+    /// The digits at the start of `dst` (at least [`INDEX_DIGITS`] bytes,
+    /// all written: what follows the digits is to be overwritten); their
+    /// count.
+    #[inline(always)]
+    pub fn put(&self, dst: &mut [u8]) -> usize {
+        dst[..INDEX_DIGITS].copy_from_slice(&self.digits);
+        self.len
+    }
 }
 
 /// Write the decimal digits of `x` (with a `-` when negative) at the
@@ -650,6 +809,18 @@ mod tests {
             push_f64(&mut r, v);
         }
         assert_eq!(f[..n], r[..], "put_fields {x:e}");
+        // converted into slots first, placed after (twice: the same text)
+        let (mut s0, mut s1) = (Slot::new(), Slot::new());
+        let (a, b) = (s0.f64(x), s1.f64(-x));
+        let mut d = [0u8; 3 * F64_TEXT_MAX];
+        let n0 = a.put(&mut d);
+        let n1 = b.put(&mut d[n0..]);
+        let n2 = a.put(&mut d[n0 + n1..]);
+        let mut r = Vec::new();
+        for v in [x, -x, x] {
+            push_f64(&mut r, v);
+        }
+        assert_eq!(d[..n0 + n1 + n2], r[..], "Slot::f64 {x:e}");
         let (a, r) = both(x);
         assert_eq!(
             a,
@@ -659,6 +830,28 @@ mod tests {
             String::from_utf8_lossy(&a),
             String::from_utf8_lossy(&r)
         );
+    }
+
+    /// Counted up from any start, the index digits are the index's: past
+    /// every power of ten up to 10¹⁹, and the digits after them are
+    /// written (as zeros) for the next bytes of a row to overwrite.
+    #[test]
+    fn index_digits_count_up() {
+        let starts =
+            (0..20u32)
+                .map(|k| 10u64.pow(k).saturating_sub(3))
+                .chain([0, 7, 123_456, u64::MAX - 5]);
+        for start in starts {
+            let mut i = IndexDigits::new(start);
+            for v in start..start.saturating_add(5) {
+                let mut d = [b'x'; INDEX_DIGITS + 1];
+                let n = i.put(&mut d);
+                assert_eq!(d[..n], *v.to_string().as_bytes(), "from {start}");
+                assert!(d[n..INDEX_DIGITS].iter().all(|&c| c == 0), "{v}");
+                assert_eq!(d[INDEX_DIGITS], b'x');
+                i.next();
+            }
+        }
     }
 
     /// Edge cases of the f32 values (widened), where the two conversions'
