@@ -943,6 +943,7 @@ fn format_rows(
     pieces.resize_with(k, TextPiece::default);
     use rayon::prelude::*;
     pieces.par_iter_mut().enumerate().for_each(|(p, out)| {
+        // (its room grown by `append_rows` as the rows need)
         let end = append_rows(
             out.room(0),
             0,
