@@ -427,10 +427,13 @@ fn copy_short(dst: &mut [u8], s: &[u8]) -> usize {
     } else if n >= 4 {
         dst[..4].copy_from_slice(&s[..4]);
         dst[n - 4..n].copy_from_slice(&s[n - 4..]);
-    } else {
-        for (d, &c) in dst.iter_mut().zip(s) {
-            *d = c;
-        }
+    } else if n >= 2 {
+        dst[..2].copy_from_slice(&s[..2]);
+        dst[n - 2..n].copy_from_slice(&s[n - 2..]);
+    } else if n == 1 {
+        // (no byte loop: LLVM makes it a `memcpy` call, which was 8 % of
+        // a 7-column CSV output's samples, for readings of 1 to 3 digits)
+        dst[0] = s[0];
     }
     n
 }
