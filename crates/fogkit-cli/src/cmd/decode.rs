@@ -4,7 +4,7 @@
 use crate::error::{CliError, CliResult};
 use crate::output::{Output, Pending, TextPiece};
 use fogkit::frames::{self, FrameDecoder, FrameStats};
-use fogkit::io::write::{FIELD_TEXT_MAX, INDEX_DIGITS};
+use fogkit::io::write::{IndexDigits, FIELD_TEXT_MAX, INDEX_DIGITS};
 use serde_json::json;
 use std::io::Read;
 use std::path::PathBuf;
@@ -293,10 +293,10 @@ fn format_rows(rows: &[f64], nf: usize, first: u64, pieces: &mut Vec<TextPiece>)
         // room for every row at its longest
         let text = &mut out.room((hi - lo) * row_max(nf))[..];
         let mut at = 0;
-        let mut row = RowBuf::new(first + lo as u64);
+        let mut index = IndexDigits::new(first + lo as u64);
         for j in lo..hi {
-            at += row.write(&mut text[at..], &rows[j * nf..(j + 1) * nf]);
-            row.next_index();
+            at += put_row(&mut text[at..], &index, &rows[j * nf..(j + 1) * nf]);
+            index.next();
         }
         out.set_len(at);
     });
@@ -304,12 +304,12 @@ fn format_rows(rows: &[f64], nf: usize, first: u64, pieces: &mut Vec<TextPiece>)
 
 /// One CSV row: the index, then the values (the row-at-a-time entry
 /// point, for callers that format rows one by one, as `fogkit record`
-/// does; `format_rows` counts the index up in a [`RowBuf`] instead).
+/// does; `format_rows` counts the index up in an [`IndexDigits`] instead).
 #[inline]
 pub(crate) fn write_row(out: &mut Vec<u8>, index: u64, values: &[f64]) {
     let at = out.len();
     out.resize(at + row_max(values.len()), 0);
-    let n = RowBuf::new(index).write(&mut out[at..], values);
+    let n = put_row(&mut out[at..], &IndexDigits::new(index), values);
     out.truncate(at + n);
 }
 
@@ -319,31 +319,15 @@ const fn row_max(nf: usize) -> usize {
     INDEX_DIGITS + nf * FIELD_TEXT_MAX + 1
 }
 
-/// The index of consecutive rows as decimal digits, counted up in place,
-/// and the writing of a row straight into the output.
-struct RowBuf(fogkit::io::write::IndexDigits);
-
-impl RowBuf {
-    fn new(index: u64) -> Self {
-        RowBuf(fogkit::io::write::IndexDigits::new(index))
-    }
-
-    /// The next index (+1, in decimal digits).
-    #[inline]
-    fn next_index(&mut self) {
-        self.0.next();
-    }
-
-    /// Write the row (index, `values`, line end) at the start of `dst`
-    /// (at least [`row_max`]`(values.len())` bytes); its length.
-    #[inline]
-    fn write(&self, dst: &mut [u8], values: &[f64]) -> usize {
-        let dst = &mut dst[..row_max(values.len())];
-        let mut n = self.0.put(dst);
-        n += fogkit::io::write::put_fields(&mut dst[n..], values);
-        dst[n] = b'\n';
-        n + 1
-    }
+/// One row (the index from its digits, `values`, the line end) at the
+/// start of `dst` (at least [`row_max`]`(values.len())` bytes); its length.
+#[inline]
+fn put_row(dst: &mut [u8], index: &IndexDigits, values: &[f64]) -> usize {
+    let dst = &mut dst[..row_max(values.len())];
+    let mut n = index.put(dst);
+    n += fogkit::io::write::put_fields(&mut dst[n..], values);
+    dst[n] = b'\n';
+    n + 1
 }
 
 /// A value in the form of [`fogkit::io::write::push_f64`], with integers

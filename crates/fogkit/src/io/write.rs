@@ -155,7 +155,9 @@ impl Slot {
 
     /// `x` converted for [`put_f64`]'s text: by `zmij` where `put_f64`
     /// would take it; its other paths write in place when the text is
-    /// placed.
+    /// placed. (This test only says where the conversion is done: a value
+    /// it sends to `put_f64`, such as an f32 that `f32text` declines, gets
+    /// `put_f64`'s text all the same.)
     #[inline(always)]
     pub fn f64(&mut self, x: f64) -> Staged<'_> {
         if f32text::handles(x.to_bits()) || small_integer(x).is_some() || !zmij_exact(x) {
