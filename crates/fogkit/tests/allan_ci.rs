@@ -152,6 +152,36 @@ fn greenhall_edf_matches_allantools() {
 }
 
 #[test]
+fn closed_form_edf_is_exact() {
+    // The kernels summed in closed form (even α, F = ∞ or F = 1, lag grids
+    // of 4096 points and more), against the EDF computed as an exact
+    // rational number by scripts/fixtures/gen_edf_exact.py, term by term
+    // from Greenhall & Riley's definitions: within a few units in the last
+    // place (the direct sum of the 7.9·10⁵ lags at m = 262 144 is 3e-14 off).
+    let text = fixture("edf_exact.csv");
+    let mut worst = 0.0f64;
+    let mut rows = 0;
+    for line in text.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let kind: DevKind = f[0].parse().unwrap();
+        let alpha: i32 = f[1].parse().unwrap();
+        let m: usize = f[2].parse().unwrap();
+        let n: usize = f[3].parse().unwrap();
+        let want: f64 = f[4].parse().unwrap();
+        let got = edf(kind, alpha, m, n).unwrap();
+        let e = rel(got, want);
+        assert!(
+            e < 4e-15,
+            "{kind} alpha={alpha} m={m} n={n}: {got} vs exact {want} ({e:.1e})"
+        );
+        worst = worst.max(e);
+        rows += 1;
+    }
+    assert!(rows >= 24);
+    println!("{rows} closed-form EDFs: max rel err {worst:.1e} against the exact sums");
+}
+
+#[test]
 fn edf_close_to_sp1065_approximations() {
     // NIST SP 1065 (Howe, Allan & Barnes 1981) overlapping-ADEV EDF
     // approximations, N phase points, large m where they hold best. They are

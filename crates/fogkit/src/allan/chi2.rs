@@ -259,6 +259,11 @@ fn initial_guess(a: f64, p: f64) -> f64 {
 }
 
 fn solve_gamma(a: f64, p: f64) -> f64 {
+    solve_gamma_counted(a, p).0
+}
+
+/// [`solve_gamma`] and the number of evaluations of P it took.
+fn solve_gamma_counted(a: f64, p: f64) -> (f64, usize) {
     let upper = p > 0.5;
     let q = 1.0 - p; // exact for p > 0.5 (Sterbenz)
     let ln_gamma_a = libm::lgamma(a);
@@ -267,18 +272,18 @@ fn solve_gamma(a: f64, p: f64) -> f64 {
         // Underflow of the lower-tail guess (tiny a and p): the quantile is
         // below the smallest positive double.
         if x == 0.0 {
-            return 0.0;
+            return (0.0, 0);
         }
         x = a.max(1.0);
     }
     let mut lo = 0.0f64;
     let mut hi = f64::INFINITY;
-    for _ in 0..400 {
+    for it in 1..=400 {
         let (pp, qq) = gamma_pq(a, x);
         // f(x) = P(x) − p, increasing in x, computed from the small tail.
         let f = if upper { q - qq } else { pp - p };
         if f == 0.0 {
-            return x;
+            return (x, it);
         }
         if f > 0.0 {
             hi = x;
@@ -299,8 +304,11 @@ fn solve_gamma(a: f64, p: f64) -> f64 {
             let corr = 1.0 - 0.5 * (u * ((a - 1.0) / x - 1.0)).min(1.0);
             let dx = u / corr;
             next = x - dx;
-            if dx.abs() <= 1e-15 * x && next > lo && next < hi {
-                return next;
+            if dx.abs() <= 1e-15 * x {
+                // converged; a step below x's resolution leaves x where it
+                // is, on an end of the bracket (x = hi or lo): x is the root
+                // (bisecting from there would start over far away)
+                return (if next > lo && next < hi { next } else { x }, it);
             }
         }
         if !(next > lo && next < hi) {
@@ -314,14 +322,14 @@ fn solve_gamma(a: f64, p: f64) -> f64 {
             };
         }
         if hi.is_finite() && (hi - lo) <= 1e-15 * hi {
-            return 0.5 * (lo + hi);
+            return (0.5 * (lo + hi), it);
         }
         if next == x {
-            return x;
+            return (x, it);
         }
         x = next;
     }
-    x
+    (x, 400)
 }
 
 /// Chi-square quantile (inverse CDF) for real `dof` > 0: the x with
@@ -348,6 +356,26 @@ pub fn chi2_quantile(p: f64, dof: f64) -> Result<f64, Chi2Error> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn large_shapes_converge_in_a_few_steps() {
+        // Where Halley's step falls below x's resolution at an end of the
+        // bracket, x is the root; bisecting from there took 100–400
+        // evaluations of P at these shapes (the EDFs of short taus).
+        for a in [50.0, 1131.0, 5e4, 4.4e5, 2.7e6, 3.9e6] {
+            for p in [0.1585, 0.8415, 0.025, 0.975] {
+                let (x, it) = solve_gamma_counted(a, p);
+                assert!(it <= 8, "a {a} p {p}: {it} evaluations");
+                let (pp, qq) = gamma_pq(a, x);
+                let err = if p > 0.5 {
+                    qq / (1.0 - p) - 1.0
+                } else {
+                    pp / p - 1.0
+                };
+                assert!(err.abs() < 1e-12, "a {a} p {p}: {err:e}");
+            }
+        }
+    }
 
     #[test]
     fn exponential_case_is_exact() {

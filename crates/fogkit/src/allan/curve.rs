@@ -30,7 +30,8 @@ pub struct BoundedPoint {
 
 /// The curve of `kind` on `phase` (integrated angle, sampled every
 /// `tau0_s`) at the factors `ms`, with bounds at confidence `level` ∈ (0, 1).
-/// The EDF sums are O(m) per τ, so the τs run in parallel.
+/// The EDF sums are O(m) per τ for odd α (O(1) for the polynomial kernels
+/// of even α, [`edf`](super::edf)), so the τs run in parallel.
 ///
 /// # Examples
 /// ```

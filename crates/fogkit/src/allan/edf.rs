@@ -25,11 +25,18 @@
 //!   the cost is O((2d+2)·S) per call). This is the quantity those
 //!   approximations stand for: results equal Stable32/allantools where
 //!   J ≤ 100 and differ by ≲ 0.2 % (≲ 2.5 % for unmodified flicker PM,
-//!   whose table is a fit in ln m) where J > 100. A lag grid longer than
-//!   2²¹ points (the longest τs of long records) is not tabulated: its sum
-//!   is taken from sz at sampled lags (for α ≥ 1 lag by lag near the
-//!   multiples of S; `untabulated_sum`), which changes the EDF by less than
-//!   1e-5 (relative).
+//!   whose table is a fit in ln m) where J > 100.
+//!
+//!   Where the kernel is a polynomial between integer lags — even α with
+//!   F = ∞ (oadev, ohdev at long τ: white and random-walk FM, random-run
+//!   FM) or F = 1 (mdev, tdev) — a grid of 4096 lags or more is summed in
+//!   closed form instead (`closed_sum`: Euler–Maclaurin on each piece,
+//!   exact for a polynomial): O(1) work, within 1e-15 of the exact rational
+//!   sum (tested against scripts/fixtures/gen_edf_exact.py). Other lag
+//!   grids longer than 2²¹ points (odd α at the longest τs of long records)
+//!   are not tabulated: their sum is taken from sz at sampled lags (for
+//!   α ≥ 1 lag by lag near the multiples of S; `untabulated_sum`), which
+//!   changes the EDF by less than 1e-5 (relative).
 //! * totdev: NIST SP 1065 (2008), total-variance EDF table, `edf = b·(T/τ) − c`
 //!   with (b, c) = (1.50, 0) white FM, (1.17, 0.22) flicker FM,
 //!   (0.93, 0.36) random-walk FM and T/τ = (N − 1)/m for N phase points.
@@ -425,6 +432,178 @@ fn untabulated_sum<const A: i32>(
     (sz0, sum)
 }
 
+/// Lag grids at least this long are summed in closed form where the kernel
+/// is a polynomial between integer lags ([`closed_sum`]). Shorter grids
+/// keep the direct sum (every EDF with J ≤ J_MAX, those that equal
+/// Stable32's, among them), which is cheap there.
+const CLOSED_MIN: usize = 1 << 12;
+
+/// The basic sum (as [`basic_sum`]) of a [`PolyKernel`] in closed form,
+/// for `big_m` terms and J = `j`: on each piece n (lags jj = n·m + i),
+/// Σ 2(1 − jj/M)·sz(jj/m)² = 2[(M − n·m)·Σ Q(i/m) − m·Σ (i/m)·Q(i/m)]/M
+/// with Q = P_n², both by [`poly_lattice_sum`]. The quantity of the direct
+/// sum (tested against it) in O(1) instead of O(J) work.
+fn closed_sum(k: &PolyKernel, m: usize, j: usize, big_m: usize) -> (f64, f64) {
+    let sz0 = k.at(0, 0.0);
+    let mut sum = sz0 * sz0;
+    let (mm, mf) = (m as f64, big_m as f64);
+    let p = k.p as usize;
+    if j >= 2 {
+        for (n, c) in k.pieces.iter().enumerate() {
+            let (lo, hi) = ((n * m).max(1), (n * m + m - 1).min(j - 1));
+            if lo > hi {
+                break;
+            }
+            // Q = P², R = u·Q
+            let mut q = [0.0; 12];
+            for (a, ca) in c.iter().enumerate().take(p + 1) {
+                for (b, cb) in c.iter().enumerate().take(p + 1) {
+                    q[a + b] += ca * cb;
+                }
+            }
+            let mut r = [0.0; 12];
+            r[1..=2 * p + 1].copy_from_slice(&q[..=2 * p]);
+            let (ia, ib) = (lo - n * m, hi - n * m);
+            let sq = poly_lattice_sum(&q[..=2 * p], ia, ib, mm);
+            let sr = poly_lattice_sum(&r[..=2 * p + 1], ia, ib, mm);
+            sum += 2.0 * ((big_m - n * m) as f64 * sq - mm * sr) / mf;
+        }
+    }
+    let zj = k.at(j / m, (j % m) as f64 / mm);
+    sum += (1.0 - j as f64 / mf) * zj * zj;
+    (sz0, sum)
+}
+
+/// B_2k/(2k)!, k = 1..=6: the Euler–Maclaurin coefficients (Bernoulli
+/// numbers 1/6, −1/30, 1/42, −1/30, 5/66, −691/2730).
+const EM_COEF: [f64; 6] = [
+    1.0 / 12.0,
+    -1.0 / 720.0,
+    1.0 / 30_240.0,
+    -1.0 / 1_209_600.0,
+    1.0 / 47_900_160.0,
+    -691.0 / 1_307_674_368_000.0,
+];
+
+/// A kernel sz(t) = Σ_q b_q |t − q|^p over integer q, p odd: what sz is
+/// for an even α (sw = κ|t|^p) when sx does not depend on m, that is with
+/// F = ∞ (sx = sw(·, α + 2)) or F = 1 (sx = 2sw(t) − sw(t − 1) − sw(t + 1)),
+/// on the overlapping grid t = jj/m. Between consecutive integers it is a
+/// polynomial of degree p; the b_q are integers, so are its coefficients.
+struct PolyKernel {
+    /// p (odd, ≤ 5).
+    p: u32,
+    /// The pieces on [n, n + 1), n = 0, 1, …: coefficients of u⁰ … u^p,
+    /// t = n + u; sz is 0 from the last piece on.
+    pieces: Vec<[f64; 8]>,
+}
+
+impl PolyKernel {
+    /// The kernel of `alpha` with the difference coefficients `coef`
+    /// (k = −d ..= d) under filter `filter` / F = `f`, when it is such a
+    /// polynomial; `None` otherwise (odd α, whose sw has a logarithm, and
+    /// finite F ≠ 1, where sx depends on m).
+    fn of(alpha: i32, coef: &[f64], filter: Filter, f: Option<f64>) -> Option<PolyKernel> {
+        // sw(t, a) = κ|t|^p for even a
+        let power = |a: i32| -> Option<(f64, u32)> {
+            match a {
+                2 => Some((-1.0, 1)),
+                0 => Some((1.0, 3)),
+                -2 => Some((-1.0, 5)),
+                -4 => Some((1.0, 7)),
+                _ => None,
+            }
+        };
+        // sx(t) = Σ_i a_i |t − i|^p, i = −e ..= e
+        let (p, sx_coef): (u32, Vec<f64>) = match (filter, f) {
+            (Filter::Modified, _) => {
+                let (k, p) = power(alpha)?;
+                (p, vec![-k, 2.0 * k, -k])
+            }
+            (Filter::Unmodified, None) => {
+                let (k, p) = power(alpha + 2)?;
+                (p, vec![k])
+            }
+            _ => return None,
+        };
+        if p > 5 {
+            // (α = −4 with F = 1: no deviation has it)
+            return None;
+        }
+        // b = coef ∗ a, offsets −q_max ..= q_max
+        let mut b = vec![0.0; coef.len() + sx_coef.len() - 1];
+        for (i, c) in coef.iter().enumerate() {
+            for (k, a) in sx_coef.iter().enumerate() {
+                b[i + k] += c * a;
+            }
+        }
+        let q_max = (b.len() / 2) as i64;
+        let pieces = (0..q_max)
+            .map(|n| {
+                // on [n, n + 1): |t − q|^p = ±(u + n − q)^p, + for q ≤ n
+                let mut c = [0.0; 8];
+                for (i, &bq) in b.iter().enumerate() {
+                    let q = i as i64 - q_max;
+                    let sign = if q <= n { bq } else { -bq };
+                    let shift = (n - q) as f64;
+                    for (r, cr) in c.iter_mut().enumerate().take(p as usize + 1) {
+                        *cr += sign * binomial(p, r as u32) * shift.powi((p as usize - r) as i32);
+                    }
+                }
+                c
+            })
+            .collect();
+        Some(PolyKernel { p, pieces })
+    }
+
+    /// sz(n + u), 0 ≤ u ≤ 1 (0 from the last piece on).
+    fn at(&self, n: usize, u: f64) -> f64 {
+        self.pieces
+            .get(n)
+            .map_or(0.0, |c| horner(&c[..=self.p as usize], u))
+    }
+}
+
+/// Σ_r c_r u^r.
+fn horner(c: &[f64], u: f64) -> f64 {
+    c.iter().rev().fold(0.0, |acc, &cr| acc * u + cr)
+}
+
+/// Σ_{i=a}^{b} g(i/m) for the polynomial g = Σ_r c_r u^r (degree ≤ 11),
+/// a ≤ b: Euler–Maclaurin, m·∫ g + (g(a/m) + g(b/m))/2 + Σ_k B_2k/(2k)!
+/// m^{1−2k} (g^{(2k−1)}(b/m) − g^{(2k−1)}(a/m)), which is exact for a
+/// polynomial once the derivatives run out.
+fn poly_lattice_sum(c: &[f64], a: usize, b: usize, m: f64) -> f64 {
+    let (ua, ub) = (a as f64 / m, b as f64 / m);
+    // the antiderivative
+    let mut int = [0.0; 13];
+    for (r, &cr) in c.iter().enumerate() {
+        int[r + 1] = cr / (r + 1) as f64;
+    }
+    let int = &int[..c.len() + 1];
+    let mut sum = m * (horner(int, ub) - horner(int, ua)) + 0.5 * (horner(c, ua) + horner(c, ub));
+    // the odd derivatives g', g''', … at both ends, scaled by m^{−(2k−1)}
+    let differentiate = |c: &[f64]| -> Vec<f64> {
+        c.iter()
+            .enumerate()
+            .skip(1)
+            .map(|(r, &cr)| r as f64 * cr)
+            .collect()
+    };
+    let mut der = differentiate(c);
+    let mut scale = 1.0 / m;
+    for em in EM_COEF {
+        if der.is_empty() {
+            break;
+        }
+        sum += em * scale * (horner(&der, ub) - horner(&der, ua));
+        der = differentiate(&differentiate(&der));
+        scale /= m * m;
+    }
+    debug_assert!(der.is_empty(), "a degree above 11");
+    sum
+}
+
 /// sz(0, F, α, d): proportional to the expected variance of the estimator
 /// (the R(n) = MVAR/AVAR ratio of noise identification is
 /// sz(0, 1, α, 2)/sz(0, m, α, 2)). `f = None` means F = ∞.
@@ -460,10 +639,12 @@ pub fn greenhall_edf(
     stride: Stride,
     n_phase: usize,
 ) -> Result<f64, EdfError> {
-    greenhall_edf_with(alpha, d, m, filter, stride, n_phase, TABLE_MAX)
+    greenhall_edf_with(alpha, d, m, filter, stride, n_phase, TABLE_MAX, CLOSED_MIN)
 }
 
-/// [`greenhall_edf`] with the largest tabulated lag grid as a parameter.
+/// [`greenhall_edf`] with the largest tabulated lag grid and the shortest
+/// grid summed in closed form ([`closed_sum`]) as parameters.
+#[allow(clippy::too_many_arguments)]
 fn greenhall_edf_with(
     alpha: i32,
     d: u32,
@@ -472,6 +653,7 @@ fn greenhall_edf_with(
     stride: Stride,
     n_phase: usize,
     table_max: usize,
+    closed_min: usize,
 ) -> Result<f64, EdfError> {
     if !(1..=3).contains(&d) {
         return Err(EdfError::InvalidOrder(d));
@@ -529,6 +711,12 @@ fn greenhall_edf_with(
     // sx on the lag grid i/S, i = 0 ..= J + d·S (sx is even).
     let n_grid = j + du * s + 1;
     let mf = big_m as f64;
+    if n_grid >= closed_min && s == m {
+        if let Some(kernel) = PolyKernel::of(alpha, &coef, filter, f) {
+            let (sz0, sum) = closed_sum(&kernel, m, j, big_m);
+            return Ok(mf * sz0 * sz0 / sum);
+        }
+    }
     if n_grid > table_max {
         // long lags: no table; see `untabulated_sum` (each α compiled for
         // its constant)
@@ -649,13 +837,15 @@ mod tests {
                     (Filter::Modified, 2),
                     (Filter::Unmodified, 3),
                 ] {
+                    let (all, none) = (usize::MAX, usize::MAX);
                     let Ok(a) =
-                        greenhall_edf_with(alpha, d, m, filter, Stride::Overlapping, n, usize::MAX)
+                        greenhall_edf_with(alpha, d, m, filter, Stride::Overlapping, n, all, none)
                     else {
                         continue;
                     };
-                    let b = greenhall_edf_with(alpha, d, m, filter, Stride::Overlapping, n, 1000)
-                        .unwrap();
+                    let b =
+                        greenhall_edf_with(alpha, d, m, filter, Stride::Overlapping, n, 1000, none)
+                            .unwrap();
                     assert!(
                         (a - b).abs() <= 1e-5 * a,
                         "alpha {alpha} m {m} d {d} {filter:?}: {a} vs {b}"
@@ -665,6 +855,78 @@ mod tests {
             }
         }
         compared
+    }
+
+    #[test]
+    fn closed_form_sum_equals_the_direct_sum() {
+        // every kernel that has a closed form, on long records (J = (d+1)m)
+        // and short ones (J = M, ending inside each piece of the kernel)
+        let mut compared = 0;
+        for (filter, d) in [
+            (Filter::Unmodified, 2),
+            (Filter::Modified, 2),
+            (Filter::Unmodified, 3),
+        ] {
+            let l = |m: usize| match filter {
+                Filter::Unmodified => 1 + m * d,
+                Filter::Modified => m * (d + 1),
+            };
+            for alpha in [2, 0, -2, -4] {
+                for m in [34, 35, 100, 999, 4096] {
+                    let (fv, coef) = (
+                        match filter {
+                            Filter::Modified => Some(1.0),
+                            Filter::Unmodified => None,
+                        },
+                        (-(d as i64)..=d as i64)
+                            .map(|k| {
+                                let c = binomial(2 * d as u32, (d as i64 - k) as u32);
+                                if k % 2 == 0 {
+                                    c
+                                } else {
+                                    -c
+                                }
+                            })
+                            .collect::<Vec<f64>>(),
+                    );
+                    if PolyKernel::of(alpha, &coef, filter, fv).is_none() {
+                        continue;
+                    }
+                    for n in [
+                        l(m),
+                        l(m) + 1,
+                        l(m) + m / 2,
+                        l(m) + m,
+                        l(m) + 2 * m + 7,
+                        l(m) + 5 * m,
+                        50 * m,
+                    ] {
+                        let edf_with = |closed_min| {
+                            greenhall_edf_with(
+                                alpha,
+                                d as u32,
+                                m,
+                                filter,
+                                Stride::Overlapping,
+                                n,
+                                usize::MAX,
+                                closed_min,
+                            )
+                        };
+                        let (Ok(closed), Ok(direct)) = (edf_with(0), edf_with(usize::MAX)) else {
+                            continue;
+                        };
+                        assert!(
+                            (closed / direct - 1.0).abs() < 1e-13,
+                            "alpha {alpha} m {m} n {n} d {d} {filter:?}: {closed} vs {direct}"
+                        );
+                        compared += 1;
+                    }
+                }
+            }
+        }
+        // oadev α = 0, −2; mdev 2, 0, −2; ohdev 0, −2, −4 (m ≥ 34 for F = ∞)
+        assert!(compared >= 8 * 5 * 6, "{compared}");
     }
 
     #[test]
