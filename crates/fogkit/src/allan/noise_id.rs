@@ -86,23 +86,50 @@ pub fn lag1_acf(z: &[f64]) -> Option<f64> {
         return None;
     }
     let n = z.len() as f64;
-    let mean = z.iter().sum::<f64>() / n;
-    // Σ(z_i − z̄)² and Σ(z_i − z̄)(z_{i+1} − z̄), each summed left to
-    // right, in one pass (the same sums as two separate ones)
+    // every sum in SUM_LANES lanes, term i in lane i mod SUM_LANES
+    // (fold_sum_lanes)
+    let mut sum = [-0.0f64; SUM_LANES];
+    for (i, &v) in z.iter().enumerate() {
+        sum[i % SUM_LANES] += v;
+    }
+    let mean = fold_sum_lanes(sum) / n;
+    // Σ(z_i − z̄)² and Σ(z_i − z̄)(z_{i−1} − z̄) (term i), in one pass
     let mut prev = z[0] - mean;
-    let (mut den, mut num) = (prev * prev, 0.0f64);
-    for &v in &z[1..] {
+    let (mut den, mut num) = ([0.0f64; SUM_LANES], [0.0f64; SUM_LANES]);
+    den[0] = prev * prev;
+    for (i, &v) in z.iter().enumerate().skip(1) {
         let c = v - mean;
-        den += c * c;
-        num += prev * c;
+        den[i % SUM_LANES] += c * c;
+        num[i % SUM_LANES] += prev * c;
         prev = c;
     }
+    let (den, num) = (fold_sum_lanes(den), fold_sum_lanes(num));
     let r = num / den;
     if den > 0.0 && r.is_finite() {
         Some(r)
     } else {
         None
     }
+}
+
+/// Lanes of the lag-1 method's sums: term i of a sum goes to lane
+/// i mod 4, and the lanes are added pairwise at the end. Four additions
+/// in flight instead of one chain: the sweeps' loops were bound by the
+/// latency of their additions (perf annotate; BENCHMARKS.md, "session 10").
+const SUM_LANES: usize = 4;
+
+/// The total of a sum's lanes ([`SUM_LANES`]).
+#[inline(always)]
+fn fold_sum_lanes(l: [f64; SUM_LANES]) -> f64 {
+    (l[0] + l[1]) + (l[2] + l[3])
+}
+
+/// The lane of term i of order d's sums for the point at t = i + d, and
+/// the rotation that puts lane (t0 − d + k) mod 4 at k for a step whose
+/// first point is t0.
+#[inline(always)]
+fn lane_shift(t0: usize, d: usize) -> usize {
+    (t0 % SUM_LANES + SUM_LANES - d) % SUM_LANES
 }
 
 /// Unrounded lag-1 estimate of α for `phase` decimated by `m`, differencing
@@ -533,12 +560,13 @@ impl<const D: usize> Diffs<D> {
     }
 }
 
-/// The sums of the first sweep: Σ z_d for d = 0 ..= D, each in index
-/// order (as `Iterator::sum` adds, from −0.0).
+/// The sums of the first sweep: Σ z_d for d = 0 ..= D, each in
+/// [`SUM_LANES`] lanes by the index of z_d (as [`lag1_acf`] adds them,
+/// from −0.0).
 #[derive(Clone, Copy)]
 struct MeanSums<const D: usize> {
     diffs: Diffs<D>,
-    sum: [f64; 4],
+    sum: [[f64; SUM_LANES]; 4],
 }
 
 /// The sums of the second sweep: [`lag1_acf`]'s Σ(z_t − z̄)² and
@@ -549,8 +577,9 @@ struct AcfSums<const D: usize> {
     diffs: Diffs<D>,
     mean: [f64; 4],
     prev: [f64; 4],
-    den: [f64; 4],
-    num: [f64; 4],
+    /// (in lanes, as `sum`)
+    den: [[f64; SUM_LANES]; 4],
+    num: [[f64; SUM_LANES]; 4],
 }
 
 /// The lag-1 estimates (unrounded α, as [`lag1_alpha_estimate`]) of the
@@ -571,7 +600,7 @@ fn lag1_sweeps<const D: usize>(
     let mut means: Vec<MeanSums<D>> = vec![
         MeanSums {
             diffs,
-            sum: [-0.0; 4],
+            sum: [[-0.0; SUM_LANES]; 4],
         };
         fs.len()
     ];
@@ -605,8 +634,8 @@ fn lag1_sweeps<const D: usize>(
         // the first D points complete their orders one by one
         while s.diffs.seen < D {
             let Some(v) = z.next() else { break };
-            let sum = &mut s.sum;
-            s.diffs.take(v, |d, x| sum[d] += x);
+            let (sum, t) = (&mut s.sum, s.diffs.seen);
+            s.diffs.take(v, |d, x| sum[d][(t - d) % SUM_LANES] += x);
         }
         s.steady(z);
         means[f] = s;
@@ -646,14 +675,14 @@ fn lag1_sweeps<const D: usize>(
             diffs,
             mean: std::array::from_fn(|d| {
                 if d <= D {
-                    s.sum[d] / (n - d) as f64
+                    fold_sum_lanes(s.sum[d]) / (n - d) as f64
                 } else {
                     0.0
                 }
             }),
             prev: [0.0; 4],
-            den: [0.0; 4],
-            num: [0.0; 4],
+            den: [[0.0; SUM_LANES]; 4],
+            num: [[0.0; SUM_LANES]; 4],
         })
         .collect();
     let mut acfs = fresh.clone();
@@ -688,8 +717,9 @@ fn lag1_estimate<const D: usize>(a: &AcfSums<D>, known: usize) -> Result<Option<
         if d > known {
             return Err(d);
         }
-        let r1 = a.num[d] / a.den[d];
-        if !(a.den[d] > 0.0 && r1.is_finite()) {
+        let (num, den) = (fold_sum_lanes(a.num[d]), fold_sum_lanes(a.den[d]));
+        let r1 = num / den;
+        if !(den > 0.0 && r1.is_finite()) {
             return Ok(None);
         }
         let delta = r1 / (1.0 + r1);
@@ -719,11 +749,13 @@ fn acf_sweep<const D: usize, const LO: usize, const HI: usize>(
                 let c = x - mean[d];
                 if t == d {
                     prev[d] = c;
-                    den[d] = c * c;
-                    num[d] = 0.0;
+                    den[d] = [0.0; SUM_LANES];
+                    num[d] = [0.0; SUM_LANES];
+                    den[d][0] = c * c;
                 } else {
-                    den[d] += c * c;
-                    num[d] += prev[d] * c;
+                    let l = (t - d) % SUM_LANES;
+                    den[d][l] += c * c;
+                    num[d][l] += prev[d] * c;
                     prev[d] = c;
                 }
             });
@@ -738,20 +770,33 @@ impl<const D: usize> Diffs<D> {
     /// at each point (D points taken), without the start's branches:
     /// `out(x)` with x = [z_0, z_1, z_2, z_3] of each point (z_3 for D ≥ 3,
     /// else 0).
+    ///
+    /// `out(k, x)` also gets the point's place k = j mod 4 in the step
+    /// (j = 0, 1, …), a constant in each of the loop's four calls, so the
+    /// sums' lanes stay in registers.
     #[inline(always)]
-    fn steady(&mut self, z: impl Iterator<Item = f64>, mut out: impl FnMut(&[f64; 4])) {
+    fn steady(&mut self, mut z: impl Iterator<Item = f64>, mut out: impl FnMut(usize, &[f64; 4])) {
         let [mut l0, mut l1, mut l2] = self.last;
         let mut n = 0;
-        for v in z {
-            let d1 = v - l0;
-            let d2 = d1 - l1;
-            out(&[v, d1, d2, if D >= 3 { d2 - l2 } else { 0.0 }]);
-            if D >= 3 {
-                l2 = d2;
-            }
-            l0 = v;
-            l1 = d1;
-            n += 1;
+        macro_rules! point {
+            ($k:expr) => {{
+                let Some(v) = z.next() else { break };
+                let d1 = v - l0;
+                let d2 = d1 - l1;
+                out($k, &[v, d1, d2, if D >= 3 { d2 - l2 } else { 0.0 }]);
+                if D >= 3 {
+                    l2 = d2;
+                }
+                l0 = v;
+                l1 = d1;
+                n += 1;
+            }};
+        }
+        loop {
+            point!(0);
+            point!(1);
+            point!(2);
+            point!(3);
         }
         self.last = [l0, l1, l2];
         self.seen += n;
@@ -762,12 +807,18 @@ impl<const D: usize> MeanSums<D> {
     /// The sums of every point of `z` ([`Diffs::steady`]).
     #[inline(always)]
     fn steady(&mut self, z: impl Iterator<Item = f64>) {
-        let mut sum = self.sum;
-        self.diffs.steady(z, |x| {
+        let (mut sum, t0) = (self.sum, self.diffs.seen);
+        for (d, s) in sum.iter_mut().enumerate().take(D + 1) {
+            s.rotate_left(lane_shift(t0, d));
+        }
+        self.diffs.steady(z, |k, x| {
             for d in 0..=D {
-                sum[d] += x[d];
+                sum[d][k] += x[d];
             }
         });
+        for (d, s) in sum.iter_mut().enumerate().take(D + 1) {
+            s.rotate_right(lane_shift(t0, d));
+        }
         self.sum = sum;
     }
 }
@@ -779,14 +830,23 @@ impl<const D: usize> AcfSums<D> {
     #[inline(always)]
     fn steady<const LO: usize, const HI: usize>(&mut self, z: impl Iterator<Item = f64>) {
         let (mean, mut prev, mut den, mut num) = (self.mean, self.prev, self.den, self.num);
-        self.diffs.steady(z, |x| {
+        let t0 = self.diffs.seen;
+        for d in LO..=HI {
+            den[d].rotate_left(lane_shift(t0, d));
+            num[d].rotate_left(lane_shift(t0, d));
+        }
+        self.diffs.steady(z, |k, x| {
             for d in LO..=HI {
                 let c = x[d] - mean[d];
-                den[d] += c * c;
-                num[d] += prev[d] * c;
+                den[d][k] += c * c;
+                num[d][k] += prev[d] * c;
                 prev[d] = c;
             }
         });
+        for d in LO..=HI {
+            den[d].rotate_right(lane_shift(t0, d));
+            num[d].rotate_right(lane_shift(t0, d));
+        }
         (self.prev, self.den, self.num) = (prev, den, num);
     }
 }
