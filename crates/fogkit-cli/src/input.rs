@@ -176,6 +176,9 @@ pub trait Values: Default + std::ops::Deref<Target = [f64]> {
     fn extend_from_slice(&mut self, v: &[f64]);
     /// Values held without growing.
     fn capacity(&self) -> usize;
+    /// Fault in the room reserved, in parallel, where that is cheaper than
+    /// the reader's writes faulting it page by page ([`F64Vec::prefault`]).
+    fn prefault(&mut self) {}
 }
 
 impl Values for Vec<f64> {
@@ -205,6 +208,9 @@ impl Values for F64Vec {
     }
     fn capacity(&self) -> usize {
         F64Vec::capacity(self)
+    }
+    fn prefault(&mut self) {
+        F64Vec::prefault(self)
     }
 }
 
@@ -463,6 +469,7 @@ impl Opened {
             if !values.reserve_exact(usize::try_from(n).unwrap_or(usize::MAX).saturating_add(1)) {
                 return Err(oom(self, n, true));
             }
+            values.prefault();
         }
         let mut times = Vec::new();
         let mut v = Vec::with_capacity(CHUNK);

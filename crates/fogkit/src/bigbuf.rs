@@ -142,6 +142,37 @@ impl F64Vec {
     }
 }
 
+/// Bytes between the writes of [`F64Vec::prefault`]: a 4 KiB page (with
+/// huge pages, the first of a 2 MiB page's writes faults it in whole).
+const PAGE: usize = 4096;
+
+impl F64Vec {
+    /// Touches every page of the mapped capacity beyond the values, on all
+    /// threads, before a reader fills it: the faults that zero the pages
+    /// are then taken in parallel rather than one page at a time by the
+    /// reader's copies. Each touch writes a 0 byte where the zeroed mapping
+    /// has one, so no value changes; a heap store is left as it is.
+    ///
+    /// # Examples
+    /// ```
+    /// use fogkit::bigbuf::F64Vec;
+    /// let mut v = F64Vec::new();
+    /// v.try_reserve_exact(1 << 20).unwrap();
+    /// v.extend_from_slice(&[1.0]);
+    /// v.prefault();
+    /// v.extend_from_slice(&vec![2.0; (1 << 20) - 1]);
+    /// assert_eq!((v[0], v[1], v.len()), (1.0, 2.0, 1 << 20));
+    /// ```
+    pub fn prefault(&mut self) {
+        use rayon::prelude::*;
+        if let Store::Mapped { map, len } = &mut self.0 {
+            map[*len * 8..]
+                .par_chunks_mut(512 * PAGE)
+                .for_each(|c| c.iter_mut().step_by(PAGE).for_each(|b| *b = 0));
+        }
+    }
+}
+
 /// An anonymous zeroed mapping of `len` f64, advised for huge pages; `None`
 /// below [`MAPPED_MIN_BYTES`] or where it cannot be had.
 fn mapped(len: usize) -> Option<memmap2::MmapMut> {
