@@ -1033,6 +1033,64 @@ mod tests {
             .collect()
     }
 
+    /// r₁ against the definition computed exactly (the mean as hi + lo,
+    /// every sum compensated), 10⁵ points: within 1e-13 where the record
+    /// wanders, trends, sits at −3e7 or starts with a 1000-σ spike; within
+    /// 1e-9 for white noise about 1e9, where the mean itself rounds to
+    /// ulp(1e9) (measured 1.9e-10; α is r₁ rounded through δ = r₁/(1 + r₁)).
+    #[test]
+    fn lag1_acf_is_the_exact_form() {
+        fn neumaier(v: impl Iterator<Item = f64>) -> (f64, f64) {
+            let (mut s, mut c) = (0.0f64, 0.0f64);
+            for x in v {
+                let t = s + x;
+                c += if s.abs() >= x.abs() {
+                    (s - t) + x
+                } else {
+                    (x - t) + s
+                };
+                s = t;
+            }
+            (s, c)
+        }
+        fn exact(z: &[f64]) -> f64 {
+            let n = z.len() as f64;
+            let (s, c) = neumaier(z.iter().copied());
+            let hi = (s + c) / n;
+            let lo = (c - hi.mul_add(n, -s)) / n;
+            let centred = |v: f64| (v - hi) - lo;
+            let (a, b) = neumaier(z.iter().map(|&v| centred(v).powi(2)));
+            let (p, q) = neumaier(z.windows(2).map(|w| centred(w[0]) * centred(w[1])));
+            (p + q) / (a + b)
+        }
+        let n = 100_003;
+        let w = noise(11, n);
+        let rw = cumsum(&w, 0.0);
+        let far: Vec<f64> = w.iter().map(|v| 1e9 + v).collect();
+        let trend: Vec<f64> = w
+            .iter()
+            .enumerate()
+            .map(|(i, v)| 5e3 * i as f64 + v)
+            .collect();
+        let walk_far = cumsum(&w, -3e7);
+        let mut spike = w.clone();
+        spike[0] = 1000.0 * (1.0f64 / 12.0).sqrt();
+        for (name, z, tol) in [
+            ("white", &w, 1e-13),
+            ("walk", &rw, 1e-13),
+            ("white about 1e9", &far, 1e-9),
+            ("trend", &trend, 1e-13),
+            ("walk from -3e7", &walk_far, 1e-13),
+            ("first point a 1000-sigma spike", &spike, 1e-13),
+        ] {
+            let (r, want) = (lag1_acf(z).unwrap(), exact(z));
+            assert!((r - want).abs() <= tol, "{name}: {r} against {want}");
+        }
+        assert_eq!(lag1_acf(&[3.0; 10]), None);
+        assert_eq!(lag1_acf(&[3.0]), None);
+        assert_eq!(lag1_acf(&[1.0, f64::NAN, 2.0]), None);
+    }
+
     #[test]
     fn identify_all_is_identify_at_every_factor() {
         // white PM (stops at d = 0), white FM (d = 1), random-walk FM
