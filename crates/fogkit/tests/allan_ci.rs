@@ -109,20 +109,31 @@ fn m_and_j(kind: DevKind, m: usize, n: usize) -> (usize, usize) {
     (big_m, big_m.min((d + 1) * s))
 }
 
+/// The rows of an EDF fixture (`kind,alpha,m,n,edf`, a header line first).
+fn edf_rows(name: &str) -> Vec<(DevKind, i32, usize, usize, f64)> {
+    fixture(name)
+        .lines()
+        .skip(1)
+        .map(|line| {
+            let f: Vec<&str> = line.split(',').collect();
+            (
+                f[0].parse().unwrap(),
+                f[1].parse().unwrap(),
+                f[2].parse().unwrap(),
+                f[3].parse().unwrap(),
+                f[4].parse().unwrap(),
+            )
+        })
+        .collect()
+}
+
 #[test]
 fn greenhall_edf_matches_allantools() {
-    let text = fixture("chi2_edf_allantools.csv");
     let mut worst_exact = 0.0f64;
     let mut worst_table = 0.0f64;
     let mut worst_fpm = 0.0f64;
     let mut rows = 0;
-    for line in text.lines().skip(1) {
-        let f: Vec<&str> = line.split(',').collect();
-        let kind: DevKind = f[0].parse().unwrap();
-        let alpha: i32 = f[1].parse().unwrap();
-        let m: usize = f[2].parse().unwrap();
-        let n: usize = f[3].parse().unwrap();
-        let want: f64 = f[4].parse().unwrap();
+    for (kind, alpha, m, n, want) in edf_rows("chi2_edf_allantools.csv") {
         let got = edf(kind, alpha, m, n).unwrap();
         let e = rel(got, want);
         let (_, j) = m_and_j(kind, m, n);
@@ -158,16 +169,9 @@ fn closed_form_edf_is_exact() {
     // rational number by scripts/fixtures/gen_edf_exact.py, term by term
     // from Greenhall & Riley's definitions: within a few units in the last
     // place (the direct sum of the 7.9·10⁵ lags at m = 262 144 is 3e-14 off).
-    let text = fixture("edf_exact.csv");
     let mut worst = 0.0f64;
     let mut rows = 0;
-    for line in text.lines().skip(1) {
-        let f: Vec<&str> = line.split(',').collect();
-        let kind: DevKind = f[0].parse().unwrap();
-        let alpha: i32 = f[1].parse().unwrap();
-        let m: usize = f[2].parse().unwrap();
-        let n: usize = f[3].parse().unwrap();
-        let want: f64 = f[4].parse().unwrap();
+    for (kind, alpha, m, n, want) in edf_rows("edf_exact.csv") {
         let got = edf(kind, alpha, m, n).unwrap();
         let e = rel(got, want);
         assert!(
