@@ -855,7 +855,7 @@ fn lane_sum_map(v: &[f64], f: impl Fn(f64) -> f64) -> f64 {
     fold_lanes(acc) + tail
 }
 
-dispatched! {
+dispatched! { wide:
 /// Σ_{i=b}^{e−1} ((x_{i+2m} − x_{i+m}) − (x_{i+m} − x_i))².
 fn sumsq_d2<'a>(x: &'a [f64], m: usize, b: usize, e: usize) -> f64 = sumsq_d2_lanes;
 }
@@ -896,7 +896,7 @@ fn d3(a: f64, p: f64, q: f64, r: f64) -> f64 {
     ((r - q) - 2.0 * (q - p)) + (p - a)
 }
 
-dispatched! {
+dispatched! { wide:
 /// Σ_{i=b}^{e−1} (third difference at i)².
 fn sumsq_d3<'a>(x: &'a [f64], m: usize, b: usize, e: usize) -> f64 = sumsq_d3_lanes;
 }
@@ -1589,9 +1589,48 @@ mod tests {
 
     use crate::allan::test_uniforms as lcg;
 
+    // the wide sweeps compiled for AVX-512 whatever simd::wide_arch would
+    // choose here (called only where the processor has it)
+    #[cfg(target_arch = "x86_64")]
+    dispatched!(@def pulp::Arch::V4(pulp::x86::V4::try_new().expect("AVX-512"));
+        fn sumsq_d2_avx512<'a>(x: &'a [f64], m: usize, b: usize, e: usize) -> f64 = sumsq_d2_lanes;);
+    #[cfg(target_arch = "x86_64")]
+    dispatched!(@def pulp::Arch::V4(pulp::x86::V4::try_new().expect("AVX-512"));
+        fn sumsq_d3_avx512<'a>(x: &'a [f64], m: usize, b: usize, e: usize) -> f64 = sumsq_d3_lanes;);
+
+    /// The `wide` sweeps on AVX-512 give the baseline's bits (where the
+    /// processor has AVX-512; elsewhere there is nothing to run them on).
+    #[test]
+    #[cfg(target_arch = "x86_64")]
+    fn wide_kernels_on_avx512_are_the_baseline_bits() {
+        if pulp::x86::V4::try_new().is_none() {
+            eprintln!("no AVX-512 on this processor: the AVX-512 sweeps are not run");
+            return;
+        }
+        let x: Vec<f64> = lcg(11, 40_000)
+            .iter()
+            .enumerate()
+            .map(|(i, v)| 1e6 + 3.0 * i as f64 + v)
+            .collect();
+        for (m, b, e) in [
+            (1, 0, 2048),
+            (3, 5, 1000),
+            (64, 100, 2100),
+            (1000, 17, 30_000),
+            (7, 0, 13),
+            (2, 1, 1),
+        ] {
+            let want = sumsq_d2_lanes(&x, m, b, e).to_bits();
+            assert_eq!(sumsq_d2_avx512(&x, m, b, e).to_bits(), want, "d2 m={m}");
+            let want = sumsq_d3_lanes(&x, m, b, e).to_bits();
+            assert_eq!(sumsq_d3_avx512(&x, m, b, e).to_bits(), want, "d3 m={m}");
+        }
+    }
+
     /// The dispatched kernels (AVX2 where the processor has it, as on the
-    /// machines the tests run on) against the same loops called here,
-    /// where they are compiled for the baseline (SSE2): every bit.
+    /// machines the tests run on, and AVX-512 for the wide sweeps where it
+    /// pays) against the same loops called here, where they are compiled
+    /// for the baseline (SSE2): every bit.
     #[test]
     fn dispatched_kernels_are_the_baseline_bits() {
         let bits = |v: &[f64]| v.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
