@@ -50,7 +50,11 @@ fn data(n: usize, seed: u64, lens: &[usize], amp: (f64, f64)) -> (Vec<f64>, Vec<
     while !lens.is_empty() && i + 3 < n {
         let len = lens[b % lens.len()];
         b += 1;
-        let sign = if rng.next_u64() % 2 == 0 { 1.0 } else { -1.0 };
+        let sign = if rng.next_u64().is_multiple_of(2) {
+            1.0
+        } else {
+            -1.0
+        };
         for k in 0..len {
             x[i + k] += sign * sigma * (amp.0 + (amp.1 - amp.0) * rng.uniform());
             spike[i + k] = true;

@@ -195,7 +195,7 @@ impl HampelConfig {
         if self.window < 3 {
             return Err(HampelError::WindowTooSmall(self.window));
         }
-        if self.window % 2 == 0 {
+        if self.window.is_multiple_of(2) {
             return Err(HampelError::EvenWindow(self.window));
         }
         if !(self.threshold.is_finite() && self.threshold > 0.0) {
@@ -260,7 +260,7 @@ pub fn moving_median(x: &[f64], window: usize) -> Result<Vec<f64>, HampelError> 
 /// assert_eq!(out, vec![5.0, 5.0, 5.0, 5.0, 5.0]);
 /// ```
 pub fn moving_median_into(x: &[f64], window: usize, out: &mut Vec<f64>) -> Result<(), HampelError> {
-    if window % 2 == 0 {
+    if window.is_multiple_of(2) {
         return Err(HampelError::EvenWindow(window));
     }
     let n = x.len();

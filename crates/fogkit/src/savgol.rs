@@ -206,7 +206,7 @@ impl SavGol {
         if window < 3 {
             return Err(SavGolError::WindowTooSmall { window });
         }
-        if window % 2 == 0 {
+        if window.is_multiple_of(2) {
             return Err(SavGolError::EvenWindow { window });
         }
         if window > MAX_WINDOW {

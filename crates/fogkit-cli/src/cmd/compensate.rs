@@ -870,7 +870,7 @@ impl PlotSegments {
     fn add(&mut self, segs: &[Segment]) {
         self.stride = self.stride.max(1);
         for s in segs {
-            if self.seen % self.stride == 0 {
+            if self.seen.is_multiple_of(self.stride) {
                 self.kept.push(*s);
                 if self.kept.len() >= Self::CAP {
                     self.kept = self.kept.iter().copied().step_by(2).collect();

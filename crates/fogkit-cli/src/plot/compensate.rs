@@ -110,7 +110,7 @@ impl Decimated {
         if self.stride == 0 {
             self.stride = 1;
         }
-        if self.seen % self.stride == 0 {
+        if self.seen.is_multiple_of(self.stride) {
             self.values.push(v);
             if self.values.len() >= SAMPLE_CAP {
                 self.values = self.values.iter().copied().step_by(2).collect();

@@ -437,7 +437,7 @@ fn corrupt(clean: &[u8], frame_len: usize, seed: u64) -> Corrupted {
     };
     for (p, &b) in clean.iter().enumerate() {
         let fr = p / frame_len;
-        if rng.next_u64() % 100 != 0 {
+        if !rng.next_u64().is_multiple_of(100) {
             c.bytes.push(b);
             continue;
         }

@@ -612,7 +612,7 @@ fn lag1_sweeps<const D: usize>(
         .iter()
         .filter(|f| f.1 >= COPY_STRIDE_MIN)
         .fold(0, |g, f| gcd(g, f.1));
-    let copied = |m: usize| g >= COPY_STRIDE_MIN && m % g == 0;
+    let copied = |m: usize| g >= COPY_STRIDE_MIN && m.is_multiple_of(g);
     let copy_len = fs
         .iter()
         .filter(|f| copied(f.1))

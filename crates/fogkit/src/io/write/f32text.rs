@@ -220,11 +220,11 @@ pub(super) fn put(dst: &mut [u8], bits: u64) -> Option<usize> {
     let l = lr ^ ((lr ^ lt) & pick);
     let mut len = (16 + l - (short as u64)) as usize;
     let kk = 16 + l as i32 - s.k;
-    if short && t % 10 == 0 {
+    if short && t.is_multiple_of(10) {
         // (never a zero at the end of r: no multiple of 10 is in the
         // interval when it is taken)
         let mut t = t;
-        while t % 10 == 0 {
+        while t.is_multiple_of(10) {
             t /= 10;
             len -= 1;
         }
