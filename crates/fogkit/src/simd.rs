@@ -18,11 +18,12 @@
 //! third differences, whose loops are eight independent lanes) run on
 //! AVX-512 (pulp's x86-v4) where it was measured to pay: AMD processors of
 //! family 1Ah (Zen 5) and later, whose vector units are 512 bits wide.
-//! There a whole `fogkit allan --dev oadev` of 10⁷ samples took 0.102 s
-//! against 0.113 s on AVX2 (CPU 0.166 against 0.193 s, BENCHMARKS.md
-//! "session 10"); on a Skylake-SP Xeon the same kernels were slower on
-//! AVX-512 (83 against 50 ms, "session 4"), and the mdev scans were slower
-//! on it even on Zen 5, so every other kernel stays on AVX2. The
+//! There a whole `fogkit allan` of 10⁷ samples took 0.084 s against
+//! 0.092 s on AVX2 for oadev and 0.084 s against 0.109 s for ohdev
+//! (BENCHMARKS.md, "session 10"); on a Skylake-SP Xeon the same kernels
+//! were slower on AVX-512 (83 against 50 ms, "session 4"), and with every
+//! kernel on AVX-512 the mdev scans were slower even on Zen 5 (0.248
+//! against 0.197 s), so every other kernel stays on AVX2. The
 //! environment variable `FOGKIT_SIMD` overrides the choice: `avx2` never
 //! takes AVX-512, `avx512` takes it wherever the processor has it. The
 //! bits are the same either way.
