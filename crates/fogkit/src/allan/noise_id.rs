@@ -36,6 +36,7 @@
 
 use super::edf::kernel_sz0;
 use super::DevKind;
+use crate::stats::lanes::{self, X4Op, X4};
 
 /// The most decimated points the lag-1 method uses: the first
 /// `LAG1_MAX_POINTS` (the record's start) at long records. An integer
@@ -453,9 +454,9 @@ pub fn identify_all(phase: &[f64], ms: &[usize], kind: DevKind) -> Vec<Option<No
         .par_iter()
         .map(|g| {
             if dmax >= 3 {
-                lag1_sweeps::<3>(phase, g)
+                lanes::run(Sweeps::<3>(phase, g))
             } else {
-                lag1_sweeps::<2>(phase, g)
+                lanes::run(Sweeps::<2>(phase, g))
             }
         })
         .collect();
@@ -491,11 +492,8 @@ fn gcd(a: usize, b: usize) -> usize {
 /// The decimated points z_t = x_{tm} (t < n) of every factor (m, n) of
 /// `fs`, in [`SWEEP_STEP`] steps of the phase: `take(f, points)` for factor
 /// f and its points of one step, in order.
-fn sweep<'a>(
-    phase: &'a [f64],
-    fs: &[(usize, usize, usize)],
-    mut take: impl FnMut(usize, Points<'a>),
-) {
+#[inline(always)]
+fn sweep<'a>(phase: &'a [f64], fs: &[(usize, usize, usize)], take: &mut impl Take<'a>) {
     let end = fs
         .iter()
         .map(|&(_, m, n)| (n - 1) * m + 1)
@@ -508,11 +506,18 @@ fn sweep<'a>(
             let k0 = c0.div_ceil(m);
             let k1 = c1.div_ceil(m).min(n);
             if k0 < k1 {
-                take(f, phase[k0 * m..].iter().step_by(m).take(k1 - k0).copied());
+                take.take(f, phase[k0 * m..].iter().step_by(m).take(k1 - k0).copied());
             }
         }
         c0 = c1;
     }
+}
+
+/// What a [`sweep`] does with each factor's points of a step (a trait,
+/// not a closure, so that the lanes' operations inside are compiled for
+/// the vector unit `lanes::run` chose: inlined by `#[inline(always)]`).
+trait Take<'a> {
+    fn take(&mut self, f: usize, z: Points<'a>);
 }
 
 /// The decimated points of one factor in one step of [`sweep`].
@@ -589,7 +594,21 @@ struct AcfSums<const D: usize> {
 /// those of orders 2 ..= D only for the factors whose estimate reaches
 /// them (δ ≥ 0.25 at d = 1: flicker and random-walk FM), in a third sweep
 /// of those factors alone. Each order's sums are the same either way.
-fn lag1_sweeps<const D: usize>(
+/// [`lag1_sweeps`] as a kernel on four lanes ([`lanes::run`]: AVX2
+/// registers where the processor has them, else arrays; the same bits).
+struct Sweeps<'a, const D: usize>(&'a [f64], &'a [(usize, usize, usize)]);
+
+impl<const D: usize> X4Op for Sweeps<'_, D> {
+    type Output = Vec<(usize, Option<f64>)>;
+    #[inline(always)]
+    fn run<X: X4>(self, x: X) -> Self::Output {
+        lag1_sweeps::<D, X>(x, self.0, self.1)
+    }
+}
+
+#[inline(always)]
+fn lag1_sweeps<const D: usize, X: X4>(
+    x4: X,
     phase: &[f64],
     fs: &[(usize, usize, usize)],
 ) -> Vec<(usize, Option<f64>)> {
@@ -624,50 +643,17 @@ fn lag1_sweeps<const D: usize>(
     if copy_len > 0 {
         with_copy.push((usize::MAX, g, copy_len));
     }
-    sweep(phase, &with_copy, |f, mut z| {
-        if f == fs.len() {
-            copy.extend(z);
-            return;
-        }
-        // (in registers for the step)
-        let mut s = means[f];
-        // the first D points complete their orders one by one
-        while s.diffs.seen < D {
-            let Some(v) = z.next() else { break };
-            let (sum, t) = (&mut s.sum, s.diffs.seen);
-            s.diffs.take(v, |d, x| sum[d][(t - d) % SUM_LANES] += x);
-        }
-        s.steady(z);
-        means[f] = s;
-    });
+    sweep(
+        phase,
+        &with_copy,
+        &mut MeanPass {
+            x4,
+            means: &mut means,
+            copy: &mut copy,
+        },
+    );
     // the second and third sweeps: of the phase (the factors not copied),
     // then of the copy (those copied, m/g apart there)
-    let acf_sweeps = |lo_orders: bool, which: &[usize], acfs: &mut [AcfSums<D>]| {
-        for in_copy in [false, true] {
-            let (ks, sub): (Vec<usize>, Vec<(usize, usize, usize)>) = which
-                .iter()
-                .enumerate()
-                .filter(|(_, &f)| copied(fs[f].1) == in_copy)
-                .map(|(k, &f)| {
-                    let (i, m, n) = fs[f];
-                    (k, (i, if in_copy { m / g } else { m }, n))
-                })
-                .unzip();
-            if sub.is_empty() {
-                continue;
-            }
-            let x = if in_copy { &copy[..] } else { phase };
-            let mut part: Vec<AcfSums<D>> = ks.iter().map(|&k| acfs[k]).collect();
-            if lo_orders {
-                acf_sweep::<D, 0, 1>(x, &sub, &mut part);
-            } else {
-                acf_sweep::<D, 2, D>(x, &sub, &mut part);
-            }
-            for (&k, a) in ks.iter().zip(part) {
-                acfs[k] = a;
-            }
-        }
-    };
     let fresh: Vec<AcfSums<D>> = means
         .iter()
         .zip(fs)
@@ -687,14 +673,14 @@ fn lag1_sweeps<const D: usize>(
         .collect();
     let mut acfs = fresh.clone();
     let all: Vec<usize> = (0..fs.len()).collect();
-    acf_sweeps(true, &all, &mut acfs);
+    acf_sweeps::<D, X>(x4, true, phase, &copy, fs, g, &all, &mut acfs);
     // the factors whose estimate goes on to d = 2: their orders 2 ..= D
     let needy: Vec<usize> = (0..fs.len())
         .filter(|&f| matches!(lag1_estimate::<D>(&acfs[f], 1), Err(2)))
         .collect();
     if !needy.is_empty() {
         let mut more: Vec<AcfSums<D>> = needy.iter().map(|&f| fresh[f]).collect();
-        acf_sweeps(false, &needy, &mut more);
+        acf_sweeps::<D, X>(x4, false, phase, &copy, fs, g, &needy, &mut more);
         for (&f, a) in needy.iter().zip(&more) {
             for d in 2..=D {
                 acfs[f].den[d] = a.den[d];
@@ -706,6 +692,49 @@ fn lag1_sweeps<const D: usize>(
         .zip(&acfs)
         .map(|(&(index, _, _), a)| (index, lag1_estimate::<D>(a, D).unwrap_or(None)))
         .collect()
+}
+
+/// The second (`lo_orders`: orders 0 and 1) or third (orders 2 ..= D)
+/// sweep of [`lag1_sweeps`] over the factors `which` of `fs`: of the phase
+/// (the factors not copied), then of the copy (those copied, m/g apart
+/// there).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn acf_sweeps<const D: usize, X: X4>(
+    x4: X,
+    lo_orders: bool,
+    phase: &[f64],
+    copy: &[f64],
+    fs: &[(usize, usize, usize)],
+    g: usize,
+    which: &[usize],
+    acfs: &mut [AcfSums<D>],
+) {
+    let copied = |m: usize| g >= COPY_STRIDE_MIN && m.is_multiple_of(g);
+    for in_copy in [false, true] {
+        let (ks, sub): (Vec<usize>, Vec<(usize, usize, usize)>) = which
+            .iter()
+            .enumerate()
+            .filter(|(_, &f)| copied(fs[f].1) == in_copy)
+            .map(|(k, &f)| {
+                let (i, m, n) = fs[f];
+                (k, (i, if in_copy { m / g } else { m }, n))
+            })
+            .unzip();
+        if sub.is_empty() {
+            continue;
+        }
+        let x = if in_copy { copy } else { phase };
+        let mut part: Vec<AcfSums<D>> = ks.iter().map(|&k| acfs[k]).collect();
+        if lo_orders {
+            acf_sweep::<D, 0, 1, X>(x4, x, &sub, &mut part);
+        } else {
+            acf_sweep::<D, 2, D, X>(x4, x, &sub, &mut part);
+        }
+        for (&k, a) in ks.iter().zip(part) {
+            acfs[k] = a;
+        }
+    }
 }
 
 /// [`lag1_alpha_estimate`]'s loop on the sums `a`: d = 0, 1, … until
@@ -733,13 +762,56 @@ fn lag1_estimate<const D: usize>(a: &AcfSums<D>, known: usize) -> Result<Option<
 
 /// The second sweep: [`AcfSums`] of the orders LO ..= HI of each factor
 /// of `fs` (the other orders' sums are left as they come).
-fn acf_sweep<const D: usize, const LO: usize, const HI: usize>(
+#[inline(always)]
+fn acf_sweep<const D: usize, const LO: usize, const HI: usize, X: X4>(
+    x4: X,
     phase: &[f64],
     fs: &[(usize, usize, usize)],
     acfs: &mut [AcfSums<D>],
 ) {
-    sweep(phase, fs, |f, mut z| {
-        let mut a = acfs[f];
+    sweep(phase, fs, &mut AcfPass::<D, LO, HI, X> { x4, acfs });
+}
+
+/// The first sweep's [`Take`]: [`MeanSums`] of each factor, and the copy
+/// (the factor after the last).
+struct MeanPass<'m, const D: usize, X> {
+    x4: X,
+    means: &'m mut [MeanSums<D>],
+    copy: &'m mut Vec<f64>,
+}
+
+impl<'a, const D: usize, X: X4> Take<'a> for MeanPass<'_, D, X> {
+    #[inline(always)]
+    fn take(&mut self, f: usize, mut z: Points<'a>) {
+        if f == self.means.len() {
+            self.copy.extend(z);
+            return;
+        }
+        // (in registers for the step)
+        let mut s = self.means[f];
+        // the first D points complete their orders one by one
+        while s.diffs.seen < D {
+            let Some(v) = z.next() else { break };
+            let (sum, t) = (&mut s.sum, s.diffs.seen);
+            s.diffs.take(v, |d, x| sum[d][(t - d) % SUM_LANES] += x);
+        }
+        s.steady(self.x4, z);
+        self.means[f] = s;
+    }
+}
+
+/// The later sweeps' [`Take`]: [`AcfSums`] of orders LO ..= HI.
+struct AcfPass<'m, const D: usize, const LO: usize, const HI: usize, X> {
+    x4: X,
+    acfs: &'m mut [AcfSums<D>],
+}
+
+impl<'a, const D: usize, const LO: usize, const HI: usize, X: X4> Take<'a>
+    for AcfPass<'_, D, LO, HI, X>
+{
+    #[inline(always)]
+    fn take(&mut self, f: usize, mut z: Points<'a>) {
+        let mut a = self.acfs[f];
         // the first D + 1 points start their orders one by one
         while a.diffs.seen <= D {
             let Some(v) = z.next() else { break };
@@ -760,66 +832,163 @@ fn acf_sweep<const D: usize, const LO: usize, const HI: usize>(
                 }
             });
         }
-        a.steady::<LO, HI>(z);
-        acfs[f] = a;
-    });
+        a.steady::<LO, HI, X>(self.x4, z);
+        self.acfs[f] = a;
+    }
+}
+
+/// `[s, v₀, v₁, v₂]`: the lanes of `v` moved up by one, `s` in lane 0 (the
+/// value before each lane's).
+#[inline(always)]
+fn shift_in<X: X4>(x: X, v: X::V, s: f64) -> X::V {
+    let l = x.lanes(v);
+    x.of_lanes([s, l[0], l[1], l[2]])
+}
+
+/// What [`Diffs::steady`] gives its points to (a trait, not closures, for
+/// the reason of [`Take`]).
+trait Sink<X: X4> {
+    /// Four points: x[d] holds their differences z_d as lanes.
+    fn four(&mut self, x4: X, x: &[X::V; 4]);
+    /// One point of a last group of fewer than four, at place k of it.
+    fn one(&mut self, x4: X, k: usize, x: &[f64; 4]);
 }
 
 impl<const D: usize> Diffs<D> {
     /// [`Diffs::take`] of every point of `z` once every order is complete
-    /// at each point (D points taken), without the start's branches:
-    /// `out(x)` with x = [z_0, z_1, z_2, z_3] of each point (z_3 for D ≥ 3,
-    /// else 0).
+    /// at each point (D points taken), without the start's branches, four
+    /// points at a time where there are four: `four(x)` with x[d] the
+    /// differences z_d of the four points as lanes (x[3] = z_3 for D ≥ 3,
+    /// else 0), `one(k, x)` for each point of a last group of fewer, with
+    /// x = [z_0, z_1, z_2, z_3] of the point and k its place in the group.
     ///
-    /// `out(k, x)` also gets the point's place k = j mod 4 in the step
-    /// (j = 0, 1, …), a constant in each of the loop's four calls, so the
-    /// sums' lanes stay in registers.
+    /// Lane k (or place k) is the point's place j mod 4 in the step
+    /// (j = 0, 1, …), so each sum's lanes stay in registers.
     #[inline(always)]
-    fn steady(&mut self, mut z: impl Iterator<Item = f64>, mut out: impl FnMut(usize, &[f64; 4])) {
+    fn steady<X: X4>(&mut self, x4: X, mut z: impl Iterator<Item = f64>, sink: &mut impl Sink<X>) {
         let [mut l0, mut l1, mut l2] = self.last;
         let mut n = 0;
-        macro_rules! point {
-            ($k:expr) => {{
-                let Some(v) = z.next() else { break };
-                let d1 = v - l0;
-                let d2 = d1 - l1;
-                out($k, &[v, d1, d2, if D >= 3 { d2 - l2 } else { 0.0 }]);
-                if D >= 3 {
-                    l2 = d2;
-                }
-                l0 = v;
-                l1 = d1;
-                n += 1;
-            }};
+        let mut rest = [0.0f64; 3];
+        let mut left = 0;
+        while let Some(a) = z.next() {
+            let Some(b) = z.next() else {
+                (rest[0], left) = (a, 1);
+                break;
+            };
+            let Some(c) = z.next() else {
+                (rest[0], rest[1], left) = (a, b, 2);
+                break;
+            };
+            let Some(d) = z.next() else {
+                (rest, left) = ([a, b, c], 3);
+                break;
+            };
+            let v = x4.of_lanes([a, b, c, d]);
+            let d1 = x4.sub(v, shift_in(x4, v, l0));
+            let d2 = x4.sub(d1, shift_in(x4, d1, l1));
+            let d3 = if D >= 3 {
+                x4.sub(d2, shift_in(x4, d2, l2))
+            } else {
+                x4.splat(0.0)
+            };
+            sink.four(x4, &[v, d1, d2, d3]);
+            if D >= 3 {
+                l2 = x4.lanes(d2)[3];
+            }
+            l0 = d;
+            l1 = x4.lanes(d1)[3];
+            n += 4;
         }
-        loop {
-            point!(0);
-            point!(1);
-            point!(2);
-            point!(3);
+        for (k, &v) in rest[..left].iter().enumerate() {
+            let d1 = v - l0;
+            let d2 = d1 - l1;
+            sink.one(x4, k, &[v, d1, d2, if D >= 3 { d2 - l2 } else { 0.0 }]);
+            if D >= 3 {
+                l2 = d2;
+            }
+            l0 = v;
+            l1 = d1;
         }
         self.last = [l0, l1, l2];
-        self.seen += n;
+        self.seen += n + left;
     }
 }
 
+/// [`MeanSums::steady`]'s [`Sink`]: Σ z_d in lanes.
+struct MeanSink<const D: usize, V>([V; 4]);
+
+impl<const D: usize, X: X4> Sink<X> for MeanSink<D, X::V> {
+    #[inline(always)]
+    fn four(&mut self, x4: X, x: &[X::V; 4]) {
+        for (s, &v) in self.0.iter_mut().zip(x).take(D + 1) {
+            *s = x4.add(*s, v);
+        }
+    }
+    #[inline(always)]
+    fn one(&mut self, x4: X, k: usize, x: &[f64; 4]) {
+        for (s, &v) in self.0.iter_mut().zip(x).take(D + 1) {
+            let mut l = x4.lanes(*s);
+            l[k] += v;
+            *s = x4.of_lanes(l);
+        }
+    }
+}
+
+// (order d indexes several arrays in step)
+#[allow(clippy::needless_range_loop)]
 impl<const D: usize> MeanSums<D> {
     /// The sums of every point of `z` ([`Diffs::steady`]).
     #[inline(always)]
-    fn steady(&mut self, z: impl Iterator<Item = f64>) {
+    fn steady<X: X4>(&mut self, x4: X, z: impl Iterator<Item = f64>) {
         let (mut sum, t0) = (self.sum, self.diffs.seen);
         for (d, s) in sum.iter_mut().enumerate().take(D + 1) {
             s.rotate_left(lane_shift(t0, d));
         }
-        self.diffs.steady(z, |k, x| {
-            for d in 0..=D {
-                sum[d][k] += x[d];
-            }
-        });
+        let mut sink = MeanSink::<D, X::V>(std::array::from_fn(|d| x4.of_lanes(sum[d])));
+        self.diffs.steady(x4, z, &mut sink);
+        for d in 0..=D {
+            sum[d] = x4.lanes(sink.0[d]);
+        }
         for (d, s) in sum.iter_mut().enumerate().take(D + 1) {
             s.rotate_right(lane_shift(t0, d));
         }
         self.sum = sum;
+    }
+}
+
+/// [`AcfSums::steady`]'s [`Sink`]: the centred sums of orders LO ..= HI.
+struct AcfSink<const LO: usize, const HI: usize, V> {
+    mean: [f64; 4],
+    means: [V; 4],
+    prev: [f64; 4],
+    den: [V; 4],
+    num: [V; 4],
+}
+
+// (order d indexes several arrays in step)
+#[allow(clippy::needless_range_loop)]
+impl<const LO: usize, const HI: usize, X: X4> Sink<X> for AcfSink<LO, HI, X::V> {
+    #[inline(always)]
+    fn four(&mut self, x4: X, x: &[X::V; 4]) {
+        for d in LO..=HI {
+            let c = x4.sub(x[d], self.means[d]);
+            let p = shift_in(x4, c, self.prev[d]);
+            self.den[d] = x4.add(self.den[d], x4.mul(c, c));
+            self.num[d] = x4.add(self.num[d], x4.mul(p, c));
+            self.prev[d] = x4.lanes(c)[3];
+        }
+    }
+    #[inline(always)]
+    fn one(&mut self, x4: X, k: usize, x: &[f64; 4]) {
+        for d in LO..=HI {
+            let c = x[d] - self.mean[d];
+            let (mut dl, mut nl) = (x4.lanes(self.den[d]), x4.lanes(self.num[d]));
+            dl[k] += c * c;
+            nl[k] += self.prev[d] * c;
+            self.den[d] = x4.of_lanes(dl);
+            self.num[d] = x4.of_lanes(nl);
+            self.prev[d] = c;
+        }
     }
 }
 
@@ -828,26 +997,32 @@ impl<const D: usize> AcfSums<D> {
     /// order has started (D + 1 points taken; [`Diffs::steady`]): the
     /// operations of the second sweep's start, without its branches.
     #[inline(always)]
-    fn steady<const LO: usize, const HI: usize>(&mut self, z: impl Iterator<Item = f64>) {
-        let (mean, mut prev, mut den, mut num) = (self.mean, self.prev, self.den, self.num);
+    fn steady<const LO: usize, const HI: usize, X: X4>(
+        &mut self,
+        x4: X,
+        z: impl Iterator<Item = f64>,
+    ) {
+        let (mut den, mut num) = (self.den, self.num);
         let t0 = self.diffs.seen;
         for d in LO..=HI {
             den[d].rotate_left(lane_shift(t0, d));
             num[d].rotate_left(lane_shift(t0, d));
         }
-        self.diffs.steady(z, |k, x| {
-            for d in LO..=HI {
-                let c = x[d] - mean[d];
-                den[d][k] += c * c;
-                num[d][k] += prev[d] * c;
-                prev[d] = c;
-            }
-        });
+        let mut sink = AcfSink::<LO, HI, X::V> {
+            mean: self.mean,
+            means: std::array::from_fn(|d| x4.splat(self.mean[d])),
+            prev: self.prev,
+            den: std::array::from_fn(|d| x4.of_lanes(den[d])),
+            num: std::array::from_fn(|d| x4.of_lanes(num[d])),
+        };
+        self.diffs.steady(x4, z, &mut sink);
         for d in LO..=HI {
+            den[d] = x4.lanes(sink.den[d]);
+            num[d] = x4.lanes(sink.num[d]);
             den[d].rotate_right(lane_shift(t0, d));
             num[d].rotate_right(lane_shift(t0, d));
         }
-        (self.prev, self.den, self.num) = (prev, den, num);
+        (self.prev, self.den, self.num) = (sink.prev, den, num);
     }
 }
 
@@ -1138,6 +1313,35 @@ mod tests {
             .map(|id| id.alpha)
             .collect();
         assert_eq!(alphas, vec![2, 0, -2, -4]);
+    }
+
+    /// The sweeps on AVX2 registers (where the processor has them, as
+    /// `identify_all` runs them) and on arrays: the same bits.
+    #[test]
+    fn sweeps_on_registers_are_the_sweeps_on_arrays() {
+        use crate::stats::lanes::Plain;
+        let w = noise(5, 3 * SWEEP_STEP + 77);
+        let rw = cumsum(&w, 1e6);
+        let fs: Vec<(usize, usize, usize)> = [1usize, 2, 3, 8, 16, 24, 100, 1000]
+            .iter()
+            .enumerate()
+            .map(|(k, &m)| (k, m, (rw.len() - 1) / m + 1))
+            .collect();
+        let bits = |v: Vec<(usize, Option<f64>)>| {
+            v.into_iter()
+                .map(|(k, e)| (k, e.map(f64::to_bits)))
+                .collect::<Vec<_>>()
+        };
+        for x in [&w, &rw] {
+            assert_eq!(
+                bits(lanes::run(Sweeps::<2>(x, &fs))),
+                bits(Sweeps::<2>(x, &fs).run(Plain))
+            );
+            assert_eq!(
+                bits(lanes::run(Sweeps::<3>(x, &fs))),
+                bits(Sweeps::<3>(x, &fs).run(Plain))
+            );
+        }
     }
 
     #[test]
