@@ -1589,6 +1589,25 @@ mod tests {
 
     use crate::allan::test_uniforms as lcg;
 
+    /// 40 000 points with a large offset and trend, as a phase has.
+    fn phase_like(seed: u64) -> Vec<f64> {
+        lcg(seed, 40_000)
+            .iter()
+            .enumerate()
+            .map(|(i, v)| 1e6 + 3.0 * i as f64 + v)
+            .collect()
+    }
+
+    /// (m, b, e): the sweep kernels' tests sum terms b .. e at lag m.
+    const SWEEP_CASES: [(usize, usize, usize); 6] = [
+        (1, 0, 2048),
+        (3, 5, 1000),
+        (64, 100, 2100),
+        (1000, 17, 30_000),
+        (7, 0, 13),
+        (2, 1, 1),
+    ];
+
     // the wide sweeps compiled for AVX-512 whatever simd::wide_arch would
     // choose here (called only where the processor has it)
     #[cfg(target_arch = "x86_64")]
@@ -1607,19 +1626,8 @@ mod tests {
             eprintln!("no AVX-512 on this processor: the AVX-512 sweeps are not run");
             return;
         }
-        let x: Vec<f64> = lcg(11, 40_000)
-            .iter()
-            .enumerate()
-            .map(|(i, v)| 1e6 + 3.0 * i as f64 + v)
-            .collect();
-        for (m, b, e) in [
-            (1, 0, 2048),
-            (3, 5, 1000),
-            (64, 100, 2100),
-            (1000, 17, 30_000),
-            (7, 0, 13),
-            (2, 1, 1),
-        ] {
+        let x = phase_like(11);
+        for (m, b, e) in SWEEP_CASES {
             let want = sumsq_d2_lanes(&x, m, b, e).to_bits();
             assert_eq!(sumsq_d2_avx512(&x, m, b, e).to_bits(), want, "d2 m={m}");
             let want = sumsq_d3_lanes(&x, m, b, e).to_bits();
@@ -1634,19 +1642,8 @@ mod tests {
     #[test]
     fn dispatched_kernels_are_the_baseline_bits() {
         let bits = |v: &[f64]| v.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
-        // a large offset and trend, as a phase has
-        let x: Vec<f64> = lcg(7, 40_000)
-            .iter()
-            .enumerate()
-            .map(|(i, v)| 1e6 + 3.0 * i as f64 + v)
-            .collect();
-        for (m, b, e) in [
-            (1, 0, 2048),
-            (3, 5, 1000),
-            (64, 100, 2100),
-            (1000, 17, 30_000),
-            (7, 0, 13),
-        ] {
+        let x = phase_like(7);
+        for (m, b, e) in SWEEP_CASES {
             let d2 = (sumsq_d2(&x, m, b, e), sumsq_d2_lanes(&x, m, b, e));
             assert_eq!(d2.0.to_bits(), d2.1.to_bits(), "d2 m={m}");
             let d3 = (sumsq_d3(&x, m, b, e), sumsq_d3_lanes(&x, m, b, e));
