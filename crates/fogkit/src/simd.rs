@@ -16,8 +16,9 @@
 //!
 //! **AVX-512.** Kernels declared `wide` (the deviation sweeps' second and
 //! third differences, whose loops are eight independent lanes) run on
-//! AVX-512 (pulp's x86-v4) where it was measured to pay: AMD processors of
-//! family 1Ah (Zen 5) and later, whose vector units are 512 bits wide.
+//! AVX-512 (pulp's x86-v4) on AMD processors of family 1Ah (Zen 5), whose
+//! vector units are 512 bits wide and where it was measured to pay, and on
+//! later AMD families, taken to be like it (not measured).
 //! There a whole `fogkit allan` of 10⁷ samples took 0.084 s against
 //! 0.092 s on AVX2 for oadev and 0.084 s against 0.109 s for ohdev
 //! (BENCHMARKS.md, "session 10"); on a Skylake-SP Xeon the same kernels
@@ -135,7 +136,7 @@ mod tests {
         let on = |amd: bool, family: u8| avx512_choice(None, || (amd, family));
         assert!(on(true, 0x1A));
         assert!(on(true, 0x1B));
-        assert!(!on(true, 0x19)); // Zen 3 and Zen 4: not measured
+        assert!(!on(true, 0x19)); // Zen 3 (no AVX-512) and Zen 4 (not measured)
         assert!(!on(false, 0x1A)); // Intel: slower on Skylake-SP
         assert!(!avx512_choice(Some("avx2"), || (true, 0x1A)));
         assert!(avx512_choice(Some("avx512"), || (false, 6)));

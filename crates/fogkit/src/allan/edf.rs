@@ -642,6 +642,20 @@ pub fn greenhall_edf(
     greenhall_edf_with(alpha, d, m, filter, stride, n_phase, TABLE_MAX, CLOSED_MIN)
 }
 
+/// The d-th difference's coefficients (−1)^k C(2d, d−k), k = −d ..= d.
+fn difference_coef(d: u32) -> Vec<f64> {
+    (-(d as i64)..=d as i64)
+        .map(|k| {
+            let c = binomial(2 * d, (d as i64 - k) as u32);
+            if k % 2 == 0 {
+                c
+            } else {
+                -c
+            }
+        })
+        .collect()
+}
+
 /// [`greenhall_edf`] with the largest tabulated lag grid and the shortest
 /// grid summed in closed form ([`closed_sum`]) as parameters.
 #[allow(clippy::too_many_arguments)]
@@ -697,17 +711,7 @@ fn greenhall_edf_with(
             }
         }
     };
-    // Coefficients (−1)^k C(2d, d−k), k = −d..d.
-    let coef: Vec<f64> = (-(d as i64)..=d as i64)
-        .map(|k| {
-            let c = binomial(2 * d, (d as i64 - k) as u32);
-            if k % 2 == 0 {
-                c
-            } else {
-                -c
-            }
-        })
-        .collect();
+    let coef = difference_coef(d);
     // sx on the lag grid i/S, i = 0 ..= J + d·S (sx is even).
     let n_grid = j + du * s + 1;
     let mf = big_m as f64;
@@ -873,22 +877,11 @@ mod tests {
             };
             for alpha in [2, 0, -2, -4] {
                 for m in [34, 35, 100, 999, 4096] {
-                    let (fv, coef) = (
-                        match filter {
-                            Filter::Modified => Some(1.0),
-                            Filter::Unmodified => None,
-                        },
-                        (-(d as i64)..=d as i64)
-                            .map(|k| {
-                                let c = binomial(2 * d as u32, (d as i64 - k) as u32);
-                                if k % 2 == 0 {
-                                    c
-                                } else {
-                                    -c
-                                }
-                            })
-                            .collect::<Vec<f64>>(),
-                    );
+                    let fv = match filter {
+                        Filter::Modified => Some(1.0),
+                        Filter::Unmodified => None,
+                    };
+                    let coef = difference_coef(d as u32);
                     if PolyKernel::of(alpha, &coef, filter, fv).is_none() {
                         continue;
                     }

@@ -481,6 +481,12 @@ pub fn identify_all(phase: &[f64], ms: &[usize], kind: DevKind) -> Vec<Option<No
 /// points copied in [`lag1_sweeps`]' first sweep, read from the copy after.
 const COPY_STRIDE_MIN: usize = 8;
 
+/// Whether factor m's points are read from the copy of every g-th phase
+/// point ([`lag1_sweeps`]).
+fn copied(g: usize, m: usize) -> bool {
+    g >= COPY_STRIDE_MIN && m.is_multiple_of(g)
+}
+
 fn gcd(a: usize, b: usize) -> usize {
     if b == 0 {
         a
@@ -587,13 +593,6 @@ struct AcfSums<const D: usize> {
     num: [[f64; SUM_LANES]; 4],
 }
 
-/// The lag-1 estimates (unrounded α, as [`lag1_alpha_estimate`]) of the
-/// factors `fs` (index, m, points), d_max = D.
-///
-/// The autocorrelation sums of orders 0 and 1 are taken for every factor;
-/// those of orders 2 ..= D only for the factors whose estimate reaches
-/// them (δ ≥ 0.25 at d = 1: flicker and random-walk FM), in a third sweep
-/// of those factors alone. Each order's sums are the same either way.
 /// [`lag1_sweeps`] as a kernel on four lanes ([`lanes::run`]: AVX2
 /// registers where the processor has them, else arrays; the same bits).
 struct Sweeps<'a, const D: usize>(&'a [f64], &'a [(usize, usize, usize)]);
@@ -606,6 +605,13 @@ impl<const D: usize> X4Op for Sweeps<'_, D> {
     }
 }
 
+/// The lag-1 estimates (unrounded α, as [`lag1_alpha_estimate`]) of the
+/// factors `fs` (index, m, points), d_max = D.
+///
+/// The autocorrelation sums of orders 0 and 1 are taken for every factor;
+/// those of orders 2 ..= D only for the factors whose estimate reaches
+/// them (δ ≥ 0.25 at d = 1: flicker and random-walk FM), in a third sweep
+/// of those factors alone. Each order's sums are the same either way.
 #[inline(always)]
 fn lag1_sweeps<const D: usize, X: X4>(
     x4: X,
@@ -631,10 +637,9 @@ fn lag1_sweeps<const D: usize, X: X4>(
         .iter()
         .filter(|f| f.1 >= COPY_STRIDE_MIN)
         .fold(0, |g, f| gcd(g, f.1));
-    let copied = |m: usize| g >= COPY_STRIDE_MIN && m.is_multiple_of(g);
     let copy_len = fs
         .iter()
-        .filter(|f| copied(f.1))
+        .filter(|f| copied(g, f.1))
         .map(|&(_, m, n)| (n - 1) * m / g + 1)
         .max()
         .unwrap_or(0);
@@ -710,12 +715,11 @@ fn acf_sweeps<const D: usize, X: X4>(
     which: &[usize],
     acfs: &mut [AcfSums<D>],
 ) {
-    let copied = |m: usize| g >= COPY_STRIDE_MIN && m.is_multiple_of(g);
     for in_copy in [false, true] {
         let (ks, sub): (Vec<usize>, Vec<(usize, usize, usize)>) = which
             .iter()
             .enumerate()
-            .filter(|(_, &f)| copied(fs[f].1) == in_copy)
+            .filter(|(_, &f)| copied(g, fs[f].1) == in_copy)
             .map(|(k, &f)| {
                 let (i, m, n) = fs[f];
                 (k, (i, if in_copy { m / g } else { m }, n))
@@ -1209,34 +1213,22 @@ mod tests {
     }
 
     /// r₁ against the definition computed exactly (the mean as hi + lo,
-    /// every sum compensated), 10⁵ points: within 1e-13 where the record
+    /// every sum compensated by `NeumaierSum`), 10⁵ points: within 1e-13 where the record
     /// wanders, trends, sits at −3e7 or starts with a 1000-σ spike; within
     /// 1e-9 for white noise about 1e9, where the mean itself rounds to
     /// ulp(1e9) (measured 1.9e-10; α is r₁ rounded through δ = r₁/(1 + r₁)).
     #[test]
     fn lag1_acf_is_the_exact_form() {
-        fn neumaier(v: impl Iterator<Item = f64>) -> (f64, f64) {
-            let (mut s, mut c) = (0.0f64, 0.0f64);
-            for x in v {
-                let t = s + x;
-                c += if s.abs() >= x.abs() {
-                    (s - t) + x
-                } else {
-                    (x - t) + s
-                };
-                s = t;
-            }
-            (s, c)
-        }
         fn exact(z: &[f64]) -> f64 {
+            use crate::stats::NeumaierSum;
             let n = z.len() as f64;
-            let (s, c) = neumaier(z.iter().copied());
-            let hi = (s + c) / n;
-            let lo = (c - hi.mul_add(n, -s)) / n;
+            // the mean as hi + lo, lo the mean of the residuals
+            let hi = NeumaierSum::of(z.iter().copied()) / n;
+            let lo = NeumaierSum::of(z.iter().map(|&v| v - hi)) / n;
             let centred = |v: f64| (v - hi) - lo;
-            let (a, b) = neumaier(z.iter().map(|&v| centred(v).powi(2)));
-            let (p, q) = neumaier(z.windows(2).map(|w| centred(w[0]) * centred(w[1])));
-            (p + q) / (a + b)
+            let den = NeumaierSum::of(z.iter().map(|&v| centred(v).powi(2)));
+            let num = NeumaierSum::of(z.windows(2).map(|w| centred(w[0]) * centred(w[1])));
+            num / den
         }
         let n = 100_003;
         let w = noise(11, n);
