@@ -841,12 +841,10 @@ impl<'a, const D: usize, const LO: usize, const HI: usize, X: X4> Take<'a>
     }
 }
 
-/// `[s, v₀, v₁, v₂]`: the lanes of `v` moved up by one, `s` in lane 0 (the
-/// value before each lane's).
+/// A vector whose last lane is `s` (what [`X4::shift_in`] takes from it).
 #[inline(always)]
-fn shift_in<X: X4>(x: X, v: X::V, s: f64) -> X::V {
-    let l = x.lanes(v);
-    x.of_lanes([s, l[0], l[1], l[2]])
+fn last_lane<X: X4>(x: X, s: f64) -> X::V {
+    x.of_lanes([0.0, 0.0, 0.0, s])
 }
 
 /// What [`Diffs::steady`] gives its points to (a trait, not closures, for
@@ -870,7 +868,9 @@ impl<const D: usize> Diffs<D> {
     /// (j = 0, 1, …), so each sum's lanes stay in registers.
     #[inline(always)]
     fn steady<X: X4>(&mut self, x4: X, mut z: impl Iterator<Item = f64>, sink: &mut impl Sink<X>) {
-        let [mut l0, mut l1, mut l2] = self.last;
+        // the last point and differences as the last lanes of vectors
+        // (X4::shift_in takes the value before each lane's from there)
+        let [mut l0, mut l1, mut l2] = self.last.map(|l| last_lane(x4, l));
         let mut n = 0;
         let mut rest = [0.0f64; 3];
         let mut left = 0;
@@ -888,21 +888,21 @@ impl<const D: usize> Diffs<D> {
                 break;
             };
             let v = x4.of_lanes([a, b, c, d]);
-            let d1 = x4.sub(v, shift_in(x4, v, l0));
-            let d2 = x4.sub(d1, shift_in(x4, d1, l1));
+            let d1 = x4.sub(v, x4.shift_in(l0, v));
+            let d2 = x4.sub(d1, x4.shift_in(l1, d1));
             let d3 = if D >= 3 {
-                x4.sub(d2, shift_in(x4, d2, l2))
+                x4.sub(d2, x4.shift_in(l2, d2))
             } else {
                 x4.splat(0.0)
             };
             sink.four(x4, &[v, d1, d2, d3]);
+            (l0, l1) = (v, d1);
             if D >= 3 {
-                l2 = x4.lanes(d2)[3];
+                l2 = d2;
             }
-            l0 = d;
-            l1 = x4.lanes(d1)[3];
             n += 4;
         }
+        let [mut l0, mut l1, mut l2] = [l0, l1, l2].map(|l| x4.lanes(l)[3]);
         for (k, &v) in rest[..left].iter().enumerate() {
             let d1 = v - l0;
             let d2 = d1 - l1;
@@ -964,7 +964,8 @@ impl<const D: usize> MeanSums<D> {
 struct AcfSink<const LO: usize, const HI: usize, V> {
     mean: [f64; 4],
     means: [V; 4],
-    prev: [f64; 4],
+    /// The last centred value of each order, in the last lane.
+    prev: [V; 4],
     den: [V; 4],
     num: [V; 4],
 }
@@ -976,10 +977,10 @@ impl<const LO: usize, const HI: usize, X: X4> Sink<X> for AcfSink<LO, HI, X::V> 
     fn four(&mut self, x4: X, x: &[X::V; 4]) {
         for d in LO..=HI {
             let c = x4.sub(x[d], self.means[d]);
-            let p = shift_in(x4, c, self.prev[d]);
+            let p = x4.shift_in(self.prev[d], c);
             self.den[d] = x4.add(self.den[d], x4.mul(c, c));
             self.num[d] = x4.add(self.num[d], x4.mul(p, c));
-            self.prev[d] = x4.lanes(c)[3];
+            self.prev[d] = c;
         }
     }
     #[inline(always)]
@@ -988,10 +989,10 @@ impl<const LO: usize, const HI: usize, X: X4> Sink<X> for AcfSink<LO, HI, X::V> 
             let c = x[d] - self.mean[d];
             let (mut dl, mut nl) = (x4.lanes(self.den[d]), x4.lanes(self.num[d]));
             dl[k] += c * c;
-            nl[k] += self.prev[d] * c;
+            nl[k] += x4.lanes(self.prev[d])[3] * c;
             self.den[d] = x4.of_lanes(dl);
             self.num[d] = x4.of_lanes(nl);
-            self.prev[d] = c;
+            self.prev[d] = last_lane(x4, c);
         }
     }
 }
@@ -1015,7 +1016,7 @@ impl<const D: usize> AcfSums<D> {
         let mut sink = AcfSink::<LO, HI, X::V> {
             mean: self.mean,
             means: std::array::from_fn(|d| x4.splat(self.mean[d])),
-            prev: self.prev,
+            prev: self.prev.map(|p| last_lane(x4, p)),
             den: std::array::from_fn(|d| x4.of_lanes(den[d])),
             num: std::array::from_fn(|d| x4.of_lanes(num[d])),
         };
@@ -1026,7 +1027,8 @@ impl<const D: usize> AcfSums<D> {
             den[d].rotate_right(lane_shift(t0, d));
             num[d].rotate_right(lane_shift(t0, d));
         }
-        (self.prev, self.den, self.num) = (sink.prev, den, num);
+        let prev = sink.prev.map(|p| x4.lanes(p)[3]);
+        (self.prev, self.den, self.num) = (prev, den, num);
     }
 }
 

@@ -39,6 +39,10 @@ pub(crate) trait X4: Copy {
     fn max(self, v: Self::V, hi: Self::V) -> Self::V;
     fn lanes(self, v: Self::V) -> [f64; 4];
     fn of_lanes(self, l: [f64; 4]) -> Self::V;
+    /// `[p₃, v₀, v₁, v₂]`: the lanes of `v` moved up by one, the last lane
+    /// of `prev` in lane 0 (in registers: through memory, as `lanes` and
+    /// `of_lanes`, the store and the wider load after it stall the loop).
+    fn shift_in(self, prev: Self::V, v: Self::V) -> Self::V;
 }
 
 /// The lanes as an array (any processor).
@@ -83,6 +87,10 @@ impl X4 for Plain {
     fn of_lanes(self, l: [f64; 4]) -> [f64; 4] {
         l
     }
+    #[inline(always)]
+    fn shift_in(self, prev: [f64; 4], v: [f64; 4]) -> [f64; 4] {
+        [prev[3], v[0], v[1], v[2]]
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -124,6 +132,14 @@ impl X4 for pulp::x86::V3 {
     #[inline(always)]
     fn of_lanes(self, l: [f64; 4]) -> pulp::f64x4 {
         pulp::f64x4(l[0], l[1], l[2], l[3])
+    }
+    #[inline(always)]
+    fn shift_in(self, prev: pulp::f64x4, v: pulp::f64x4) -> pulp::f64x4 {
+        let (p, v): (std::arch::x86_64::__m256d, std::arch::x86_64::__m256d) =
+            (pulp::cast(prev), pulp::cast(v));
+        // [p₂, p₃, v₀, v₁], then lanes 1, 0, 3, 2 of it and v alternately
+        let mid = self.avx._mm256_permute2f128_pd::<0x21>(p, v);
+        pulp::cast(self.avx._mm256_shuffle_pd::<0b0101>(mid, v))
     }
 }
 
@@ -275,4 +291,23 @@ pub(super) fn summaries<const C: usize>(cols: [&[f64]; C]) -> [Summary; C] {
 #[cfg(test)]
 pub(super) fn summaries_plain<const C: usize>(cols: [&[f64]; C]) -> [Summary; C] {
     Passes(cols).run(Plain)
+}
+
+#[cfg(all(test, target_arch = "x86_64"))]
+mod tests {
+    use super::{Plain, X4};
+
+    /// The register lane shift moves the same values as the arrays'.
+    #[test]
+    fn shift_in_on_registers_is_the_arrays_shift() {
+        let Some(v3) = pulp::x86::V3::try_new() else {
+            eprintln!("no AVX2 on this processor: the register shift is not run");
+            return;
+        };
+        let (p, v) = ([1.0, 2.0, 3.0, -0.0], [5.0, f64::NAN, -7.5, 8.0]);
+        let want = Plain.shift_in(p, v).map(f64::to_bits);
+        let got = v3.lanes(v3.shift_in(v3.of_lanes(p), v3.of_lanes(v)));
+        assert_eq!(got.map(f64::to_bits), want);
+        assert_eq!(want, [-0.0, 5.0, f64::NAN, -7.5].map(f64::to_bits));
+    }
 }
