@@ -6,7 +6,7 @@
 use super::dev::{
     check_args, check_finite, deviation_finite, deviation_phase, DevPoint, FinitePhase,
 };
-use super::noise_id::{carry_forward, identify_all, smooth_alphas};
+use super::noise_id::{carry_forward, identify_all_with, smooth_alphas};
 use super::{ci, edf, fit, AllanError, DataKind, DevKind, TauGrid};
 use rayon::prelude::*;
 
@@ -132,7 +132,7 @@ pub fn allan_curve_finite(
 /// [`allan_curve_with_progress`] on phase already checked finite.
 ///
 /// Each step computes its deviations and, at the same time, the noise
-/// types of its taus ([`identify_all`]); a curve of one step (at most 64
+/// types of its taus ([`identify_all`](super::noise_id::identify_all)); a curve of one step (at most 64
 /// taus) also finds each tau's EDF and χ² quantiles meanwhile (they do not
 /// depend on the deviation: [`ci::Bounds`]), so only the multiplication
 /// by the deviation is left.
@@ -146,7 +146,7 @@ pub fn allan_curve_finite_with_progress(
 ) -> Result<Vec<BoundedPoint>, AllanError> {
     let n_phase = phase.len();
     let found = |chunk: &[usize]| -> Vec<Option<i32>> {
-        identify_all(phase, chunk, kind)
+        identify_all_with(phase, phase.every_8th(), chunk, kind)
             .into_iter()
             .map(|id| id.map(|id| id.alpha))
             .collect()

@@ -102,7 +102,7 @@ pub fn rate_to_phase(rate: &[f64], tau0_s: f64) -> Vec<f64> {
     // zeroed by the allocator (fresh pages for a long record: no pass)
     let mut x = vec![0.0f64; rate.len() + 1];
     let plan = Integration::of(rate);
-    plan.write(rate, tau0_s, &mut x);
+    plan.write(rate, tau0_s, &mut x, None);
     x
 }
 
@@ -120,7 +120,7 @@ pub fn rate_to_phase(rate: &[f64], tau0_s: f64) -> Vec<f64> {
 pub fn try_rate_to_phase(rate: &[f64], tau0_s: f64) -> Result<Vec<f64>, PhaseError> {
     let mut x = zeroed(rate.len() + 1)?;
     let plan = Integration::of(rate);
-    plan.write(rate, tau0_s, &mut x);
+    plan.write(rate, tau0_s, &mut x, None);
     Ok(x)
 }
 
@@ -171,7 +171,11 @@ pub enum PhaseError {
 /// assert!(FinitePhase::new(&[0.0, f64::INFINITY]).is_err());
 /// ```
 #[derive(Debug, Clone)]
-pub struct FinitePhase<'a>(Points<'a>);
+pub struct FinitePhase<'a>(Points<'a>, Option<Vec<f64>>);
+
+/// The stride of the phase points that the rate integration keeps aside
+/// ([`FinitePhase::every_8th`]).
+pub(crate) const DECIMATED: usize = 8;
 
 /// Where a [`FinitePhase`]'s points are.
 #[derive(Debug, Clone)]
@@ -197,7 +201,7 @@ impl<'a> FinitePhase<'a> {
     pub fn new(x: &'a [f64]) -> Result<Self, PhaseError> {
         match first_non_finite(x) {
             Some(index) => Err(PhaseError::NonFinite { index }),
-            None => Ok(FinitePhase(Points::Borrowed(x))),
+            None => Ok(FinitePhase(Points::Borrowed(x), None)),
         }
     }
 
@@ -207,13 +211,22 @@ impl<'a> FinitePhase<'a> {
         let x = x.into();
         match first_non_finite(&x) {
             Some(index) => Err(PhaseError::NonFinite { index }),
-            None => Ok(FinitePhase(Points::Owned(x))),
+            None => Ok(FinitePhase(Points::Owned(x), None)),
         }
     }
 
     /// `x`, which the caller has checked.
     pub(crate) fn checked(x: &'a [f64]) -> Self {
-        FinitePhase(Points::Borrowed(x))
+        FinitePhase(Points::Borrowed(x), None)
+    }
+
+    /// x_{8t} for every 8t < len, where the rate integration kept them
+    /// aside while each block was in cache (rate data): the noise
+    /// identification of the factors that are multiples of 8 reads these
+    /// rather than the whole record, one cache line for each point
+    /// (`noise_id::identify_all_with`). `None` for angle data.
+    pub(crate) fn every_8th(&self) -> Option<&[f64]> {
+        self.1.as_deref()
     }
 
     /// The points (borrowed angle data, or the owned phase of a rate
@@ -280,10 +293,12 @@ pub fn checked_phase(
             // (on huge pages: a quarter of the faults' time, see bigbuf)
             let len = x.len() + 1;
             let mut p = F64Vec::zeroed(len).map_err(|_| PhaseError::NoMemory { len })?;
-            if !plan.write(x, tau0_s, &mut p) {
+            let mut every = decimated_buffer(len)?;
+            if !plan.write(x, tau0_s, &mut p, Some(&mut every)) {
                 return Err(overflow(&p));
             }
-            Ok(FinitePhase(Points::Owned(p)))
+            every.truncate((len - 1) / DECIMATED + 1);
+            Ok(FinitePhase(Points::Owned(p), Some(every)))
         }
     }
 }
@@ -342,10 +357,12 @@ pub fn phase_from_rate_summed(
     rate.try_reserve_exact(1)
         .map_err(|_| PhaseError::NoMemory { len: n + 1 })?;
     rate.push(0.0);
-    if !plan.write_in_place(tau0_s, &mut rate) {
+    let mut every = decimated_buffer(n + 1)?;
+    if !plan.write_in_place(tau0_s, &mut rate, &mut every) {
         return Err(overflow(&rate));
     }
-    Ok(FinitePhase(Points::Owned(rate)))
+    every.truncate(n / DECIMATED + 1);
+    Ok(FinitePhase(Points::Owned(rate), Some(every)))
 }
 
 /// The first pass of the rate integration, the compensated sum of every
@@ -393,6 +410,28 @@ impl RateSums {
             self.sums.push(lane_neumaier(&rate[k * INT_BLOCK..], 0.0));
         }
         self.sums
+    }
+}
+
+/// Room for the points that [`Integration::write`] keeps aside from a
+/// phase of `len` points: x_0 and [`GROUP`] / [`DECIMATED`] for each group
+/// of the integration, the last one's in full (truncated after).
+fn decimated_buffer(len: usize) -> Result<Vec<f64>, PhaseError> {
+    let groups = len.saturating_sub(1).div_ceil(GROUP);
+    let n = 1 + groups * (GROUP / DECIMATED);
+    bytemuck::allocation::try_zeroed_vec(n).map_err(|()| PhaseError::NoMemory { len: n })
+}
+
+/// Puts x_{8t} of one group of the integration (`out`: the points from
+/// x_{1 + k·GROUP}, GROUP a multiple of 8) into `every` (from place
+/// 1 + k·GROUP/8).
+#[inline]
+fn take_every_8th(out: &[f64], every: &mut [f64]) {
+    for (e, &v) in every
+        .iter_mut()
+        .zip(out.iter().skip(DECIMATED - 1).step_by(DECIMATED))
+    {
+        *e = v;
     }
 }
 
@@ -454,22 +493,39 @@ impl Integration {
 
     /// Pass 2: x_{i+1} for every rate sample, into `x` (`rate.len() + 1`
     /// points, x_0 = 0 already), every block from its offset, [`STREAMS`]
-    /// blocks in lock-step per task. Whether every point is finite.
-    fn write(&self, rate: &[f64], tau0_s: f64, x: &mut [f64]) -> bool {
+    /// blocks in lock-step per task; and every 8th point into `every`
+    /// where given ([`decimated_buffer`]). Whether every point is finite.
+    fn write(&self, rate: &[f64], tau0_s: f64, x: &mut [f64], every: Option<&mut [f64]>) -> bool {
         let mean = self.mean;
+        // (without `every`, one unused place per group to zip with)
+        let mut unused = Vec::new();
+        let (every, per_group) = match every {
+            Some(e) => (e, GROUP / DECIMATED),
+            None => {
+                unused.resize(1 + rate.len().div_ceil(GROUP), 0.0);
+                (&mut unused[..], 1)
+            }
+        };
         x[1..]
             .par_chunks_mut(GROUP)
             .zip(rate.par_chunks(GROUP))
             .zip(self.offsets.par_chunks(STREAMS))
-            .map(|((out, y), offs)| int_group(out, y, offs, mean, tau0_s))
+            .zip(every[1..].par_chunks_mut(per_group))
+            .map(|(((out, y), offs), ev)| {
+                let finite = int_group(out, y, offs, mean, tau0_s);
+                if per_group > 1 {
+                    take_every_8th(out, ev);
+                }
+                finite
+            })
             .reduce(|| true, |a, b| a && b)
     }
 
     /// [`Integration::write`] in the rate's own buffer: `buf` holds the
     /// n rate samples and one more slot; on return it holds the n + 1
-    /// phase points. Each block reads its first sample from a copy taken
+    /// phase points (and `every` every 8th, as `write`'s). Each block reads its first sample from a copy taken
     /// before, and every other one before writing over it.
-    fn write_in_place(&self, tau0_s: f64, buf: &mut [f64]) -> bool {
+    fn write_in_place(&self, tau0_s: f64, buf: &mut [f64], every: &mut [f64]) -> bool {
         let mean = self.mean;
         let n = buf.len() - 1;
         let firsts: Vec<f64> = (0..n).step_by(INT_BLOCK).map(|i| buf[i]).collect();
@@ -478,7 +534,12 @@ impl Integration {
             .par_chunks_mut(GROUP)
             .zip(firsts.par_chunks(STREAMS))
             .zip(self.offsets.par_chunks(STREAMS))
-            .map(|((io, first), offs)| int_group_in_place(io, first, offs, mean, tau0_s))
+            .zip(every[1..].par_chunks_mut(GROUP / DECIMATED))
+            .map(|(((io, first), offs), ev)| {
+                let finite = int_group_in_place(io, first, offs, mean, tau0_s);
+                take_every_8th(io, ev);
+                finite
+            })
             .reduce(|| true, |a, b| a && b)
     }
 }
@@ -1689,6 +1750,33 @@ mod tests {
                 (bits(&s), bits(&acc))
             };
             assert_eq!(run(true), run(false));
+        }
+    }
+
+    /// The points the rate integration keeps aside are every 8th of the
+    /// phase, whichever way it is made and whatever the length.
+    #[test]
+    fn every_8th_point_is_kept_aside() {
+        for n in [
+            0,
+            1,
+            7,
+            8,
+            9,
+            100,
+            GROUP - 1,
+            GROUP,
+            GROUP + 1,
+            3 * GROUP + 13,
+        ] {
+            let y = lcg(n as u64 + 1, n);
+            let p = checked_phase(&y, DataKind::Rate, 0.01).unwrap();
+            let want: Vec<f64> = p.iter().step_by(DECIMATED).copied().collect();
+            assert_eq!(p.every_8th(), Some(&want[..]), "n {n}");
+            let q = phase_from_rate(y.clone(), 0.01).unwrap();
+            assert_eq!((&q[..], q.every_8th()), (&p[..], Some(&want[..])), "n {n}");
+            let x = FinitePhase::new(&y).unwrap();
+            assert_eq!(x.every_8th(), None);
         }
     }
 

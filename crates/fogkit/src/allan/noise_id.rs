@@ -412,7 +412,22 @@ const SWEEP_STEP: usize = 1 << 15;
 /// }
 /// ```
 pub fn identify_all(phase: &[f64], ms: &[usize], kind: DevKind) -> Vec<Option<NoiseId>> {
+    identify_all_with(phase, None, ms, kind)
+}
+
+/// [`identify_all`] with `every_8th` (x_{8t} for every 8t < len, e.g.
+/// what the rate integration kept aside: `FinitePhase::every_8th`) at
+/// hand: the factors that are multiples of 8 read their points from
+/// there in every sweep, not from the whole record. The same results, bit
+/// for bit.
+pub(crate) fn identify_all_with(
+    phase: &[f64],
+    every_8th: Option<&[f64]>,
+    ms: &[usize],
+    kind: DevKind,
+) -> Vec<Option<NoiseId>> {
     use rayon::prelude::*;
+    debug_assert!(every_8th.is_none_or(|e| e.len() == phase.len().div_ceil(COPY_STRIDE_MIN)));
     let (lo, hi, dmax) = alpha_range(kind);
     let mut out: Vec<Option<NoiseId>> = vec![None; ms.len()];
     // the lag-1 factors, ascending, with their numbers of points
@@ -454,9 +469,9 @@ pub fn identify_all(phase: &[f64], ms: &[usize], kind: DevKind) -> Vec<Option<No
         .par_iter()
         .map(|g| {
             if dmax >= 3 {
-                lanes::run(Sweeps::<3>(phase, g))
+                lanes::run(Sweeps::<3>(phase, every_8th, g))
             } else {
-                lanes::run(Sweeps::<2>(phase, g))
+                lanes::run(Sweeps::<2>(phase, every_8th, g))
             }
         })
         .collect();
@@ -595,18 +610,19 @@ struct AcfSums<const D: usize> {
 
 /// [`lag1_sweeps`] as a kernel on four lanes ([`lanes::run`]: AVX2
 /// registers where the processor has them, else arrays; the same bits).
-struct Sweeps<'a, const D: usize>(&'a [f64], &'a [(usize, usize, usize)]);
+struct Sweeps<'a, const D: usize>(&'a [f64], Option<&'a [f64]>, &'a [(usize, usize, usize)]);
 
 impl<const D: usize> X4Op for Sweeps<'_, D> {
     type Output = Vec<(usize, Option<f64>)>;
     #[inline(always)]
     fn run<X: X4>(self, x: X) -> Self::Output {
-        lag1_sweeps::<D, X>(x, self.0, self.1)
+        lag1_sweeps::<D, X>(x, self.0, self.1, self.2)
     }
 }
 
 /// The lag-1 estimates (unrounded α, as [`lag1_alpha_estimate`]) of the
-/// factors `fs` (index, m, points), d_max = D.
+/// factors `fs` (index, m, points), d_max = D; `every_8th` as
+/// [`identify_all_with`]'s.
 ///
 /// The autocorrelation sums of orders 0 and 1 are taken for every factor;
 /// those of orders 2 ..= D only for the factors whose estimate reaches
@@ -616,6 +632,7 @@ impl<const D: usize> X4Op for Sweeps<'_, D> {
 fn lag1_sweeps<const D: usize, X: X4>(
     x4: X,
     phase: &[f64],
+    every_8th: Option<&[f64]>,
     fs: &[(usize, usize, usize)],
 ) -> Vec<(usize, Option<f64>)> {
     let diffs = Diffs::<D> {
@@ -629,34 +646,58 @@ fn lag1_sweeps<const D: usize, X: X4>(
         };
         fs.len()
     ];
-    // The factors of at least COPY_STRIDE_MIN with a common divisor g of at
-    // least that: the later sweeps read their points from a copy of every
-    // g-th phase point, taken in this one (x_{tm} = copy[t·m/g]), so the
-    // record is read from memory once instead of twice or three times.
-    let g = fs
-        .iter()
-        .filter(|f| f.1 >= COPY_STRIDE_MIN)
-        .fold(0, |g, f| gcd(g, f.1));
-    let copy_len = fs
-        .iter()
-        .filter(|f| copied(g, f.1))
-        .map(|&(_, m, n)| (n - 1) * m / g + 1)
-        .max()
-        .unwrap_or(0);
-    let mut copy: Vec<f64> = Vec::with_capacity(copy_len);
-    let mut with_copy = fs.to_vec();
-    if copy_len > 0 {
-        with_copy.push((usize::MAX, g, copy_len));
-    }
-    sweep(
-        phase,
-        &with_copy,
-        &mut MeanPass {
+    // Given every 8th point, the factors that are multiples of 8 read
+    // theirs from there (x_{tm} = every_8th[t·m/8]) in every sweep, and the
+    // record only for the others.
+    let given = every_8th.filter(|_| fs.iter().any(|f| copied(COPY_STRIDE_MIN, f.1)));
+    let mut copy: Vec<f64> = Vec::new();
+    let g = if let Some(every) = given {
+        let g = COPY_STRIDE_MIN;
+        for in_copy in [false, true] {
+            let x = if in_copy { every } else { phase };
+            let (ks, sub) = split_factors(fs, g, (0..fs.len()).collect(), in_copy);
+            let mut part: Vec<MeanSums<D>> = ks.iter().map(|&k| means[k]).collect();
+            let mut pass = MeanPass {
+                x4,
+                means: &mut part,
+                copy: &mut copy,
+            };
+            sweep(x, &sub, &mut pass);
+            for (&k, s) in ks.iter().zip(part) {
+                means[k] = s;
+            }
+        }
+        g
+    } else {
+        // Else the factors of at least COPY_STRIDE_MIN with a common
+        // divisor g of at least that: the later sweeps read their points
+        // from a copy of every g-th phase point, taken in this one
+        // (x_{tm} = copy[t·m/g]), so the record is read from memory once
+        // instead of twice or three times.
+        let g = fs
+            .iter()
+            .filter(|f| f.1 >= COPY_STRIDE_MIN)
+            .fold(0, |g, f| gcd(g, f.1));
+        let copy_len = fs
+            .iter()
+            .filter(|f| copied(g, f.1))
+            .map(|&(_, m, n)| (n - 1) * m / g + 1)
+            .max()
+            .unwrap_or(0);
+        copy.reserve_exact(copy_len);
+        let mut with_copy = fs.to_vec();
+        if copy_len > 0 {
+            with_copy.push((usize::MAX, g, copy_len));
+        }
+        let mut pass = MeanPass {
             x4,
             means: &mut means,
             copy: &mut copy,
-        },
-    );
+        };
+        sweep(phase, &with_copy, &mut pass);
+        g
+    };
+    let copy: &[f64] = given.unwrap_or(&copy);
     // the second and third sweeps: of the phase (the factors not copied),
     // then of the copy (those copied, m/g apart there)
     let fresh: Vec<AcfSums<D>> = means
@@ -678,14 +719,14 @@ fn lag1_sweeps<const D: usize, X: X4>(
         .collect();
     let mut acfs = fresh.clone();
     let all: Vec<usize> = (0..fs.len()).collect();
-    acf_sweeps::<D, X>(x4, true, phase, &copy, fs, g, &all, &mut acfs);
+    acf_sweeps::<D, X>(x4, true, phase, copy, fs, g, &all, &mut acfs);
     // the factors whose estimate goes on to d = 2: their orders 2 ..= D
     let needy: Vec<usize> = (0..fs.len())
         .filter(|&f| matches!(lag1_estimate::<D>(&acfs[f], 1), Err(2)))
         .collect();
     if !needy.is_empty() {
         let mut more: Vec<AcfSums<D>> = needy.iter().map(|&f| fresh[f]).collect();
-        acf_sweeps::<D, X>(x4, false, phase, &copy, fs, g, &needy, &mut more);
+        acf_sweeps::<D, X>(x4, false, phase, copy, fs, g, &needy, &mut more);
         for (&f, a) in needy.iter().zip(&more) {
             for d in 2..=D {
                 acfs[f].den[d] = a.den[d];
@@ -716,15 +757,7 @@ fn acf_sweeps<const D: usize, X: X4>(
     acfs: &mut [AcfSums<D>],
 ) {
     for in_copy in [false, true] {
-        let (ks, sub): (Vec<usize>, Vec<(usize, usize, usize)>) = which
-            .iter()
-            .enumerate()
-            .filter(|(_, &f)| copied(g, fs[f].1) == in_copy)
-            .map(|(k, &f)| {
-                let (i, m, n) = fs[f];
-                (k, (i, if in_copy { m / g } else { m }, n))
-            })
-            .unzip();
+        let (ks, sub) = split_factors(fs, g, which.to_vec(), in_copy);
         if sub.is_empty() {
             continue;
         }
@@ -739,6 +772,26 @@ fn acf_sweeps<const D: usize, X: X4>(
             acfs[k] = a;
         }
     }
+}
+
+/// The factors fs[which[k]] read from the copy of every g-th point
+/// (`in_copy`, at m/g there) or from the record (the others): their places
+/// k in `which`, and their (index, factor there, points).
+fn split_factors(
+    fs: &[(usize, usize, usize)],
+    g: usize,
+    which: Vec<usize>,
+    in_copy: bool,
+) -> (Vec<usize>, Vec<(usize, usize, usize)>) {
+    which
+        .iter()
+        .enumerate()
+        .filter(|(_, &f)| copied(g, fs[f].1) == in_copy)
+        .map(|(k, &f)| {
+            let (i, m, n) = fs[f];
+            (k, (i, if in_copy { m / g } else { m }, n))
+        })
+        .unzip()
 }
 
 /// [`lag1_alpha_estimate`]'s loop on the sums `a`: d = 0, 1, … until
@@ -1285,6 +1338,10 @@ mod tests {
                     for (&m, id) in grid.iter().zip(&all) {
                         assert_eq!(*id, identify(x, m, kind), "{kind} m={m}");
                     }
+                    // with every 8th point at hand, as the rate integration
+                    // keeps it
+                    let every: Vec<f64> = x.iter().step_by(8).copied().collect();
+                    assert_eq!(identify_all_with(x, Some(&every), grid, kind), all);
                     // the order of the factors does not matter
                     let rev: Vec<usize> = grid.iter().rev().copied().collect();
                     let back = identify_all(x, &rev, kind);
@@ -1327,14 +1384,17 @@ mod tests {
                 .collect::<Vec<_>>()
         };
         for x in [&w, &rw] {
-            assert_eq!(
-                bits(lanes::run(Sweeps::<2>(x, &fs))),
-                bits(Sweeps::<2>(x, &fs).run(Plain))
-            );
-            assert_eq!(
-                bits(lanes::run(Sweeps::<3>(x, &fs))),
-                bits(Sweeps::<3>(x, &fs).run(Plain))
-            );
+            let every: Vec<f64> = x.iter().step_by(8).copied().collect();
+            for ev in [None, Some(&every[..])] {
+                assert_eq!(
+                    bits(lanes::run(Sweeps::<2>(x, ev, &fs))),
+                    bits(Sweeps::<2>(x, ev, &fs).run(Plain))
+                );
+                assert_eq!(
+                    bits(lanes::run(Sweeps::<3>(x, ev, &fs))),
+                    bits(Sweeps::<3>(x, ev, &fs).run(Plain))
+                );
+            }
         }
     }
 
