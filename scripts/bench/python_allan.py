@@ -5,10 +5,13 @@ peak memory with and without a copy of the input. BENCHMARKS.md "Python (#11)".
 
 Usage (with the package installed, e.g. by scripts/test.sh into target/py-venv):
   target/py-venv/bin/python scripts/bench/python_allan.py [--samples 10000000]
-      [--repeat 5] [--peer-repeat 3] [--rounds 3] [--workdir bench-data] [--record walk|white]
+      [--repeat 5] [--peer-repeat 3] [--rounds 3] [--paired-rounds 7] [--workdir bench-data]
+      [--record walk|white]
 
 The Rust timing is `cargo run --release -p fogkit --example allan_time` on
-the same file (built here if missing). `--callgrind` also counts the
+the same file (built here if missing). The paired rounds time one
+allantools call and then fogkit.allan's calls in each round, the ratio
+within the round (the host's speed drifts between rounds). `--callgrind` also counts the
 instructions of one call (valgrind's callgrind, on one thread: a count that
 the machine's load does not change), from Python and from Rust, each as the
 difference between a process that makes the call and one that does not.
@@ -78,6 +81,9 @@ def main():
     ap.add_argument("--peer-repeat", type=int, default=3)
     ap.add_argument("--rounds", type=int, default=3,
                     help="alternate Rust and Python this many times (median of the rounds' medians)")
+    ap.add_argument("--paired-rounds", type=int, default=7,
+                    help="rounds of one allantools call right before fogkit.allan's --repeat calls "
+                         "(each ratio from one moment of the machine; median of the rounds' ratios)")
     ap.add_argument("--workdir", default="bench-data")
     ap.add_argument("--callgrind", action="store_true")
     ap.add_argument("--record", choices=("walk", "white"), default="walk",
@@ -128,6 +134,21 @@ def main():
               f"binding overhead (python - rust) / rust = {100 * (fk_med / rust_med - 1):+.1f} % "
               f"(target <= 5 %); max |dev/allantools - 1| over {k} taus "
               f"{np.max(np.abs(c['dev'][:k] / d[:k] - 1)):.1e}")
+
+    # Paired rounds: the host's speed drifts by tens of percent over a
+    # minute (BENCHMARKS.md), and allantools and fogkit drift with it, so
+    # each round takes one allantools call and fogkit.allan's calls right
+    # after it, and the ratio is taken within the round.
+    paired = {"default": [], "ci=None": []}
+    for _ in range(a.paired_rounds):
+        t0 = time.perf_counter()
+        allantools.oadev(x, rate=fs, data_type="freq", taus="octave")
+        peer_t = time.perf_counter() - t0
+        for label, ci in (("default", 0.683), ("ci=None", None)):
+            paired[label].append(peer_t / median_time(lambda: fogkit.allan(x, fs, ci=ci), a.repeat)[0])
+    for label, rs in paired.items():
+        print(f"paired rounds, {label}: ratio allantools / fogkit.allan median {statistics.median(rs):.1f}x "
+              f"(target >= 20x; rounds {[round(v, 1) for v in rs]}, min {min(rs):.1f}x)")
 
     if a.callgrind:
         for label, mode, ci in (("default", "bounds", "default"), ("ci=None", "dev-only", "none")):
