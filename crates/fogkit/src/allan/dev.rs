@@ -557,9 +557,9 @@ fn int_group<'a>(
 ) -> bool = int_group_lanes;
 }
 
-/// [`int_group`]'s loops: the in-place form's ([`int_group_in_place_lanes`])
-/// operations on each sample of `y`, in the same order, with the sample
-/// read from `y` rather than moved into `out` first.
+/// [`int_group`]: the samples of `y` moved into `out` as the in-place
+/// form holds them (each block's first aside, every other one a slot
+/// early; the group is then in cache), and converted there.
 #[inline(always)]
 fn int_group_lanes(
     out: &mut [f64],
@@ -568,30 +568,13 @@ fn int_group_lanes(
     mean: f64,
     tau0_s: f64,
 ) -> bool {
-    if y.len() == GROUP {
-        let (o01, o23) = out.split_at_mut(2 * INT_BLOCK);
-        let (o0, o1) = o01.split_at_mut(INT_BLOCK);
-        let (o2, o3) = o23.split_at_mut(INT_BLOCK);
-        let (y0, rest) = y.split_at(INT_BLOCK);
-        let (y1, rest) = rest.split_at(INT_BLOCK);
-        let (y2, y3) = rest.split_at(INT_BLOCK);
-        let mut s = [offs[0].0, offs[1].0, offs[2].0, offs[3].0];
-        let mut c = [offs[0].1, offs[1].1, offs[2].1, offs[3].1];
-        for i in 0..INT_BLOCK {
-            o0[i] = int_step(&mut s[0], &mut c[0], y0[i], mean, tau0_s);
-            o1[i] = int_step(&mut s[1], &mut c[1], y1[i], mean, tau0_s);
-            o2[i] = int_step(&mut s[2], &mut c[2], y2[i], mean, tau0_s);
-            o3[i] = int_step(&mut s[3], &mut c[3], y3[i], mean, tau0_s);
-        }
-    } else {
-        for ((ob, yb), &(s0, c0)) in out.chunks_mut(INT_BLOCK).zip(y.chunks(INT_BLOCK)).zip(offs) {
-            let (mut s, mut c) = (s0, c0);
-            for (o, &v) in ob.iter_mut().zip(yb) {
-                *o = int_step(&mut s, &mut c, v, mean, tau0_s);
-            }
-        }
+    let mut first = [0.0f64; STREAMS];
+    for (f, b) in first.iter_mut().zip(y.chunks(INT_BLOCK)) {
+        *f = b[0];
     }
-    !lane_sum_map(out, |v| v * 0.0).is_nan()
+    let n = y.len();
+    out[..n - 1].copy_from_slice(&y[1..]);
+    int_group_in_place_lanes(out, &first[..offs.len()], offs, mean, tau0_s)
 }
 
 dispatched! {
