@@ -15,7 +15,7 @@
 //! baseline, bit for bit.
 //!
 //! **AVX-512.** Kernels declared `wide` (the deviation sweeps' second and
-//! third differences, whose loops are eight independent lanes) run on
+//! third differences, whose loops are 32 independent lanes) run on
 //! AVX-512 (pulp's x86-v4) on AMD processors of family 1Ah (Zen 5), whose
 //! vector units are 512 bits wide and where it was measured to pay, and on
 //! later AMD families, taken to be like it (not measured).

@@ -64,6 +64,14 @@ pub struct DevPoint {
 const BLOCK: usize = 1 << 14;
 /// Accumulator lanes of the inner loops (lets the compiler vectorise).
 const LANES: usize = 8;
+/// Accumulator lanes of the overlapping sweeps ([`sumsq_d2`], [`sumsq_d3`]):
+/// four AVX-512 registers (eight AVX2 ones) of additions in flight. With
+/// [`LANES`] (one AVX-512 register) the loop waited on its one chain of
+/// additions: measured in one process, the variants rotated call by call,
+/// the deviation-only call of 10⁷ samples took 0.0580 → 0.0552 s and
+/// 0.0594 → 0.0556 s (AVX-512), 0.0616 → 0.0568 s (AVX2); 16 lanes gave
+/// nothing and 64 were slower (BENCHMARKS.md, "session 11").
+const SWEEP_LANES: usize = 32;
 /// Terms per inner block of the sweeps: all taus are advanced over one
 /// block before the next, so the phase of the small lags stays in cache.
 const SUB: usize = 2048;
@@ -899,6 +907,22 @@ fn fold_lanes(acc: [f64; LANES]) -> f64 {
     ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]))
 }
 
+/// Pairwise total of the [`SWEEP_LANES`] lanes (through `black_box`, as
+/// [`fold_lanes`]): ((l₀ + l₁) + (l₂ + l₃)) + …, each level adding
+/// neighbours.
+#[inline(always)]
+fn fold_sweep_lanes(acc: [f64; SWEEP_LANES]) -> f64 {
+    let mut a = std::hint::black_box(acc);
+    let mut w = SWEEP_LANES;
+    while w > 1 {
+        w /= 2;
+        for l in 0..w {
+            a[l] = a[2 * l] + a[2 * l + 1];
+        }
+    }
+    a[0]
+}
+
 /// Lane-wise Σ f(v_i) (vectorises).
 #[inline(always)]
 fn lane_sum_map(v: &[f64], f: impl Fn(f64) -> f64) -> f64 {
@@ -928,12 +952,12 @@ fn sumsq_d2_lanes(x: &[f64], m: usize, b: usize, e: usize) -> f64 {
     let x0 = &x[b..b + len];
     let x1 = &x[b + m..b + m + len];
     let x2 = &x[b + 2 * m..b + 2 * m + len];
-    let mut acc = [0.0f64; LANES];
-    let mut i0 = x0.chunks_exact(LANES);
-    let mut i1 = x1.chunks_exact(LANES);
-    let mut i2 = x2.chunks_exact(LANES);
+    let mut acc = [0.0f64; SWEEP_LANES];
+    let mut i0 = x0.chunks_exact(SWEEP_LANES);
+    let mut i1 = x1.chunks_exact(SWEEP_LANES);
+    let mut i2 = x2.chunks_exact(SWEEP_LANES);
     for ((a, p), q) in i0.by_ref().zip(i1.by_ref()).zip(i2.by_ref()) {
-        for l in 0..LANES {
+        for l in 0..SWEEP_LANES {
             let t = (q[l] - p[l]) - (p[l] - a[l]);
             acc[l] += t * t;
         }
@@ -948,7 +972,7 @@ fn sumsq_d2_lanes(x: &[f64], m: usize, b: usize, e: usize) -> f64 {
         let t = (q - p) - (p - a);
         tail += t * t;
     }
-    fold_lanes(acc) + tail
+    fold_sweep_lanes(acc) + tail
 }
 
 /// Third difference (x_{i+3m} − x_{i+2m}) − 2(x_{i+2m} − x_{i+m}) + (x_{i+m} − x_i).
@@ -970,18 +994,18 @@ fn sumsq_d3_lanes(x: &[f64], m: usize, b: usize, e: usize) -> f64 {
     let x1 = &x[b + m..b + m + len];
     let x2 = &x[b + 2 * m..b + 2 * m + len];
     let x3 = &x[b + 3 * m..b + 3 * m + len];
-    let mut acc = [0.0f64; LANES];
-    let mut i0 = x0.chunks_exact(LANES);
-    let mut i1 = x1.chunks_exact(LANES);
-    let mut i2 = x2.chunks_exact(LANES);
-    let mut i3 = x3.chunks_exact(LANES);
+    let mut acc = [0.0f64; SWEEP_LANES];
+    let mut i0 = x0.chunks_exact(SWEEP_LANES);
+    let mut i1 = x1.chunks_exact(SWEEP_LANES);
+    let mut i2 = x2.chunks_exact(SWEEP_LANES);
+    let mut i3 = x3.chunks_exact(SWEEP_LANES);
     for (((a, p), q), r) in i0
         .by_ref()
         .zip(i1.by_ref())
         .zip(i2.by_ref())
         .zip(i3.by_ref())
     {
-        for l in 0..LANES {
+        for l in 0..SWEEP_LANES {
             let t = d3(a[l], p[l], q[l], r[l]);
             acc[l] += t * t;
         }
@@ -997,7 +1021,7 @@ fn sumsq_d3_lanes(x: &[f64], m: usize, b: usize, e: usize) -> f64 {
         let t = d3(*a, *p, *q, *r);
         tail += t * t;
     }
-    fold_lanes(acc) + tail
+    fold_sweep_lanes(acc) + tail
 }
 
 dispatched! {
