@@ -18,7 +18,9 @@
 
 use fogkit::allan::checks::RecordChecks;
 use fogkit::allan::curve::{allan_curve_finite, fit_record};
-use fogkit::allan::dev::{checked_phase, deviation_finite, FinitePhase, PhaseError};
+use fogkit::allan::dev::{
+    checked_phase, checked_phase_dev_only, deviation_finite, FinitePhase, PhaseError,
+};
 use fogkit::allan::taus::ALL_TAUS_MAX_SAMPLES;
 use fogkit::allan::{DataKind, DevKind, TauGrid};
 use fogkit::despike::HampelConfig;
@@ -534,12 +536,17 @@ fn data_kind(data: &str) -> PyResult<DataKind> {
 }
 
 /// The phase (integrated angle) of a record as `fogkit allan` forms it
-/// ([`checked_phase`]: the input itself for angle data), with the CLI's
-/// messages.
-fn phase_of(x: &[f64], kind: DataKind, fs: f64) -> Result<FinitePhase<'_>, String> {
+/// ([`checked_phase`]: the input itself for angle data; without what only
+/// the bounds use where `dev_only`), with the CLI's messages.
+fn phase_of(x: &[f64], kind: DataKind, fs: f64, dev_only: bool) -> Result<FinitePhase<'_>, String> {
     use fogkit::io::write::fmt_f64;
     let tau0 = 1.0 / fs;
-    checked_phase(x, kind, tau0).map_err(|e| match e {
+    let phase = if dev_only {
+        checked_phase_dev_only(x, kind, tau0)
+    } else {
+        checked_phase(x, kind, tau0)
+    };
+    phase.map_err(|e| match e {
         PhaseError::NonFinite { index } => format!("{ARRAY_NAME}: sample {index} is not finite"),
         PhaseError::NoMemory { len } => format!(
             "{ARRAY_NAME}: not enough memory for the phase of {len} samples: {} bytes more \
@@ -621,7 +628,7 @@ fn allan<'py>(
             let ms = grid
                 .factors(kind, n, data_kind, tau0)
                 .map_err(|e| format!("{ARRAY_NAME}: {e}"))?;
-            let phase = phase_of(xs, data_kind, sample_rate)?;
+            let phase = phase_of(xs, data_kind, sample_rate, ci.is_none())?;
             let at = |e: fogkit::allan::AllanError| format!("{ARRAY_NAME}: {e}");
             Ok(match ci {
                 Some(ci) => {
@@ -708,7 +715,7 @@ fn fit_noise<'py>(
                     (bias_figures(&rate, fs, to_deg_h), RecordChecks::of(&rate))
                 }
             };
-            let phase = phase_of(xs, data_kind, fs)?;
+            let phase = phase_of(xs, data_kind, fs, false)?;
             let fitted = fit_record(&phase, tau0)
                 .map(|f| f.terms)
                 .map_err(|e| e.to_string());

@@ -11,7 +11,7 @@
 //! least).
 
 use fogkit::allan::curve::allan_curve_finite;
-use fogkit::allan::dev::{checked_phase, deviation_finite};
+use fogkit::allan::dev::{checked_phase, checked_phase_dev_only, deviation_finite};
 use fogkit::allan::{DataKind, DevKind, TauGrid};
 use std::time::Instant;
 
@@ -40,7 +40,12 @@ fn main() {
         let ms = TauGrid::Octave
             .factors(DevKind::Oadev, x.len(), DataKind::Rate, tau0)
             .expect("factors");
-        let phase = checked_phase(&x, DataKind::Rate, tau0).expect("a finite phase");
+        let phase = if dev_only {
+            checked_phase_dev_only(&x, DataKind::Rate, tau0)
+        } else {
+            checked_phase(&x, DataKind::Rate, tau0)
+        }
+        .expect("a finite phase");
         taus = if dev_only {
             deviation_finite(DevKind::Oadev, &phase, tau0, &ms)
                 .expect("curve")

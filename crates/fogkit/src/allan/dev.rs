@@ -287,6 +287,37 @@ pub fn checked_phase(
     data: DataKind,
     tau0_s: f64,
 ) -> Result<FinitePhase<'_>, PhaseError> {
+    phase_keeping(x, data, tau0_s, true)
+}
+
+/// [`checked_phase`] for [`deviation_finite`] alone: the same points and
+/// errors, without the every-8th points that rate data keeps aside for the
+/// noise identification of a curve with bounds (which works from this
+/// phase too, only slower).
+///
+/// # Examples
+/// ```
+/// use fogkit::allan::dev::{checked_phase, checked_phase_dev_only};
+/// use fogkit::allan::DataKind;
+/// let y = [1.0, 3.0, 2.0];
+/// let p = checked_phase_dev_only(&y, DataKind::Rate, 0.5).unwrap();
+/// assert_eq!(p, checked_phase(&y, DataKind::Rate, 0.5).unwrap());
+/// ```
+pub fn checked_phase_dev_only(
+    x: &[f64],
+    data: DataKind,
+    tau0_s: f64,
+) -> Result<FinitePhase<'_>, PhaseError> {
+    phase_keeping(x, data, tau0_s, false)
+}
+
+/// [`checked_phase`], keeping every 8th point of rate data aside or not.
+fn phase_keeping(
+    x: &[f64],
+    data: DataKind,
+    tau0_s: f64,
+    keep: bool,
+) -> Result<FinitePhase<'_>, PhaseError> {
     match data {
         DataKind::Angle => FinitePhase::new(x),
         DataKind::Rate => {
@@ -301,12 +332,18 @@ pub fn checked_phase(
             // (on huge pages: a quarter of the faults' time, see bigbuf)
             let len = x.len() + 1;
             let mut p = F64Vec::zeroed(len).map_err(|_| PhaseError::NoMemory { len })?;
-            let mut every = decimated_buffer(len)?;
-            if !plan.write(x, tau0_s, &mut p, Some(&mut every)) {
+            let mut every = if keep {
+                Some(decimated_buffer(len)?)
+            } else {
+                None
+            };
+            if !plan.write(x, tau0_s, &mut p, every.as_deref_mut()) {
                 return Err(overflow(&p));
             }
-            every.truncate((len - 1) / DECIMATED + 1);
-            Ok(FinitePhase(Points::Owned(p), Some(every)))
+            if let Some(e) = &mut every {
+                e.truncate((len - 1) / DECIMATED + 1);
+            }
+            Ok(FinitePhase(Points::Owned(p), every))
         }
     }
 }
@@ -1801,6 +1838,8 @@ mod tests {
             assert_eq!((&q[..], q.every_8th()), (&p[..], Some(&want[..])), "n {n}");
             let x = FinitePhase::new(&y).unwrap();
             assert_eq!(x.every_8th(), None);
+            let d = checked_phase_dev_only(&y, DataKind::Rate, 0.01).unwrap();
+            assert_eq!((&d[..], d.every_8th()), (&p[..], None), "n {n}");
         }
     }
 
