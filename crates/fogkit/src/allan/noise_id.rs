@@ -646,10 +646,17 @@ fn lag1_sweeps<const D: usize, X: X4>(
         };
         fs.len()
     ];
-    // Given every 8th point, the factors that are multiples of 8 read
-    // theirs from there (x_{tm} = every_8th[t·m/8]) in every sweep, and the
-    // record only for the others.
-    let given = every_8th.filter(|_| fs.iter().any(|f| copied(COPY_STRIDE_MIN, f.1)));
+    // The factors of at least COPY_STRIDE_MIN and their common divisor g.
+    let g = fs
+        .iter()
+        .filter(|f| f.1 >= COPY_STRIDE_MIN)
+        .fold(0, |g, f| gcd(g, f.1));
+    // Given every 8th point and g a multiple of 8 (octave grids), those
+    // factors read their points from there (x_{tm} = every_8th[t·m/8]) in
+    // every sweep, and the record only for the others. (Else, e.g. the
+    // decade grid's 10, 20, 40, …, they would read the record in every
+    // sweep: the copy below serves them better.)
+    let given = every_8th.filter(|_| g > 0 && g.is_multiple_of(COPY_STRIDE_MIN));
     let mut copy: Vec<f64> = Vec::new();
     let g = if let Some(every) = given {
         let g = COPY_STRIDE_MIN;
@@ -669,15 +676,10 @@ fn lag1_sweeps<const D: usize, X: X4>(
         }
         g
     } else {
-        // Else the factors of at least COPY_STRIDE_MIN with a common
-        // divisor g of at least that: the later sweeps read their points
-        // from a copy of every g-th phase point, taken in this one
-        // (x_{tm} = copy[t·m/g]), so the record is read from memory once
-        // instead of twice or three times.
-        let g = fs
-            .iter()
-            .filter(|f| f.1 >= COPY_STRIDE_MIN)
-            .fold(0, |g, f| gcd(g, f.1));
+        // Else, g at least COPY_STRIDE_MIN: the later sweeps read those
+        // factors' points from a copy of every g-th phase point, taken in
+        // this one (x_{tm} = copy[t·m/g]), so the record is read from
+        // memory once instead of twice or three times.
         let copy_len = fs
             .iter()
             .filter(|f| copied(g, f.1))
