@@ -715,7 +715,8 @@ fn fit_noise<'py>(
                     (bias_figures(&rate, fs, to_deg_h), RecordChecks::of(&rate))
                 }
             };
-            let phase = phase_of(xs, data_kind, fs, false)?;
+            // (the fit's curve has no noise identification)
+            let phase = phase_of(xs, data_kind, fs, true)?;
             let fitted = fit_record(&phase, tau0)
                 .map(|f| f.terms)
                 .map_err(|e| e.to_string());

@@ -542,25 +542,21 @@ impl Integration {
     /// where given ([`decimated_buffer`]). Whether every point is finite.
     fn write(&self, rate: &[f64], tau0_s: f64, x: &mut [f64], every: Option<&mut [f64]>) -> bool {
         let mean = self.mean;
-        // (without `every`, one unused place per group to zip with)
-        let mut unused = Vec::new();
-        let (every, per_group) = match every {
-            Some(e) => (e, GROUP / DECIMATED),
-            None => {
-                unused.resize(1 + rate.len().div_ceil(GROUP), 0.0);
-                (&mut unused[..], 1)
-            }
+        // each group's places in `every` (none where it is not given)
+        let evs: Vec<&mut [f64]> = match every {
+            Some(e) => e[1..].chunks_mut(GROUP / DECIMATED).collect(),
+            None => std::iter::repeat_with(<&mut [f64]>::default)
+                .take(rate.len().div_ceil(GROUP))
+                .collect(),
         };
         x[1..]
             .par_chunks_mut(GROUP)
             .zip(rate.par_chunks(GROUP))
             .zip(self.offsets.par_chunks(STREAMS))
-            .zip(every[1..].par_chunks_mut(per_group))
+            .zip(evs)
             .map(|(((out, y), offs), ev)| {
                 let finite = int_group(out, y, offs, mean, tau0_s);
-                if per_group > 1 {
-                    take_every_8th(out, ev);
-                }
+                take_every_8th(out, ev);
                 finite
             })
             .reduce(|| true, |a, b| a && b)
@@ -568,8 +564,9 @@ impl Integration {
 
     /// [`Integration::write`] in the rate's own buffer: `buf` holds the
     /// n rate samples and one more slot; on return it holds the n + 1
-    /// phase points (and `every` every 8th, as `write`'s). Each block reads its first sample from a copy taken
-    /// before, and every other one before writing over it.
+    /// phase points (and `every` every 8th, as `write`'s). Each block
+    /// reads its first sample from a copy taken before, and every other
+    /// one before writing over it.
     fn write_in_place(&self, tau0_s: f64, buf: &mut [f64], every: &mut [f64]) -> bool {
         let mean = self.mean;
         let n = buf.len() - 1;
